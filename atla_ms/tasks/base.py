@@ -1,0 +1,387 @@
+"""What the four tool tasks share: table scene, Panda, 5 Hz velocity control, gripper
+heuristic, tool loading and switching, reward normalisation and the workspace limits.
+
+Positions in the task specs are given in the frame of the original environments, whose robot
+base was at the origin; ManiSkill's ``TableSceneBuilder`` puts the Panda base at
+``x = ROBOT_BASE_X``, so every spec position is shifted by that much in x (:func:`world`).
+
+All task code is batched (torch, leading env dimension). On the CPU backend ``num_envs`` is 1;
+on the GPU backend each sub-scene can hold a different tool (``Actor.merge``), assigned
+round-robin from the ``tools`` list, see :meth:`ToolTaskEnv._assign_tools`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import sapien
+import torch
+from gymnasium import spaces
+from mani_skill.envs.sapien_env import BaseEnv
+from mani_skill.sensors.camera import CameraConfig
+from mani_skill.utils import common, sapien_utils
+from mani_skill.utils.scene_builder.table import TableSceneBuilder
+from mani_skill.utils.structs import Actor, Pose
+from mani_skill.utils.structs.types import GPUMemoryConfig, SimConfig
+
+from atla_ms.tasks.agent import CONTROL_MODE, ToolPanda
+from atla_ms.tools import Tool, ToolError, get_tool, tool_names
+from atla_ms.tools.loader import build_tool
+
+ROBOT_BASE_X = -0.615
+CONTROL_FREQ = 5
+SIM_FREQ = 100
+#: Options ``reset`` accepts: ManiSkill's own plus ``tool``.
+RESET_OPTIONS = frozenset({"tool", "env_idx", "reconfigure", "reset_to_env_states"})
+AXES = {"vx": 0, "vy": 1, "vz": 2, "yaw": 5}
+
+
+def world(x: float, y: float, z: float) -> list[float]:
+    """A position of the original environments (robot base at the origin) in ManiSkill's frame."""
+    return [x + ROBOT_BASE_X, y, z]
+
+
+@dataclass(frozen=True)
+class TaskSpec:
+    """The constants of one task (DESIGN.md section 4), in the original frame."""
+
+    horizon: int
+    axes: tuple[str, ...]
+    """Action dimensions, in order: a subset of vx, vy, vz, yaw."""
+    low: tuple[float, ...]
+    high: tuple[float, ...]
+    """Velocity ranges (m/s, rad/s) the normalised action [-1, 1] maps onto."""
+    tool_mass: float
+    ee_start: dict[str, tuple[float, float]]
+    """Ranges of the end-effector start: x, y, z (m) and yaw (rad)."""
+    tool_spawn: dict[str, tuple[float, float]]
+    """Ranges of the tool's start: x, y (m) and yaw (rad)."""
+    reward_weights: dict[str, float]
+    """Weight of each ``max(0, 1 - d / d0)`` term, keyed by distance name."""
+    views: tuple[str, ...]
+    workspace: dict[str, tuple[float, float]]
+    """End-effector bounds; leaving them ends the episode (``fail``), as in the original."""
+    gripper: str = "auto"
+    """``closed``: held closed (push); ``auto``: the paper's height heuristic."""
+    close_below: float = 0.01
+    open_above: float = 0.05
+    max_tool_size: float = 0.42
+    success_fraction: float = 0.9
+    """Success once the main distance has closed by this fraction of its start value."""
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def max_reward(self) -> float:
+        return float(sum(self.reward_weights.values()))
+
+
+class ToolTaskEnv(BaseEnv):
+    """Base class of the tool tasks; subclasses set ``task_spec`` and add their task objects."""
+
+    SUPPORTED_ROBOTS = [ToolPanda.uid]
+    SUPPORTED_OBS_MODES = ("none", "state", "state_dict", "rgb", "rgbd", "depth", "sensor_data", "rgb+depth", "rgb+state")
+    agent: ToolPanda
+    task_spec: TaskSpec
+
+    def __init__(self, *args, robot_uids=ToolPanda.uid, tools=None, tool=None, tools_dir=None, **kwargs):
+        control_mode = kwargs.setdefault("control_mode", CONTROL_MODE)
+        if control_mode != CONTROL_MODE:
+            raise ValueError(f"tool tasks take {len(self.task_spec.axes)}-D Cartesian velocity actions; control_mode must be {CONTROL_MODE!r}, not {control_mode!r}")
+        self._tools_dir = tools_dir
+        names = list(tools) if tools is not None else tool_names("train", tools_dir=tools_dir)
+        if not names:
+            raise ToolError("tools is empty: give at least one tool name (see 'atla-ms tools list')")
+        self.tools: dict[str, Tool] = {name: self._checked_tool(name) for name in names}
+        first = tool if tool is not None else names[0]
+        self._requested_tools = [first] if isinstance(first, str) else list(first)
+        super().__init__(*args, robot_uids=robot_uids, **kwargs)
+        low, high = np.array(self.task_spec.low, np.float32), np.array(self.task_spec.high, np.float32)
+        self._vel_low = common.to_tensor(low, device=self.device)
+        self._vel_high = common.to_tensor(high, device=self.device)
+        self.single_action_space = spaces.Box(-1.0, 1.0, shape=(len(self.task_spec.axes),), dtype=np.float32)
+        self.action_space = self.single_action_space if self.num_envs == 1 else spaces.Box(-1.0, 1.0, shape=(self.num_envs, len(self.task_spec.axes)), dtype=np.float32)
+
+    # --- tools -------------------------------------------------------------------------------
+
+    def _checked_tool(self, name: str) -> Tool:
+        tool = get_tool(name, tools_dir=self._tools_dir)
+        size = max(tool.dimensions)
+        if size > self.task_spec.max_tool_size:
+            raise ToolError(f"tool {name!r} is {size:.2f} m long; {type(self).__name__} accepts tools up to {self.task_spec.max_tool_size} m (re-import it with a smaller --scale)")
+        return tool
+
+    def _assign_tools(self) -> list[str]:
+        """The tool of each sub-scene: the requested ones, repeated round-robin."""
+        req = self._requested_tools
+        return [req[i % len(req)] for i in range(self.num_envs)]
+
+    @property
+    def current_tools(self) -> list[str]:
+        return list(self._scene_tools)
+
+    def reset(self, seed=None, options=None):
+        options = dict(options or {})
+        unknown = sorted(set(options) - RESET_OPTIONS)
+        if unknown:
+            raise ValueError(f"unknown reset option(s) {', '.join(map(repr, unknown))}; {type(self).__name__} accepts {', '.join(sorted(RESET_OPTIONS))}")
+        if "tool" in options:
+            requested = options.pop("tool")
+            requested = [requested] if isinstance(requested, str) else list(requested)
+            for name in requested:
+                if name not in self.tools:
+                    self.tools[name] = self._checked_tool(name)
+            self._requested_tools = requested
+            # A different tool needs a new scene; the same tool is only re-posed.
+            if self._assign_tools() != getattr(self, "_scene_tools", None):
+                options["reconfigure"] = True
+        return super().reset(seed=seed, options=options)
+
+    # --- scene -------------------------------------------------------------------------------
+
+    @property
+    def _default_sim_config(self):
+        return SimConfig(sim_freq=SIM_FREQ, control_freq=CONTROL_FREQ, gpu_memory_config=GPUMemoryConfig(found_lost_pairs_capacity=2**25, max_rigid_patch_count=2**18))
+
+    def _load_agent(self, options: dict):
+        super()._load_agent(options, sapien.Pose(p=[ROBOT_BASE_X, 0, 0]))
+
+    def _load_scene(self, options: dict):
+        self.table_scene = TableSceneBuilder(env=self, robot_init_qpos_noise=0.0)
+        self.table_scene.build()
+        self._scene_tools = self._assign_tools()
+        built: list[Actor] = []
+        for name in dict.fromkeys(self._scene_tools):
+            idxs = [i for i, n in enumerate(self._scene_tools) if n == name]
+            tool = self.tools[name]
+            pose = sapien.Pose(p=[0.0, 0.0, tool.rest_height + 0.5])
+            built.append(build_tool(self.scene, tool, name=f"tool-{name}", mass=self.task_spec.tool_mass, pose=pose, scene_idxs=idxs))
+        self.tool = built[0] if len(built) == 1 else Actor.merge(built, name="tool")
+        per_env = [self.tools[n] for n in self._scene_tools]
+        self._tool_rest_height = common.to_tensor(np.array([t.rest_height for t in per_env], np.float32), device=self.device)
+        self._tool_footprint = common.to_tensor(np.stack([_footprint(t) for t in per_env]), device=self.device)
+        self._load_task_objects()
+
+    def _load_task_objects(self):
+        """Hook: build the task's own objects (cylinder, block, nail)."""
+
+    # --- episode initialisation --------------------------------------------------------------
+
+    def _uniform(self, b: int, lo_hi: tuple[float, float]) -> torch.Tensor:
+        lo, hi = lo_hi
+        return lo + (hi - lo) * torch.rand(b, device=self.device)
+
+    def _initialize_episode(self, env_idx: torch.Tensor, options: dict):
+        with torch.device(self.device):
+            b = len(env_idx)
+            self.table_scene.initialize(env_idx)
+            self._place_end_effector(env_idx)
+            self._initialize_task(env_idx)
+            if not hasattr(self, "_gripper_closed") or self._gripper_closed.shape[0] != self.num_envs:
+                self._gripper_closed = torch.zeros(self.num_envs, dtype=torch.bool)
+                self._reference = torch.ones(self.num_envs, len(self.task_spec.reward_weights))
+                self._needs_reference = torch.ones(self.num_envs, dtype=torch.bool)
+            self._gripper_closed[env_idx] = self.task_spec.gripper == "closed"
+            self._needs_reference[env_idx] = True
+            del b
+
+    def _place_end_effector(self, env_idx: torch.Tensor):
+        """Solve IK for the sampled start pose of the fingertip centre (TCP), gripper down."""
+        b = len(env_idx)
+        s = self.task_spec.ee_start
+        xyz = torch.stack([self._uniform(b, s["x"]) + ROBOT_BASE_X, self._uniform(b, s["y"]), self._uniform(b, s["z"])], 1)
+        yaw = self._uniform(b, s["yaw"])
+        q_down = torch.tensor([0.0, 1.0, 0.0, 0.0]).expand(b, 4)  # rest orientation: fingers down
+        q = _quat_mul(_quat_z(yaw), q_down)
+        rest = torch.as_tensor(ToolPanda.keyframes["rest"].qpos, dtype=torch.float32)
+        qpos = rest.repeat(b, 1)
+        kinematics = self.agent.controller.controllers["arm"].kinematics
+        base = self.agent.robot.pose.p[env_idx]
+        for i in range(b):
+            target = Pose.create_from_pq(xyz[i : i + 1] - base[i : i + 1], q[i : i + 1])
+            solution = kinematics.compute_ik(target, qpos[i : i + 1])
+            if solution is None:
+                raise RuntimeError(f"IK found no arm pose for the start pose {xyz[i].tolist()}")
+            qpos[i, : solution.shape[-1]] = solution[0]
+        qpos[:, -2:] = 0.0 if self.task_spec.gripper == "closed" else 0.04
+        self.agent.reset(qpos)
+
+    def _place_tool(self, env_idx: torch.Tensor, keep_out: tuple[str, float] | None = None):
+        """Put the tool in its resting pose at a random position and yaw.
+
+        ``keep_out=(axis, bound)`` shifts the tool along +axis until its rotated footprint
+        lies beyond ``bound`` (so that it cannot start inside the hand or the cylinder).
+        """
+        b = len(env_idx)
+        s = self.task_spec.tool_spawn
+        yaw = self._uniform(b, s["yaw"])
+        xy = torch.stack([self._uniform(b, s["x"]) + ROBOT_BASE_X, self._uniform(b, s["y"])], 1)
+        if keep_out is not None:
+            axis, bound = keep_out
+            k = 0 if axis == "x" else 1
+            c, si = torch.cos(yaw)[:, None], torch.sin(yaw)[:, None]
+            fp = self._tool_footprint[env_idx]
+            rotated = torch.stack([c * fp[..., 0] - si * fp[..., 1], si * fp[..., 0] + c * fp[..., 1]], -1)
+            lowest = rotated[..., k].min(1).values
+            xy[:, k] = torch.maximum(xy[:, k], bound - lowest)
+        z = self._tool_rest_height[env_idx] + 1e-3
+        self.tool.set_pose(Pose.create_from_pq(torch.cat([xy, z[:, None]], 1), _quat_z(yaw)))
+        self.tool.set_linear_velocity(torch.zeros(b, 3))
+        self.tool.set_angular_velocity(torch.zeros(b, 3))
+
+    def _initialize_task(self, env_idx: torch.Tensor):
+        """Hook: place the tool and the task objects."""
+        raise NotImplementedError
+
+    # --- control -----------------------------------------------------------------------------
+
+    def _step_action(self, action):
+        if action is None:
+            return super()._step_action(None)
+        a = common.to_tensor(action, device=self.device).float()
+        if a.ndim == 1:
+            a = a[None]
+        if a.shape != (self.num_envs, len(self.task_spec.axes)):
+            raise ValueError(f"action has shape {tuple(a.shape)}; {type(self).__name__} takes ({self.num_envs}, {len(self.task_spec.axes)}) or ({len(self.task_spec.axes)},): {', '.join(self.task_spec.axes)} in [-1, 1]")
+        if not torch.isfinite(a).all():
+            raise ValueError("action contains NaN or infinity")
+        a = a.clamp(-1.0, 1.0)
+        velocity = self._vel_low + (a + 1.0) / 2.0 * (self._vel_high - self._vel_low)
+        delta = torch.zeros(self.num_envs, 6, device=self.device)
+        for column, axis in enumerate(self.task_spec.axes):
+            delta[:, AXES[axis]] = velocity[:, column] / CONTROL_FREQ
+        # ManiSkill 3.0.1 turns the hand the wrong way for a positive rz: flip it here.
+        delta[:, 5] = -delta[:, 5]
+        gripper = torch.where(self._update_gripper(), -1.0, 1.0)[:, None]
+        super()._step_action(torch.cat([delta, gripper], 1))
+        return a
+
+    def _update_gripper(self) -> torch.Tensor:
+        """The paper's height heuristic: close low, re-open high unless something is held."""
+        if self.task_spec.gripper == "closed":
+            return torch.ones(self.num_envs, dtype=torch.bool, device=self.device)
+        z = self.agent.tcp.pose.p[:, 2]
+        held = self.agent.is_grasping(self.tool)
+        closed = self._gripper_closed | (z < self.task_spec.close_below)
+        closed = closed & ~((z > self.task_spec.open_above) & ~held)
+        self._gripper_closed = closed
+        return closed
+
+    def step(self, action):
+        obs, reward, _, truncated, info = super().step(action)
+        # Success does not end an episode: the paper's tasks run for a fixed horizon.
+        return obs, reward, info["fail"].clone(), truncated, info
+
+    # --- evaluation and reward ---------------------------------------------------------------
+
+    def _distances(self) -> dict[str, torch.Tensor]:
+        """Hook: the task's distances, keyed like ``task_spec.reward_weights``."""
+        raise NotImplementedError
+
+    def _is_success(self, normalized: dict[str, torch.Tensor]) -> torch.Tensor:
+        main = list(self.task_spec.reward_weights)[-1]
+        return normalized[main] <= 1.0 - self.task_spec.success_fraction
+
+    def evaluate(self) -> dict:
+        distances = self._distances()
+        stacked = torch.stack([distances[k] for k in self.task_spec.reward_weights], 1)
+        if self._needs_reference.any():
+            # Rewards are normalised by each distance's value at the start of the episode.
+            fresh = self._needs_reference
+            self._reference[fresh] = stacked[fresh].clamp_min(1e-3)
+            self._needs_reference[:] = False
+        normalized = {k: stacked[:, i] / self._reference[:, i] for i, k in enumerate(self.task_spec.reward_weights)}
+        tcp = self.agent.tcp.pose.p
+        bounds = self.task_spec.workspace
+        inside = torch.ones(self.num_envs, dtype=torch.bool, device=self.device)
+        for axis, k in (("x", 0), ("y", 1), ("z", 2)):
+            if axis in bounds:
+                lo, hi = bounds[axis]
+                lo = lo + (ROBOT_BASE_X if axis == "x" else 0.0)
+                hi = hi + (ROBOT_BASE_X if axis == "x" else 0.0)
+                inside &= (tcp[:, k] >= lo) & (tcp[:, k] <= hi)
+        info = {f"dist_{k}": v for k, v in distances.items()}
+        info.update({f"norm_dist_{k}": v for k, v in normalized.items()})
+        info["success"] = self._is_success(normalized)
+        info["fail"] = ~inside
+        info["is_grasped"] = self.agent.is_grasping(self.tool)
+        info["gripper_closed"] = self._gripper_closed.clone()
+        return info
+
+    def get_info(self):
+        info = super().get_info()
+        info["tool"] = self._scene_tools[0] if self.num_envs == 1 else list(self._scene_tools)
+        return info
+
+    def compute_dense_reward(self, obs, action, info):
+        reward = torch.zeros(self.num_envs, device=self.device)
+        for k, w in self.task_spec.reward_weights.items():
+            reward += w * (1.0 - info[f"norm_dist_{k}"]).clamp_min(0.0)
+        return reward
+
+    def compute_normalized_dense_reward(self, obs, action, info):
+        return self.compute_dense_reward(obs, action, info) / self.task_spec.max_reward
+
+    # --- observations ------------------------------------------------------------------------
+
+    def _get_obs_extra(self, info: dict):
+        obs = dict(tcp_pose=self.agent.tcp.pose.raw_pose, gripper_closed=self._gripper_closed.float()[:, None])
+        if "state" in self.obs_mode:
+            # Privileged state: poses only. The tool's shape is never observed; language carries it.
+            obs["tool_pose"] = self.tool.pose.raw_pose
+            obs.update(self._task_state())
+        return obs
+
+    def _task_state(self) -> dict[str, torch.Tensor]:
+        """Hook: poses of the task objects for ``obs_mode='state'``."""
+        return {}
+
+    # --- cameras -----------------------------------------------------------------------------
+
+    def _camera(self, name: str) -> CameraConfig:
+        if name == "overhead":
+            pose = sapien_utils.look_at(eye=world(0.95, 0.0, 0.45), target=world(0.5, 0.0, 0.0))
+            return CameraConfig("overhead", pose, 128, 128, fov=math.radians(65), near=0.01, far=10)
+        if name == "wrist":
+            pose = sapien_utils.look_at(eye=[0.05, 0.0, 0.0], target=[0.0, 0.0, 0.2])
+            return CameraConfig("wrist", pose, 128, 128, fov=math.radians(80), near=0.01, far=10, mount=self.agent.robot.links_map["panda_hand"])
+        if name == "side":
+            eye, target = self.task_spec.extra["side_view"]
+            return CameraConfig("side", sapien_utils.look_at(eye=world(*eye), target=world(*target)), 128, 128, fov=math.radians(65), near=0.01, far=10)
+        raise KeyError(name)
+
+    @property
+    def _default_sensor_configs(self):
+        return [self._camera(v) for v in self.task_spec.views]
+
+    @property
+    def _default_human_render_camera_configs(self):
+        pose = sapien_utils.look_at(world(1.1, 0.7, 0.6), world(0.45, -0.05, 0.05))
+        return CameraConfig("render_camera", pose, 512, 512, fov=1.0, near=0.01, far=10)
+
+
+def _footprint(tool: Tool, points: int = 48) -> np.ndarray:
+    """The tool's convex footprint on the table (xy, relative to its CoM), ``points`` vertices."""
+    from scipy.spatial import ConvexHull
+
+    xy = np.vstack([part[:, :2] for part in tool.collision_parts])
+    hull = xy[ConvexHull(xy).vertices]
+    idx = np.linspace(0, len(hull), points, endpoint=False).astype(int)
+    return hull[idx].astype(np.float32)
+
+
+def _quat_z(yaw: torch.Tensor) -> torch.Tensor:
+    """Quaternions (wxyz) of rotations about world z."""
+    half = yaw / 2
+    zeros = torch.zeros_like(half)
+    return torch.stack([torch.cos(half), zeros, zeros, torch.sin(half)], -1)
+
+
+def _quat_mul(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
+    aw, ax, ay, az = a.unbind(-1)
+    bw, bx, by, bz = b.unbind(-1)
+    return torch.stack(
+        [aw * bw - ax * bx - ay * by - az * bz, aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx, aw * bz + ax * by - ay * bx + az * bw],
+        -1,
+    )
