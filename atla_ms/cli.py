@@ -60,6 +60,46 @@ def _tools_generate(args) -> int:
     return 0
 
 
+# --- tasks ------------------------------------------------------------------------------------
+
+
+def _tasks_list(args) -> int:
+    from atla_ms.tasks import TASKS
+
+    print(f"{'task':<8}{'environment':<16}{'action':<22}{'horizon':>8}  {'tool kg':>7}  views")
+    for name, (env_id, spec) in TASKS.items():
+        action = f"{len(spec.axes)}-D ({','.join(spec.axes)})"
+        print(f"{name:<8}{env_id:<16}{action:<22}{spec.horizon:>8}  {spec.tool_mass:>7g}  {' + '.join(spec.views)}")
+    return 0
+
+
+def _print_episode(result) -> None:
+    print(
+        f"{result.task} with {result.tool} ({result.policy} policy): return {result.episode_return:.3f} over {result.steps} steps, "
+        f"normalised return {result.normalized_return:.3f}, final normalised reward {result.final_normalized_reward:.3f}, success {result.success}"
+    )
+    for label, path in (("video", result.video), ("image", result.image)):
+        if path is not None:
+            print(f"{label}: {path}")
+
+
+def _tasks_demo(args) -> int:
+    from atla_ms.tasks.demo import run_episode
+
+    image = args.image or (args.video.with_suffix(".png") if args.video else None)
+    _print_episode(run_episode(args.task, args.tool, policy=args.policy, seed=args.seed, video=args.video, image=image))
+    return 0
+
+
+def _quickstart(args) -> int:
+    from atla_ms.tasks.demo import run_episode
+
+    out = Path(args.run_dir)
+    print(f"quickstart: one scripted pushing episode with the {args.tool} (a test tool), recorded under {out}/")
+    _print_episode(run_episode("push", args.tool, policy="scripted", seed=args.seed, video=out / f"push_{args.tool}.mp4", image=out / f"push_{args.tool}.png"))
+    return 0
+
+
 def _doctor(args) -> int:
     from atla_ms import doctor
 
@@ -101,6 +141,25 @@ def build_parser() -> argparse.ArgumentParser:
     p = tool_cmds.add_parser("generate", help="regenerate the built-in library under assets/tools (developers)")
     p.add_argument("names", nargs="*", help="only these tools")
     p.set_defaults(handler=_tools_generate)
+
+    tasks = groups.add_parser("tasks", help="the four ManiSkill tool tasks: list, demo episodes")
+    task_cmds = tasks.add_subparsers(dest="command", required=True, metavar="ACTION")
+    p = task_cmds.add_parser("list", help="the tasks with their action dims, horizons and views")
+    p.set_defaults(handler=_tasks_list)
+    p = task_cmds.add_parser("demo", help="record one episode with a scripted or random policy")
+    p.add_argument("--task", required=True, choices=("push", "lift", "sweep", "hammer"))
+    p.add_argument("--tool", required=True)
+    p.add_argument("--policy", choices=("scripted", "random"), default="scripted")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--video", type=Path, help="write an MP4 of the episode here")
+    p.add_argument("--image", type=Path, help="write the last frame as PNG here (default: beside the video)")
+    p.set_defaults(handler=_tasks_demo)
+
+    p = groups.add_parser("quickstart", help="the main job on embedded defaults (see README)")
+    p.add_argument("--run-dir", default="runs/quickstart")
+    p.add_argument("--tool", default="hammer")
+    p.add_argument("--seed", type=int, default=0)
+    p.set_defaults(handler=_quickstart)
 
     p = groups.add_parser("doctor", help="print versions and check that SAPIEN can render here")
     p.add_argument("--quiet", action="store_true", help="print one line unless something is wrong")

@@ -251,8 +251,9 @@ class ToolTaskEnv(BaseEnv):
         delta = torch.zeros(self.num_envs, 6, device=self.device)
         for column, axis in enumerate(self.task_spec.axes):
             delta[:, AXES[axis]] = velocity[:, column] / CONTROL_FREQ
-        # ManiSkill 3.0.1 turns the hand the wrong way for a positive rz: flip it here.
-        delta[:, 5] = -delta[:, 5]
+        # Measured: with the target-delta controller in the root-aligned body frame a positive
+        # rz turns the hand counter-clockwise seen from above, as the action's yaw means; no
+        # sign flip is needed here (tests/test_tasks.py checks the direction).
         gripper = torch.where(self._update_gripper(), -1.0, 1.0)[:, None]
         super()._step_action(torch.cat([delta, gripper], 1))
         return a

@@ -1,0 +1,284 @@
+"""Scripted, privileged policies: proof that each task is solvable with these dynamics, and a
+source of demonstrations.
+
+They read the simulator state (tool pose, the tool's mesh, the task objects) that a learned
+policy never sees, and command the same normalised velocity actions a policy would. They are
+written for one environment (``num_envs == 1``), the CPU backend's case.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import trimesh
+
+from atla_ms.tasks.base import CONTROL_FREQ, ToolTaskEnv
+from atla_ms.tools import Tool
+
+#: The fingertips sit this far below the TCP (measured on ManiSkill's Panda).
+FINGERTIP_BELOW_TCP = 0.0095
+GRIPPER_OPENING = 0.075
+
+
+@dataclass(frozen=True)
+class Grasp:
+    """Where to grasp a tool, in the tool's frame (origin at its centre of mass)."""
+
+    x: float
+    y: float
+    z: float
+    width: float
+
+
+def find_grasp(tool: Tool, max_width: float = GRIPPER_OPENING - 0.01, prefer_x: float = 0.0) -> Grasp | None:
+    """The slice across the tool's long axis nearest ``prefer_x`` that fits between the fingers."""
+    mesh = trimesh.load(str(tool.visual_path), force="mesh", process=False)
+    best = None
+    lo, hi = mesh.bounds[:, 0]
+    for x in np.arange(lo + 0.01, hi - 0.01, 0.005):
+        section = mesh.section(plane_origin=[x, 0, 0], plane_normal=[1, 0, 0])
+        if section is None:
+            continue
+        pts = section.vertices
+        width = float(np.ptp(pts[:, 1]))
+        if width > max_width:
+            continue
+        candidate = Grasp(float(x), float(pts[:, 1].mean()), float((pts[:, 2].min() + pts[:, 2].max()) / 2), width)
+        if best is None or abs(x - prefer_x) < abs(best.x - prefer_x):
+            best = candidate
+    return best
+
+
+def _yaw_of(q: np.ndarray) -> float:
+    """Yaw of a body's x axis (wxyz quaternion)."""
+    w, x, y, z = q
+    return math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+
+
+def _wrap_half_turn(angle: float) -> float:
+    """An angle wrapped to [-pi/2, pi/2): the gripper is symmetric under a half turn."""
+    return (angle + math.pi / 2) % math.pi - math.pi / 2
+
+
+def _wrap(angle: float) -> float:
+    return (angle + math.pi) % (2 * math.pi) - math.pi
+
+
+class ScriptedPolicy:
+    """Base: turns desired hand motions into the task's normalised action."""
+
+    def __init__(self, env: ToolTaskEnv):
+        self.env = env
+        self.spec = env.task_spec
+        self.low = np.array(self.spec.low)
+        self.high = np.array(self.spec.high)
+
+    def reset(self) -> None:
+        self.phase = 0
+        self.steps_in_phase = 0
+
+    # state read-outs
+    def tcp(self) -> np.ndarray:
+        return self.env.agent.tcp.pose.p[0].cpu().numpy().astype(np.float64)
+
+    def hand_yaw(self) -> float:
+        # The TCP is turned half a turn about x (fingers down), so its x axis gives the yaw.
+        return _yaw_of(self.env.agent.tcp.pose.q[0].cpu().numpy())
+
+    def controller_target(self) -> tuple[np.ndarray, float]:
+        """Where the end-effector controller is driving the hand (it leads the actual pose).
+
+        Deltas are added to this target, not to the measured pose: steering from the measured
+        pose would add the lag again every step and oscillate.
+        """
+        target = self.env.agent.controller.controllers["arm"]._target_pose
+        base = self.env.agent.robot.pose.p[0].cpu().numpy()
+        return target.p[0].cpu().numpy().astype(np.float64) + base, _yaw_of(target.q[0].cpu().numpy())
+
+    def tool_pose(self) -> tuple[np.ndarray, float]:
+        pose = self.env.tool.pose
+        return pose.p[0].cpu().numpy().astype(np.float64), _yaw_of(pose.q[0].cpu().numpy())
+
+    def held(self) -> bool:
+        return bool(self.env.agent.is_grasping(self.env.tool)[0])
+
+    def command(self, velocity: dict[str, float]) -> np.ndarray:
+        """Normalised action for desired velocities (m/s, rad/s), clipped to the task's ranges."""
+        v = np.array([velocity.get(axis, 0.0) for axis in self.spec.axes])
+        v = np.clip(v, self.low, self.high)
+        return (2 * (v - self.low) / (self.high - self.low) - 1).astype(np.float32)
+
+    def move_to(self, target: np.ndarray, yaw: float | None = None, gain: float = 1.0) -> np.ndarray:
+        current, current_yaw = self.controller_target()
+        delta = (target - current) * CONTROL_FREQ * gain
+        velocity = {"vx": delta[0], "vy": delta[1], "vz": delta[2]}
+        if yaw is not None:
+            velocity["yaw"] = _wrap_half_turn(yaw - current_yaw) * CONTROL_FREQ
+        return self.command(velocity)
+
+    def act(self) -> np.ndarray:
+        raise NotImplementedError
+
+
+class PushPolicy(ScriptedPolicy):
+    """Put the closed fingers behind the tool's centre of mass and push it along the line to the target."""
+
+    def reset(self) -> None:
+        super().reset()
+        tool = self.env.tools[self.env.current_tools[0]]
+        from atla_ms.tasks.base import _footprint
+
+        self.footprint = _footprint(tool).astype(np.float64)
+
+    def act(self) -> np.ndarray:
+        com, yaw = self.tool_pose()
+        target = self.env.target.pose.p[0].cpu().numpy()[:2]
+        to_target = target - com[:2]
+        distance = np.linalg.norm(to_target)
+        if distance < 0.005:
+            return self.command({})
+        direction = to_target / distance
+        c, s = math.cos(yaw), math.sin(yaw)
+        footprint = self.footprint @ np.array([[c, s], [-s, c]])
+        reach = float(np.max(footprint @ -direction))  # tool boundary behind the CoM
+        hand = self.tcp()[:2]
+        steer_from = self.controller_target()[0][:2]
+        behind = float((com[:2] - hand) @ direction)
+        lateral = (com[:2] - hand) - behind * direction
+        if behind < 0.0 or np.linalg.norm(lateral) > 0.03:
+            # Not lined up behind the CoM: go to the approach point behind the tool's outline.
+            approach = com[:2] - direction * (reach + 0.03)
+            delta = approach - steer_from
+        else:
+            # Lined up: push through the CoM, correcting sideways drift.
+            delta = hand - steer_from + direction * min(0.6 * distance, 0.035) + lateral * 1.5
+        v = delta * CONTROL_FREQ
+        return self.command({"vx": v[0], "vy": v[1]})
+
+
+class GraspingPolicy(ScriptedPolicy):
+    """Shared by lift, sweep and hammer: hover over a graspable slice, descend, close, lift."""
+
+    hover = 0.10
+
+    def reset(self) -> None:
+        super().reset()
+        tool = self.env.tools[self.env.current_tools[0]]
+        self.grasp = find_grasp(tool)
+
+    def grasp_point(self) -> tuple[np.ndarray, float]:
+        com, yaw = self.tool_pose()
+        c, s = math.cos(yaw), math.sin(yaw)
+        g = self.grasp
+        world = com + np.array([c * g.x - s * g.y, s * g.x + c * g.y, 0.0])
+        world[2] = np.clip(g.z + com[2], FINGERTIP_BELOW_TCP + 0.003, 0.01 + FINGERTIP_BELOW_TCP - 0.001)
+        return world, yaw
+
+    def grasp_step(self) -> np.ndarray | None:
+        """One step of the grasp; None once the tool is held."""
+        point, yaw = self.grasp_point()
+        tcp = self.tcp()
+        if self.phase == 0:  # hover above the slice, turned across it
+            above = point + np.array([0, 0, self.hover])
+            if np.linalg.norm(tcp[:2] - point[:2]) < 0.01 and abs(_wrap_half_turn(yaw - self.hand_yaw())) < 0.1:
+                self.phase = 1
+            return self.move_to(above if tcp[2] > point[2] + 0.05 else np.r_[point[:2], tcp[2] + 0.04], yaw)
+        if self.phase == 1:  # descend: the height heuristic closes the gripper near the table
+            if self.env._gripper_closed[0]:
+                self.phase, self.steps_in_phase = 2, 0
+            return self.move_to(point - np.array([0, 0, 0.004]), yaw)
+        if self.phase == 2:  # let the fingers close
+            self.steps_in_phase += 1
+            if self.steps_in_phase >= 2:
+                self.phase = 3
+            return self.command({})
+        return None
+
+
+class LiftPolicy(GraspingPolicy):
+    def act(self) -> np.ndarray:
+        if self.grasp is None:
+            return self.command({})
+        action = self.grasp_step()
+        if action is not None:
+            return action
+        com, _ = self.tool_pose()
+        rise = 0.10 - com[2] + 0.01
+        return self.command({"vz": rise * CONTROL_FREQ})
+
+
+class SweepPolicy(GraspingPolicy):
+    """Grasp, lift a little, bring the tool's long side behind the cylinder (+y), sweep to -y."""
+
+    def act(self) -> np.ndarray:
+        if self.grasp is None:
+            return self.command({})
+        action = self.grasp_step()
+        if action is not None:
+            return action
+        from atla_ms.tasks.sweep import CYLINDER_RADIUS, TARGET_Y
+
+        cylinder = self.env.cylinder.pose.p[0].cpu().numpy()
+        com, yaw = self.tool_pose()
+        tcp = self.tcp()
+        offset = com[:2] - tcp[:2]  # where the held tool's CoM sits relative to the hand
+        if self.phase == 3:  # lift clear, turn the long axis along x
+            self.steps_in_phase += 1
+            target = np.r_[tcp[:2], 0.06]
+            if tcp[2] > 0.05 and abs(_wrap_half_turn(0.0 - yaw)) < 0.15:
+                self.phase = 4
+            return self.move_to(target, self.hand_yaw() + _wrap_half_turn(0.0 - yaw))
+        if self.phase == 4:  # place the tool's body on the +y side of the cylinder
+            goal_com = np.array([cylinder[0], cylinder[1] + CYLINDER_RADIUS + 0.04])
+            hand_goal = np.r_[goal_com - offset, 0.025]
+            if np.linalg.norm(tcp[:2] - hand_goal[:2]) < 0.015:
+                self.phase = 5
+            return self.move_to(hand_goal if abs(tcp[0] - hand_goal[0]) < 0.03 else np.r_[hand_goal[:2], 0.06], self.hand_yaw() + _wrap_half_turn(0.0 - yaw))
+        # sweep: drive the tool through the cylinder toward the target line
+        goal_y = TARGET_Y + ((com[1] - cylinder[1]) if cylinder[1] > TARGET_Y else 0.0) - 0.02
+        return self.move_to(np.array([cylinder[0] - offset[0], goal_y - offset[1], 0.025]), self.hand_yaw() + _wrap_half_turn(0.0 - yaw))
+
+
+class HammerPolicy(GraspingPolicy):
+    """Grasp, lift to the nail's height, line the tool's side up with the nail head, strike in -y."""
+
+    def act(self) -> np.ndarray:
+        if self.grasp is None:
+            return self.command({})
+        action = self.grasp_step()
+        if action is not None:
+            return action
+        from atla_ms.tasks.hammer import HEAD_THICKNESS, SHAFT_LENGTH
+
+        tip = self.env._nail_tip()[0].cpu().numpy()
+        head = tip + np.array([0.0, SHAFT_LENGTH + HEAD_THICKNESS, 0.0])
+        com, yaw = self.tool_pose()
+        tcp = self.tcp()
+        offset = com - tcp
+        turn = self.hand_yaw() + _wrap_half_turn(0.0 - yaw)
+        if self.phase == 3:  # lift well clear of the block
+            if tcp[2] > head[2] + 0.09:
+                self.phase = 4
+            return self.move_to(np.r_[tcp[:2], head[2] + 0.12], turn)
+        if self.phase == 4:  # over the point in front of the nail head
+            goal = np.r_[head[0] - offset[0], head[1] + 0.06 - offset[1], head[2] + 0.12]
+            if np.linalg.norm(tcp[:2] - goal[:2]) < 0.015:
+                self.phase = 5
+            return self.move_to(goal, turn)
+        if self.phase == 5:  # down to the nail's height
+            goal = np.r_[head[0] - offset[0], head[1] + 0.06 - offset[1], head[2] - offset[2]]
+            if abs(com[2] - head[2]) < 0.01:
+                self.phase = 6
+            return self.move_to(goal, turn)
+        # strike: drive the tool through the nail head
+        goal = np.r_[head[0] - offset[0], head[1] - 0.05 - offset[1], head[2] - offset[2]]
+        return self.move_to(goal, turn, gain=2.0)
+
+
+POLICIES = {"push": PushPolicy, "lift": LiftPolicy, "sweep": SweepPolicy, "hammer": HammerPolicy}
+
+
+def scripted_policy(task: str, env: ToolTaskEnv) -> ScriptedPolicy:
+    return POLICIES[task](env)
