@@ -15,6 +15,8 @@ from mani_skill.agents.registration import register_agent
 from mani_skill.agents.robots.panda.panda import Panda
 
 CONTROL_MODE = "pd_ee_target_delta_pose_raw"
+#: The fingertips reach this far below the TCP (the pads' centre); measured on the Panda model.
+FINGERTIP_BELOW_TCP = 0.0095
 
 
 @register_agent()

@@ -26,7 +26,7 @@ from mani_skill.utils.scene_builder.table import TableSceneBuilder
 from mani_skill.utils.structs import Actor, Pose
 from mani_skill.utils.structs.types import GPUMemoryConfig, SimConfig
 
-from atla_ms.tasks.agent import CONTROL_MODE, ToolPanda
+from atla_ms.tasks.agent import CONTROL_MODE, FINGERTIP_BELOW_TCP, ToolPanda
 from atla_ms.tools import Tool, ToolError, get_tool, tool_names
 from atla_ms.tools.loader import build_tool
 
@@ -66,7 +66,9 @@ class TaskSpec:
     gripper: str = "auto"
     """``closed``: held closed (push); ``auto``: the paper's height heuristic."""
     close_below: float = 0.01
+    """The gripper closes once the fingertips are lower than this (m above the table)."""
     open_above: float = 0.05
+    """... and re-opens above this when it holds nothing."""
     max_tool_size: float = 0.42
     success_fraction: float = 0.9
     """Success once the main distance has closed by this fraction of its start value."""
@@ -262,7 +264,7 @@ class ToolTaskEnv(BaseEnv):
         """The paper's height heuristic: close low, re-open high unless something is held."""
         if self.task_spec.gripper == "closed":
             return torch.ones(self.num_envs, dtype=torch.bool, device=self.device)
-        z = self.agent.tcp.pose.p[:, 2]
+        z = self.agent.tcp.pose.p[:, 2] - FINGERTIP_BELOW_TCP  # fingertip height
         held = self.agent.is_grasping(self.tool)
         closed = self._gripper_closed | (z < self.task_spec.close_below)
         closed = closed & ~((z > self.task_spec.open_above) & ~held)
@@ -324,6 +326,35 @@ class ToolTaskEnv(BaseEnv):
     def compute_normalized_dense_reward(self, obs, action, info):
         return self.compute_dense_reward(obs, action, info) / self.task_spec.max_reward
 
+    # --- state -------------------------------------------------------------------------------
+    # ManiSkill's flat set_state restores only the simulator; the end-effector controller's
+    # target, the gripper heuristic and the reward references are state too, so that an
+    # episode replays exactly from a saved state.
+
+    def get_state_dict(self):
+        state = super().get_state_dict()
+        state["task"] = {
+            "gripper_closed": self._gripper_closed.float()[:, None],
+            "needs_reference": self._needs_reference.float()[:, None],
+            "reference": self._reference.clone(),
+        }
+        return state
+
+    def set_state_dict(self, state: dict, env_idx: torch.Tensor = None):
+        super().set_state_dict(state, env_idx)
+        if "controller" in state:
+            self.agent.set_controller_state(state["controller"])
+        task = state.get("task")
+        if task is not None:
+            idx = slice(None) if env_idx is None else env_idx
+            self._gripper_closed[idx] = task["gripper_closed"][:, 0] > 0.5
+            self._needs_reference[idx] = task["needs_reference"][:, 0] > 0.5
+            self._reference[idx] = task["reference"]
+
+    def set_state(self, state, env_idx: torch.Tensor = None):
+        state = common.to_tensor(state, device=self.device)
+        self.set_state_dict(_unflatten_like(self.get_state_dict(), state), env_idx)
+
     # --- observations ------------------------------------------------------------------------
 
     def _get_obs_extra(self, info: dict):
@@ -360,6 +391,26 @@ class ToolTaskEnv(BaseEnv):
     def _default_human_render_camera_configs(self):
         pose = sapien_utils.look_at(world(1.1, 0.7, 0.6), world(0.45, -0.05, 0.05))
         return CameraConfig("render_camera", pose, 512, 512, fov=1.0, near=0.01, far=10)
+
+
+def _unflatten_like(template: dict, flat: torch.Tensor, start: int = 0):
+    """Inverse of ManiSkill's ``flatten_state_dict`` for a state dict shaped like ``template``."""
+
+    def walk(node: dict, offset: int) -> tuple[dict, int]:
+        out = {}
+        for key, value in node.items():
+            if isinstance(value, dict):
+                out[key], offset = walk(value, offset)
+                continue
+            width = 1 if value.ndim == 1 else value.shape[-1]
+            out[key] = flat[:, offset : offset + width]
+            offset += width
+        return out, offset
+
+    result, end = walk(template, start)
+    if end != flat.shape[-1]:
+        raise ValueError(f"state vector has {flat.shape[-1]} entries; this environment's state has {end}")
+    return result
 
 
 def _footprint(tool: Tool, points: int = 48) -> np.ndarray:

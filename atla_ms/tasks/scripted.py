@@ -14,11 +14,10 @@ from dataclasses import dataclass
 import numpy as np
 import trimesh
 
+from atla_ms.tasks.agent import FINGERTIP_BELOW_TCP
 from atla_ms.tasks.base import CONTROL_FREQ, ToolTaskEnv
 from atla_ms.tools import Tool
 
-#: The fingertips sit this far below the TCP (measured on ManiSkill's Panda).
-FINGERTIP_BELOW_TCP = 0.0095
 GRIPPER_OPENING = 0.075
 
 
@@ -173,7 +172,7 @@ class GraspingPolicy(ScriptedPolicy):
         c, s = math.cos(yaw), math.sin(yaw)
         g = self.grasp
         world = com + np.array([c * g.x - s * g.y, s * g.x + c * g.y, 0.0])
-        world[2] = np.clip(g.z + com[2], FINGERTIP_BELOW_TCP + 0.003, 0.01 + FINGERTIP_BELOW_TCP - 0.001)
+        world[2] = np.clip(g.z + com[2], FINGERTIP_BELOW_TCP + 0.003, self.spec.close_below + FINGERTIP_BELOW_TCP - 0.001)
         return world, yaw
 
     def grasp_step(self) -> np.ndarray | None:

@@ -1,0 +1,236 @@
+"""The four ManiSkill tool tasks: API, spaces, horizons, determinism, state round trip,
+reward bounds, every tool in every task, the scripted policies and bad input."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+import trimesh
+
+from atla_ms.tasks import TASKS
+from atla_ms.tools import ToolError, tool_names
+
+TRAIN_TOOLS = ["hammer", "axe"]
+
+
+def make(task: str, obs_mode: str = "state", **kwargs):
+    env_id, _ = TASKS[task]
+    kwargs.setdefault("tools", TRAIN_TOOLS)
+    return gym.make(f"atla_ms.tasks:{env_id}", obs_mode=obs_mode, **kwargs)
+
+
+@pytest.fixture(scope="module", params=list(TASKS))
+def state_env(request):
+    env = make(request.param)
+    yield request.param, env
+    env.close()
+
+
+def _rollout(env, seed: int, steps: int):
+    obs, _ = env.reset(seed=seed)
+    env.action_space.seed(seed)
+    observations, rewards = [obs.clone()], []
+    for _ in range(steps):
+        obs, reward, *_ = env.step(env.action_space.sample())
+        observations.append(obs.clone())
+        rewards.append(float(reward))
+    return torch.cat(observations), np.array(rewards)
+
+
+def test_spaces_horizon_and_reward_bounds(state_env):
+    task, env = state_env
+    _, spec = TASKS[task]
+    obs, info = env.reset(seed=1)
+    assert env.action_space.shape == (len(spec.axes),)
+    assert obs.shape == (1, env.observation_space.shape[-1])
+    assert info["tool"] in TRAIN_TOOLS
+    env.action_space.seed(1)
+    for step in range(1, spec.horizon + 1):
+        obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+        assert torch.isfinite(obs).all()
+        assert 0.0 <= float(reward) <= spec.max_reward + 1e-6
+        normalized = float(env.unwrapped.compute_normalized_dense_reward(None, None, info)[0])
+        assert 0.0 <= normalized <= 1.0 + 1e-6
+        if bool(terminated):
+            break
+        assert bool(truncated) == (step == spec.horizon)
+    for key in spec.reward_weights:
+        assert f"dist_{key}" in info and "success" in info
+
+
+def test_same_seed_same_episode(state_env):
+    _, env = state_env
+    obs_a, rew_a = _rollout(env, seed=7, steps=6)
+    obs_b, rew_b = _rollout(env, seed=7, steps=6)
+    obs_c, _ = _rollout(env, seed=8, steps=6)
+    assert torch.equal(obs_a, obs_b) and np.array_equal(rew_a, rew_b)
+    assert not torch.equal(obs_a[0], obs_c[0]), "another seed gives another start"
+
+
+def test_state_round_trip(state_env):
+    _, env = state_env
+    unwrapped = env.unwrapped
+    env.reset(seed=3)
+    env.action_space.seed(3)
+    for _ in range(3):
+        env.step(env.action_space.sample())
+    state = unwrapped.get_state()
+    actions = [env.action_space.sample() for _ in range(3)]
+    after = [env.step(a)[0].clone() for a in actions]
+    unwrapped.set_state(state)
+    replay = [env.step(a)[0].clone() for a in actions]
+    for a, b in zip(after, replay):
+        # PhysX keeps contact caches outside the state: allow solver-level differences.
+        assert torch.allclose(a, b, atol=2e-3), float((a - b).abs().max())
+
+
+def test_tool_switch_reconfigures_only_when_needed(state_env):
+    _, env = state_env
+    _, info = env.reset(seed=0, options={"tool": "axe"})
+    assert info["tool"] == "axe"
+    _, info = env.reset(seed=0, options={"tool": "hammer"})
+    assert info["reconfigure"] and info["tool"] == "hammer"
+    _, info = env.reset(seed=1)
+    assert not info["reconfigure"] and info["tool"] == "hammer"
+    _, info = env.reset(seed=1, options={"tool": "hammer"})
+    assert not info["reconfigure"]
+
+
+@pytest.mark.parametrize("task", list(TASKS))
+def test_every_tool_loads_and_stays_on_the_table(task):
+    env = make(task, tools=tool_names())
+    try:
+        for name in tool_names():
+            _, info = env.reset(seed=0, options={"tool": name})
+            assert info["tool"] == name
+            rest = env.unwrapped.tools[name].rest_height
+            for _ in range(2):
+                env.step(np.zeros(env.action_space.shape, np.float32))
+            z = float(env.unwrapped.tool.pose.p[0, 2])
+            assert 0.0 < z < rest + 0.03, f"{name} in {task}: tool at z={z:.3f} (rest {rest:.3f})"
+    finally:
+        env.close()
+
+
+def test_positive_yaw_turns_the_hand_counter_clockwise():
+    from atla_ms.tasks.scripted import _yaw_of
+
+    env = make("lift")
+    try:
+        env.reset(seed=0)
+        hand = env.unwrapped.agent.tcp
+        before = _yaw_of(hand.pose.q[0].numpy())
+        for _ in range(2):
+            env.step(np.array([0.0, 0.0, 0.0, 1.0], np.float32))
+        after = _yaw_of(hand.pose.q[0].numpy())
+        turned = (after - before + np.pi) % (2 * np.pi) - np.pi
+        assert turned == pytest.approx(2 * np.pi / 4 / 5, abs=0.08)
+    finally:
+        env.close()
+
+
+def test_push_keeps_the_gripper_closed_and_lift_closes_it_near_the_table():
+    push = make("push")
+    try:
+        push.reset(seed=0)
+        _, _, _, _, info = push.step(np.zeros(3, np.float32))
+        assert bool(info["gripper_closed"][0])
+    finally:
+        push.close()
+    lift = make("lift", tools=["fork"])  # 4 mm thin: the fingertips reach the table over it
+    try:
+        lift.reset(seed=0)
+        _, _, _, _, info = lift.step(np.zeros(4, np.float32))
+        assert not bool(info["gripper_closed"][0])
+        for _ in range(17):  # straight down at full speed, 2 cm per step from 30 cm, until it lands
+            _, _, _, _, info = lift.step(np.array([0.0, 0.0, -1.0, 0.0], np.float32))
+        assert bool(info["gripper_closed"][0])
+        for _ in range(4):  # up again with nothing held: re-opens above 5 cm
+            _, _, _, _, info = lift.step(np.array([0.0, 0.0, 1.0, 0.0], np.float32))
+        held = bool(info["is_grasped"][0])
+        assert bool(info["gripper_closed"][0]) == held
+    finally:
+        lift.close()
+
+
+@pytest.mark.parametrize("task", list(TASKS))
+def test_rgb_observations_have_the_papers_views(task):
+    env = make(task, obs_mode="rgb", tools=["hammer"])
+    try:
+        obs, _ = env.reset(seed=0)
+        views = TASKS[task][1].views
+        assert set(obs["sensor_data"]) == set(views)
+        for view in views:
+            rgb = obs["sensor_data"][view]["rgb"]
+            assert rgb.shape == (1, 128, 128, 3) and rgb.dtype == torch.uint8
+            assert rgb.float().std() > 5, f"{view} view is blank"
+        obs, *_ = env.step(env.action_space.sample())
+        assert obs["sensor_data"][views[0]]["rgb"].shape == (1, 128, 128, 3)
+        assert "tool_pose" not in obs["extra"], "rgb observations carry no privileged tool state"
+    finally:
+        env.close()
+
+
+def test_gym_make_in_a_fresh_interpreter():
+    code = "import gymnasium as gym; env = gym.make('atla_ms.tasks:ToolHammer-v1', tools=['hammer']); obs, info = env.reset(seed=0); print(info['tool'], tuple(env.action_space.shape))"
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip().splitlines()[-1] == "hammer (4,)"
+
+
+def test_scripted_push_and_lift_solve_the_tools_they_handle():
+    """The scripted policies prove the tasks solvable; see docs/tasks.md for per-tool figures."""
+    from atla_ms.tasks.demo import run_episode
+
+    push = [run_episode("push", name, progress=False) for name in ("knife", "wrench", "spatula")]
+    assert np.mean([r.final_normalized_reward for r in push]) >= 0.6
+    lift = [run_episode("lift", name, progress=False) for name in ("knife", "wrench", "screwdriver")]
+    assert np.mean([r.final_normalized_reward for r in lift]) >= 0.8
+
+
+# --- bad input ---------------------------------------------------------------------------------
+
+
+def test_unknown_tool_name_is_one_clear_error():
+    with pytest.raises(ToolError, match="unknown tool 'lightsaber'"):
+        make("push", tools=["lightsaber"])
+    env = make("push")
+    try:
+        with pytest.raises(ToolError, match="unknown tool 'lightsaber'"):
+            env.reset(options={"tool": "lightsaber"})
+    finally:
+        env.close()
+
+
+def test_unknown_reset_option_is_one_clear_error():
+    env = make("lift")
+    try:
+        with pytest.raises(ValueError, match="unknown reset option.*'tol'"):
+            env.reset(options={"tol": "hammer"})
+        with pytest.raises(ValueError, match=r"action has shape \(1, 3\)"):
+            env.step(np.zeros(3, np.float32))
+        with pytest.raises(ValueError, match="NaN"):
+            env.step(np.full(4, np.nan, np.float32))
+    finally:
+        env.close()
+
+
+def test_tool_too_large_for_the_task(tmp_path, monkeypatch):
+    from atla_ms.tools.importer import import_mesh
+
+    monkeypatch.setenv("ATLA_MS_TOOLS_DIR", str(tmp_path))
+    src = tmp_path / "pole.stl"
+    trimesh.creation.box(extents=[0.6, 0.03, 0.03]).export(src)
+    import_mesh(src, "long-pole")
+    with pytest.raises(ToolError, match="'long-pole' is 0.60 m long"):
+        make("sweep", tools=["long-pole"])
+
+
+def test_wrong_control_mode_is_refused():
+    with pytest.raises(ValueError, match="control_mode must be"):
+        make("push", control_mode="pd_joint_pos")
