@@ -150,7 +150,7 @@ def test_push_keeps_the_gripper_closed_and_lift_closes_it_near_the_table():
         for _ in range(17):  # straight down at full speed, 2 cm per step from 30 cm, until it lands
             _, _, _, _, info = lift.step(np.array([0.0, 0.0, -1.0, 0.0], np.float32))
         assert bool(info["gripper_closed"][0])
-        for _ in range(6):  # up again with nothing held: re-opens above 5 cm
+        for _ in range(8):  # up again (the target first climbs back from below the table): re-opens above 5 cm
             _, _, _, _, info = lift.step(np.array([0.0, 0.0, 1.0, 0.0], np.float32))
         held = bool(info["is_grasped"][0])
         assert bool(info["gripper_closed"][0]) == held
