@@ -44,11 +44,25 @@ def _tools_show(args) -> int:
 
 
 def _tools_import(args) -> int:
+    from atla_ms.language.corpus import add_free_descriptions, user_corpus_dir
     from atla_ms.tools.importer import import_mesh
 
+    texts = list(args.describe or [])
+    if args.describe_file:
+        try:
+            texts += [line for line in args.describe_file.read_text().splitlines() if line.strip()]
+        except OSError as exc:
+            raise UserError(f"cannot read --describe-file {args.describe_file}: {exc.strerror}") from exc
+    if (args.describe is not None or args.describe_file) and not any(t.strip() for t in texts):
+        raise UserError("a --describe text is empty: give a sentence or two about the tool's shape and use")
     tool = import_mesh(args.path, args.name, scale=args.scale, mass=args.mass, split=args.split, tools_dir=args.tools_dir, keep_orientation=args.keep_orientation)
     dims = " x ".join(f"{d * 100:.1f}" for d in tool.dimensions)
     print(f"imported {tool.name} ({dims} cm, {tool.num_convex_parts} convex parts, {tool.mass:g} kg) into {tool.directory}")
+    if texts:
+        path = add_free_descriptions(tool.name, texts, args.corpus_dir or user_corpus_dir())
+        print(f"added {len(texts)} description(s) to {path}")
+    else:
+        print(f"note: {tool.name} has no descriptions yet; language-conditioned methods need some (--describe \"TEXT\")")
     return 0
 
 
@@ -91,12 +105,104 @@ def _tasks_demo(args) -> int:
     return 0
 
 
+def _tasks_scripted(args) -> int:
+    import csv
+
+    from atla_ms.tasks.demo import evaluate_scripted
+    from atla_ms.tools import tool_names
+
+    tools = args.tools.split(",") if args.tools else tool_names(args.split)
+    results = evaluate_scripted(args.task, tools, seeds=args.seeds)
+    print(f"{'tool':<13}{'norm. return':>13}{'final norm. reward':>20}{'success':>9}")
+    for r in results:
+        print(f"{r.tool:<13}{r.normalized_return:>13.3f}{r.final_normalized_reward:>20.3f}{str(r.success):>9}")
+    mean = lambda key: sum(getattr(r, key) for r in results) / len(results)  # noqa: E731
+    print(f"{'mean':<13}{mean('normalized_return'):>13.3f}{mean('final_normalized_reward'):>20.3f}{mean('success'):>9.2f}")
+    if args.csv:
+        args.csv.parent.mkdir(parents=True, exist_ok=True)
+        with open(args.csv, "w", newline="") as f:
+            writer = csv.writer(f)
+            writer.writerow(["task", "tool", "normalized_return", "final_normalized_reward", "success"])
+            writer.writerows([r.task, r.tool, f"{r.normalized_return:.4f}", f"{r.final_normalized_reward:.4f}", int(r.success)] for r in results)
+        print(f"wrote {args.csv}")
+    return 0
+
+
 def _quickstart(args) -> int:
     from atla_ms.tasks.demo import run_episode
 
     out = Path(args.run_dir)
     print(f"quickstart: one scripted pushing episode with the {args.tool} (a test tool), recorded under {out}/")
     _print_episode(run_episode("push", args.tool, policy="scripted", seed=args.seed, video=out / f"push_{args.tool}.mp4", image=out / f"push_{args.tool}.png"))
+    return 0
+
+
+# --- language ---------------------------------------------------------------------------------
+
+
+def _corpus(args):
+    from atla_ms.language.corpus import Corpus
+
+    return Corpus.load(user_dir=args.corpus_dir)
+
+
+def _language_embed(args):
+    from atla_ms.language.embeddings import cache_path, embed_corpus
+    from atla_ms.language.encoder import TextEncoder
+
+    corpus = _corpus(args)
+    encoder = TextEncoder(args.encoder, pooling=args.pooling)
+    path = cache_path(corpus, encoder.key, args.cache_dir)
+    hit = path.exists()
+    table = embed_corpus(corpus, encoder, cache_dir=args.cache_dir, batch_size=args.batch_size)
+    print(f"{'cache hit' if hit else 'embedded'}: {len(table.ids)} descriptions of {len(set(table.tools))} tools, {table.dim}-d ({encoder.key}) in {path}")
+    return table
+
+
+def _language_embed_cmd(args) -> int:
+    _language_embed(args)
+    return 0
+
+
+def _language_stats(args) -> int:
+    from atla_ms.language.embeddings import cache_path
+    from atla_ms.language.encoder import resolve_spec
+
+    corpus = _corpus(args)
+    spec = resolve_spec(args.encoder, args.pooling)
+    counts = {t: len(corpus.descriptions(t)) for t in corpus.tools()}
+    path = cache_path(corpus, spec.key, args.cache_dir)
+    print(f"tools: {len(counts)}")
+    print(f"descriptions per tool: min {min(counts.values())}, max {max(counts.values())}, total {sum(counts.values())}")
+    print(f"encoder: {spec.model} ({spec.pooling} pooling{', %d layers' % spec.layers if spec.layers else ''}{', projected to %d-d' % spec.project_to if spec.project_to else ''})")
+    print(f"corpus digest: {corpus.digest()}")
+    print(f"cache: {path} ({'present' if path.exists() else 'not built yet: run atla-ms language embed'})")
+    return 0
+
+
+def _language_tsne(args) -> int:
+    from atla_ms.language.tsne import plot_tsne
+    from atla_ms.tools import tool_names
+
+    table = _language_embed(args)
+    out = plot_tsne(table, args.out, per_tool=args.per_tool, test_tools=set(tool_names("test")))
+    print(f"wrote {out}")
+    return 0
+
+
+def _language_describe(args) -> int:
+    from atla_ms.language.corpus import Corpus, add_paragraphs, user_corpus_dir
+    from atla_ms.language.describe import EndpointConfig, generate_paragraphs
+
+    config = EndpointConfig.from_env(args.base_url, args.model, args.api_key, timeout=args.timeout, retries=args.retries)
+    corpus = Corpus.load(user_dir=args.corpus_dir)
+    name = corpus.text(args.tool).name if args.tool in corpus.tools() else (args.name or f"a {args.tool}")
+    features = [f.strip() for f in args.features.split(",") if f.strip()]
+    answers = generate_paragraphs(config, name, features, args.n)
+    target = args.corpus_dir or user_corpus_dir()
+    for feature, paragraphs in answers.items():
+        path = add_paragraphs(args.tool, feature, paragraphs, target, name=name)
+    print(f"added {sum(len(p) for p in answers.values())} paragraph(s) for {args.tool} to {path}")
     return 0
 
 
@@ -135,6 +241,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--mass", type=float, default=0.3, help="real-world mass in kg (tasks may override)")
     p.add_argument("--split", choices=("train", "test"), default="train")
     p.add_argument("--keep-orientation", action="store_true", help="use the file's orientation (z up) instead of its most stable resting pose")
+    p.add_argument("--describe", action="append", metavar="TEXT", help="a description of the tool (repeatable)")
+    p.add_argument("--describe-file", type=Path, help="a text file with one description per line")
+    p.add_argument("--corpus-dir", type=Path, help="user corpus directory (default: $ATLA_MS_CORPUS_DIR or the user data dir)")
     p.add_argument("--tools-dir", type=Path, help=tools_dir_help)
     p.set_defaults(handler=_tools_import)
 
@@ -155,6 +264,49 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--image", type=Path, help="write the last frame as PNG here (default: beside the video)")
     p.set_defaults(handler=_tasks_demo)
 
+    p = task_cmds.add_parser("scripted", help="run the scripted policy over tools and report per-tool returns")
+    p.add_argument("--task", required=True, choices=("push", "lift", "sweep", "hammer"))
+    p.add_argument("--split", choices=("train", "test"), default="train")
+    p.add_argument("--tools", help="comma-separated tool names (default: the whole split)")
+    p.add_argument("--seeds", type=int, default=1)
+    p.add_argument("--csv", type=Path, help="also write the per-episode figures here")
+    p.set_defaults(handler=_tasks_scripted)
+
+    language = groups.add_parser("language", help="descriptions, encoder, embedding cache, t-SNE")
+    lang_cmds = language.add_subparsers(dest="command", required=True, metavar="ACTION")
+
+    def corpus_options(p, encoder: bool = True):
+        p.add_argument("--corpus-dir", type=Path, help="user corpus directory (default: $ATLA_MS_CORPUS_DIR or the user data dir)")
+        if encoder:
+            p.add_argument("--encoder", default="minilm", help="minilm (default, offline), minilm-tiny (offline BERT-Tiny stand-in), bert-base, bert-tiny, or a Hugging Face id / local folder")
+            p.add_argument("--pooling", choices=("mean", "cls"), help="override the encoder's pooling")
+            p.add_argument("--cache-dir", type=Path, help="embedding cache (default: $ATLA_MS_CACHE_DIR/embeddings or the user cache dir)")
+            p.add_argument("--batch-size", type=int, default=64)
+
+    p = lang_cmds.add_parser("embed", help="embed the whole corpus once and cache the table")
+    corpus_options(p)
+    p.set_defaults(handler=_language_embed_cmd)
+    p = lang_cmds.add_parser("stats", help="tools, descriptions per tool, encoder, dimension, cache path")
+    corpus_options(p)
+    p.set_defaults(handler=_language_stats)
+    p = lang_cmds.add_parser("tsne", help="PCA-50 + t-SNE picture of the embeddings, one colour per tool")
+    corpus_options(p)
+    p.add_argument("--out", type=Path, default=Path("tsne.png"))
+    p.add_argument("--per-tool", type=int, default=100, help="descriptions drawn per tool (seeded)")
+    p.set_defaults(handler=_language_tsne)
+    p = lang_cmds.add_parser("describe", help="ask an OpenAI-compatible endpoint for descriptions (the paper's prompt)")
+    p.add_argument("--tool", required=True)
+    p.add_argument("--name", help='how to name the tool in the prompt (default: the corpus\'s, or "a TOOL")')
+    p.add_argument("--n", type=int, default=10, help="answers per feature")
+    p.add_argument("--features", default="shape,geometry,common use,purpose")
+    p.add_argument("--base-url", help="default: $ATLA_MS_LLM_BASE_URL or $OPENAI_BASE_URL")
+    p.add_argument("--model", help="default: $ATLA_MS_LLM_MODEL")
+    p.add_argument("--api-key", help="default: $ATLA_MS_LLM_API_KEY or $OPENAI_API_KEY (never printed)")
+    p.add_argument("--timeout", type=float, default=30.0)
+    p.add_argument("--retries", type=int, default=3)
+    corpus_options(p, encoder=False)
+    p.set_defaults(handler=_language_describe)
+
     p = groups.add_parser("quickstart", help="the main job on embedded defaults (see README)")
     p.add_argument("--run-dir", default="runs/quickstart")
     p.add_argument("--tool", default="hammer")
@@ -169,12 +321,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from atla_ms.language.corpus import LanguageError
     from atla_ms.tools.library import ToolError
 
     args = build_parser().parse_args(argv)
     try:
         return args.handler(args)
-    except (UserError, ToolError, FileExistsError) as exc:
+    except (UserError, ToolError, LanguageError, FileExistsError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
 

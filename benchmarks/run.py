@@ -12,7 +12,7 @@ import importlib
 import os
 import platform
 
-GROUPS = {"tools": "benchmarks.bench_tools"}
+GROUPS = {"tools": "benchmarks.bench_tools", "tasks": "benchmarks.bench_tasks"}
 
 
 def main() -> None:

@@ -91,6 +91,8 @@ class ToolTaskEnv(BaseEnv):
         control_mode = kwargs.setdefault("control_mode", CONTROL_MODE)
         if control_mode != CONTROL_MODE:
             raise ValueError(f"tool tasks take {len(self.task_spec.axes)}-D Cartesian velocity actions; control_mode must be {CONTROL_MODE!r}, not {control_mode!r}")
+        if "render_backend" not in kwargs and not torch.cuda.is_available():
+            kwargs["render_backend"] = "cpu"  # what ManiSkill falls back to anyway, minus its warning
         self._tools_dir = tools_dir
         names = list(tools) if tools is not None else tool_names("train", tools_dir=tools_dir)
         if not names:

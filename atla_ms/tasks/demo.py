@@ -107,3 +107,11 @@ def _write_image(frame: np.ndarray, path: Path) -> None:
     tmp = path.with_name(f".{path.name}.partial{path.suffix}")
     imageio.imwrite(tmp, frame)
     tmp.replace(path)
+
+
+def evaluate_scripted(task: str, tools: list[str], seeds: int = 1, progress: bool = True) -> list[EpisodeResult]:
+    """The scripted policy on each tool and seed: which tools it handles, and how well."""
+    from tqdm import tqdm
+
+    jobs = [(tool, seed) for tool in tools for seed in range(seeds)]
+    return [run_episode(task, tool, seed=seed, progress=False) for tool, seed in tqdm(jobs, desc=f"scripted {task}", unit="episode", disable=not progress)]

@@ -223,25 +223,38 @@ class SweepPolicy(GraspingPolicy):
         com, yaw = self.tool_pose()
         tcp = self.tcp()
         offset = com[:2] - tcp[:2]  # where the held tool's CoM sits relative to the hand
-        if self.phase == 3:  # lift clear, turn the long axis along x
-            self.steps_in_phase += 1
-            target = np.r_[tcp[:2], 0.06]
-            if tcp[2] > 0.05 and abs(_wrap_half_turn(0.0 - yaw)) < 0.15:
+        along_x = self.hand_yaw() + _wrap_half_turn(0.0 - yaw)  # hand yaw that lays the tool along x
+        if self.phase == 3:  # lift clear and turn the tool's long axis along x
+            if tcp[2] > 0.05 and abs(_wrap_half_turn(yaw)) < 0.15:
                 self.phase = 4
-            return self.move_to(target, self.hand_yaw() + _wrap_half_turn(0.0 - yaw))
-        if self.phase == 4:  # place the tool's body on the +y side of the cylinder
-            goal_com = np.array([cylinder[0], cylinder[1] + CYLINDER_RADIUS + 0.04])
-            hand_goal = np.r_[goal_com - offset, 0.025]
-            if np.linalg.norm(tcp[:2] - hand_goal[:2]) < 0.015:
-                self.phase = 5
-            return self.move_to(hand_goal if abs(tcp[0] - hand_goal[0]) < 0.03 else np.r_[hand_goal[:2], 0.06], self.hand_yaw() + _wrap_half_turn(0.0 - yaw))
-        # sweep: drive the tool through the cylinder toward the target line
-        goal_y = TARGET_Y + ((com[1] - cylinder[1]) if cylinder[1] > TARGET_Y else 0.0) - 0.02
-        return self.move_to(np.array([cylinder[0] - offset[0], goal_y - offset[1], 0.025]), self.hand_yaw() + _wrap_half_turn(0.0 - yaw))
+            return self.move_to(np.r_[tcp[:2], 0.06], along_x)
+        if self.phase == 4:  # over the +y side of the cylinder, then down to sweeping height
+            goal = np.r_[np.array([cylinder[0], cylinder[1] + CYLINDER_RADIUS + 0.045]) - offset, 0.06]
+            if np.linalg.norm(tcp[:2] - goal[:2]) < 0.015:
+                goal[2] = 0.025
+                if tcp[2] < 0.035:
+                    self.phase = 5
+            return self.move_to(goal, along_x)
+        # sweep: move -y by what the cylinder still has to go, keeping the tool centred on it
+        remaining = TARGET_Y - cylinder[1]
+        if remaining > -0.004:
+            return self.command({})
+        current, _ = self.controller_target()
+        step = np.array([0.6 * (cylinder[0] - com[0]), max(remaining, -0.04), 0.025 - current[2]])
+        return self.move_to(current + step, along_x)
 
 
 class HammerPolicy(GraspingPolicy):
-    """Grasp, lift to the nail's height, line the tool's side up with the nail head, strike in -y."""
+    """Grasp the tool near its centre of mass, turn its long axis along y so that one end
+    points at the nail, lower that end to the nail's height and drive it through the head.
+    The wide hand then stays half a tool length away from the block."""
+
+    def reset(self) -> None:
+        super().reset()
+        tool = self.env.tools[self.env.current_tools[0]]
+        mesh = trimesh.load(str(tool.visual_path), force="mesh", process=False)
+        (self.x0, _, z0), (self.x1, _, z1) = mesh.bounds
+        self.z_mid = (z0 + z1) / 2
 
     def act(self) -> np.ndarray:
         if self.grasp is None:
@@ -251,29 +264,30 @@ class HammerPolicy(GraspingPolicy):
             return action
         from atla_ms.tasks.hammer import HEAD_THICKNESS, SHAFT_LENGTH
 
-        tip = self.env._nail_tip()[0].cpu().numpy()
-        head = tip + np.array([0.0, SHAFT_LENGTH + HEAD_THICKNESS, 0.0])
+        head = self.env._nail_tip()[0].cpu().numpy() + np.array([0.0, SHAFT_LENGTH + HEAD_THICKNESS, 0.0])
         com, yaw = self.tool_pose()
+        c, s = math.cos(yaw), math.sin(yaw)
+        ends = [com + np.array([c * x, s * x, self.z_mid]) for x in (self.x0, self.x1)]
+        tip = min(ends, key=lambda p: p[1])  # the end nearer the block strikes
         tcp = self.tcp()
-        offset = com - tcp
-        turn = self.hand_yaw() + _wrap_half_turn(0.0 - yaw)
-        if self.phase == 3:  # lift well clear of the block
-            if tcp[2] > head[2] + 0.09:
+        reach = tip - tcp
+        turn = self.hand_yaw() + _wrap_half_turn(math.pi / 2 - yaw)  # long axis along y
+        safe = head[2] + 0.12
+        strike_from = np.array([head[0], head[1] + 0.04, head[2]])
+        if self.phase == 3:  # lift clear of the block and turn the long axis along y
+            if tcp[2] > safe - 0.02 and abs(_wrap_half_turn(math.pi / 2 - yaw)) < 0.12:
                 self.phase = 4
-            return self.move_to(np.r_[tcp[:2], head[2] + 0.12], turn)
-        if self.phase == 4:  # over the point in front of the nail head
-            goal = np.r_[head[0] - offset[0], head[1] + 0.06 - offset[1], head[2] + 0.12]
-            if np.linalg.norm(tcp[:2] - goal[:2]) < 0.015:
+            return self.move_to(np.r_[tcp[:2], safe], turn)
+        if self.phase == 4:  # the striking end above the point in front of the nail head
+            if np.linalg.norm(tip[:2] - strike_from[:2]) < 0.015:
                 self.phase = 5
-            return self.move_to(goal, turn)
+            return self.move_to(np.r_[(strike_from - reach)[:2], safe], turn)
         if self.phase == 5:  # down to the nail's height
-            goal = np.r_[head[0] - offset[0], head[1] + 0.06 - offset[1], head[2] - offset[2]]
-            if abs(com[2] - head[2]) < 0.01:
+            if abs(tip[2] - head[2]) < 0.008:
                 self.phase = 6
-            return self.move_to(goal, turn)
-        # strike: drive the tool through the nail head
-        goal = np.r_[head[0] - offset[0], head[1] - 0.05 - offset[1], head[2] - offset[2]]
-        return self.move_to(goal, turn, gain=2.0)
+            return self.move_to(strike_from - reach, turn)
+        # strike: drive the end through the head until the nail is home
+        return self.move_to(np.array([head[0], head[1] - 0.04, head[2]]) - reach, turn, gain=1.5)
 
 
 POLICIES = {"push": PushPolicy, "lift": LiftPolicy, "sweep": SweepPolicy, "hammer": HammerPolicy}

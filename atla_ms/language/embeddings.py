@@ -1,0 +1,101 @@
+"""The embedding table: every corpus description encoded once and cached on disk.
+
+The table (float32 vectors plus an index of tool and description id per row) is what the
+learner broadcasts; transitions store a row index, never a vector. The cache folder's name
+holds the encoder's key and the corpus digest, so a changed corpus or encoder simply misses;
+a table is written into a hidden staging folder and renamed into place, so an interrupted
+write leaves no partial cache.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from atla_ms.language.corpus import Corpus, LanguageError
+
+VECTORS_FILE, INDEX_FILE = "embeddings.npy", "index.json"
+
+
+def default_cache_dir() -> Path:
+    env = os.environ.get("ATLA_MS_CACHE_DIR")
+    if env:
+        return Path(env).expanduser() / "embeddings"
+    import platformdirs
+
+    return Path(platformdirs.user_cache_dir("atla-ms")) / "embeddings"
+
+
+@dataclass
+class EmbeddingTable:
+    vectors: np.ndarray
+    ids: list[str]
+    tools: list[str]
+    encoder_key: str
+    corpus_digest: str
+
+    def __post_init__(self):
+        self._rows: dict[str, np.ndarray] = {}
+        for tool in dict.fromkeys(self.tools):
+            self._rows[tool] = np.array([i for i, t in enumerate(self.tools) if t == tool], dtype=np.int64)
+        self._row_of_id = {d: i for i, d in enumerate(self.ids)}
+
+    @property
+    def dim(self) -> int:
+        return int(self.vectors.shape[1])
+
+    def rows(self, tool: str) -> np.ndarray:
+        """Row indices of ``tool``'s descriptions."""
+        if tool not in self._rows:
+            raise LanguageError(f"tool {tool!r} has no descriptions in the embedding table; add descriptions, then run 'atla-ms language embed'")
+        return self._rows[tool]
+
+    def row_of(self, description_id: str) -> int:
+        return self._row_of_id[description_id]
+
+    def save(self, directory: Path) -> Path:
+        """Write atomically: stage in a hidden folder beside ``directory``, then rename."""
+        directory.parent.mkdir(parents=True, exist_ok=True)
+        staging = Path(tempfile.mkdtemp(prefix=f".{directory.name}.", suffix=".partial", dir=directory.parent))
+        try:
+            np.save(staging / VECTORS_FILE, self.vectors.astype(np.float32))
+            index = {"encoder": self.encoder_key, "corpus": self.corpus_digest, "ids": self.ids, "tools": self.tools}
+            (staging / INDEX_FILE).write_text(json.dumps(index))
+            if directory.exists():
+                shutil.rmtree(staging)  # someone else finished the same table first
+            else:
+                os.replace(staging, directory)
+        except BaseException:
+            shutil.rmtree(staging, ignore_errors=True)
+            raise
+        return directory
+
+    @classmethod
+    def load(cls, directory: Path) -> EmbeddingTable:
+        index = json.loads((directory / INDEX_FILE).read_text())
+        vectors = np.load(directory / VECTORS_FILE)
+        if vectors.shape[0] != len(index["ids"]):
+            raise LanguageError(f"embedding cache {directory} is inconsistent; delete it and run 'atla-ms language embed'")
+        return cls(vectors, index["ids"], index["tools"], index["encoder"], index["corpus"])
+
+
+def cache_path(corpus: Corpus, encoder_key: str, cache_dir: Path | None = None) -> Path:
+    return (cache_dir or default_cache_dir()) / f"{encoder_key}-{corpus.digest()}"
+
+
+def embed_corpus(corpus: Corpus, encoder, cache_dir: Path | None = None, progress: bool = True, batch_size: int = 64) -> EmbeddingTable:
+    """The table for ``corpus`` under ``encoder``: from the cache, or computed and cached."""
+    path = cache_path(corpus, encoder.key, cache_dir)
+    if (path / INDEX_FILE).is_file():
+        return EmbeddingTable.load(path)
+    descriptions = corpus.all_descriptions()
+    vectors = encoder.encode([d.text for d in descriptions], batch_size=batch_size, progress=progress)
+    table = EmbeddingTable(vectors, [d.id for d in descriptions], [d.tool for d in descriptions], encoder.key, corpus.digest())
+    table.save(path)
+    return table

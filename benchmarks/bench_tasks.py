@@ -1,0 +1,99 @@
+"""Task benchmarks: steps/s of each tool task against ManiSkill's own PushCube-v1 run with the
+same sim and control frequency and obs mode, where rgb time goes, and reset costs.
+
+Target (issue): our state mode at least 0.8x the PushCube-v1 baseline.
+"""
+
+from __future__ import annotations
+
+import time
+
+import gymnasium as gym
+
+import atla_ms.tasks  # noqa: F401  (registers the tasks)
+from atla_ms.tasks import TASKS
+from atla_ms.tasks.base import CONTROL_FREQ, SIM_FREQ
+from benchmarks.common import Figure
+
+
+def _steps_per_second(env, steps: int) -> float:
+    env.reset(seed=0)
+    env.action_space.seed(0)
+    actions = [env.action_space.sample() for _ in range(steps)]
+    start = time.perf_counter()
+    for action in actions:
+        _, _, terminated, truncated, _ = env.step(action)
+        if bool(terminated) or bool(truncated):
+            env.reset()
+    return steps / (time.perf_counter() - start)
+
+
+def _baseline(obs_mode: str):
+    return gym.make("PushCube-v1", obs_mode=obs_mode, sim_config=dict(sim_freq=SIM_FREQ, control_freq=CONTROL_FREQ))
+
+
+def _task(task: str, obs_mode: str):
+    return gym.make(f"atla_ms.tasks:{TASKS[task][0]}", obs_mode=obs_mode, tools=["hammer", "wrench"])
+
+
+def bench_steps(obs_mode: str, steps: int) -> list[Figure]:
+    baseline_env = _baseline(obs_mode)
+    base = _steps_per_second(baseline_env, steps)
+    figures = []
+    for task in TASKS:
+        env = _task(task, obs_mode)
+        rate = _steps_per_second(env, steps)
+        env.close()
+        base = max(base, _steps_per_second(baseline_env, steps)) if obs_mode == "state" else base
+        figures.append(Figure(f"{task} {obs_mode} steps/s vs PushCube-v1", rate, base, "steps/s", target=0.8 if obs_mode == "state" else None))
+    baseline_env.close()
+    return figures
+
+
+def bench_rgb_breakdown(task: str = "sweep", steps: int = 10) -> list[Figure]:
+    """Where one rgb step's time goes: physics substeps, each camera, and the rest (Python)."""
+    env = _task(task, "rgb")
+    env.reset(seed=0)
+    u = env.unwrapped
+    total = 1.0 / _steps_per_second(env, steps)
+    start = time.perf_counter()
+    for _ in range(steps):
+        for _ in range(SIM_FREQ // CONTROL_FREQ):
+            u.scene.step()
+    physics = (time.perf_counter() - start) / steps
+    cameras = {}
+    for name, sensor in u._sensors.items():
+        start = time.perf_counter()
+        for _ in range(steps):
+            u.scene.update_render()
+            sensor.capture()
+            sensor.get_obs(rgb=True, depth=False, segmentation=False, position=False)
+        cameras[name] = (time.perf_counter() - start) / steps
+    env.close()
+    figures = [Figure(f"{task} rgb step: physics share", physics * 1e3, total * 1e3, "ms", higher_is_better=False)]
+    figures += [Figure(f"{task} rgb step: camera '{name}' share", t * 1e3, total * 1e3, "ms", higher_is_better=False) for name, t in cameras.items()]
+    rest = total - physics - sum(cameras.values())
+    figures.append(Figure(f"{task} rgb step: the rest (Python, obs, reward)", max(rest, 0.0) * 1e3, total * 1e3, "ms", higher_is_better=False))
+    return figures
+
+
+def bench_reset(task: str = "push", repeats: int = 10) -> list[Figure]:
+    env = _task(task, "state")
+    env.reset(seed=0, options={"tool": "hammer"})
+    start = time.perf_counter()
+    for i in range(repeats):
+        env.reset(seed=i)
+    same = (time.perf_counter() - start) / repeats
+    start = time.perf_counter()
+    for i in range(repeats):
+        env.reset(seed=i, options={"tool": "wrench" if i % 2 == 0 else "hammer"})
+    switch = (time.perf_counter() - start) / repeats
+    env.close()
+    return [Figure(f"{task} reset with a tool change (reconfigure)", switch * 1e3, same * 1e3, "ms", higher_is_better=False)]
+
+
+def run(quick: bool = False) -> list[Figure]:
+    steps = 100 if quick else 500
+    return bench_steps("state", steps) + bench_steps("rgb", 20 if quick else 60) + bench_rgb_breakdown(steps=5 if quick else 15) + bench_reset(repeats=4 if quick else 10)
+
+
