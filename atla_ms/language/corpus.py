@@ -103,9 +103,11 @@ class ToolText:
 class Corpus:
     """Descriptions of every tool; edits return new corpora and leave this one as it is."""
 
-    def __init__(self, texts: dict[str, ToolText]):
+    def __init__(self, texts: dict[str, ToolText], selected: dict[str, list[Description]] | None = None):
         self._texts = dict(sorted(texts.items()))
-        self._cache: dict[str, list[Description]] = {}
+        self._cache: dict[str, list[Description]] = dict(selected or {})
+        self._fixed = set(selected or {})
+        """Tools whose descriptions are a fixed selection (a subsample), not all combinations."""
 
     @classmethod
     def load(cls, builtin_dir: Path | None = None, user_dir: Path | None = None) -> Corpus:
@@ -134,6 +136,17 @@ class Corpus:
             self._cache[tool] = descriptions
         return self._cache[tool]
 
+    def subsample(self, per_tool: int, seed: int = 0, tools: list[str] | None = None) -> Corpus:
+        """At most ``per_tool`` descriptions of each tool (seeded, ids kept): a smaller table to
+        embed when a run does not need all 800 per tool."""
+        rng = np.random.default_rng(seed)
+        selected = {}
+        for tool in tools or self.tools():
+            options = self.descriptions(tool)
+            keep = sorted(rng.choice(len(options), size=min(per_tool, len(options)), replace=False).tolist())
+            selected[tool] = [options[i] for i in keep]
+        return Corpus({t: self._texts[t] for t in selected}, selected)
+
     def all_descriptions(self) -> list[Description]:
         return [d for tool in self.tools() for d in self.descriptions(tool)]
 
@@ -160,7 +173,7 @@ class Corpus:
         if not sentences:
             raise LanguageError("give at least one non-empty sentence to replace the descriptions with")
         name = self._texts[tool].name if tool in self._texts else tool
-        return Corpus({**self._texts, tool: ToolText(tool, name, {}, tuple(sentences))})
+        return Corpus({**self._texts, tool: ToolText(tool, name, {}, tuple(sentences))}, self._selected_except(tool))
 
     def without_phrase(self, tool: str, phrase: str) -> Corpus:
         """The paper's "handle" ablation: remove a word or phrase from all of a tool's texts."""
@@ -175,7 +188,13 @@ class Corpus:
             return s.strip()
 
         edited = replace(text, paragraphs={f: tuple(strip(p) for p in ps) for f, ps in text.paragraphs.items()}, free=tuple(strip(t) for t in text.free))
-        return Corpus({**self._texts, tool: edited})
+        selected = self._selected_except(tool)
+        if tool in self._fixed:
+            selected[tool] = [Description(d.id, d.tool, strip(d.text)) for d in self._cache[tool]]
+        return Corpus({**self._texts, tool: edited}, selected)
+
+    def _selected_except(self, tool: str) -> dict[str, list[Description]]:
+        return {t: self._cache[t] for t in self._fixed if t != tool}
 
 
 def _read_dir(directory: Path) -> dict[str, ToolText]:

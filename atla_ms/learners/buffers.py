@@ -1,0 +1,150 @@
+"""Replay buffers that store whole episodes.
+
+An episode of ``T`` transitions keeps its ``T + 1`` observation frames once: the next
+observation of step ``t`` is frame ``t + 1``, so images are never stored twice (memory per
+transition is ``(T + 1) / T`` of the raw frame bytes). Each transition carries the row of its
+language description in the embedding table (an int, never the vector), and ``terminated``
+and ``truncated`` are kept apart: only termination stops bootstrapping.
+
+Capacity is in transitions; the oldest whole episodes are evicted first.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+class NonFiniteError(ValueError):
+    """NaN or infinity in collected data; the message says where it came from."""
+
+
+@dataclass
+class Episode:
+    obs: dict[str, np.ndarray]
+    """Frames, ``T + 1`` rows per key: float32 state vectors or uint8 images."""
+    actions: np.ndarray
+    rewards: np.ndarray
+    terminated: np.ndarray
+    truncated: np.ndarray
+    language: np.ndarray
+    """Embedding-table row of the description each step was conditioned on (int64, -1: none)."""
+    tool: str = ""
+    info: dict = field(default_factory=dict)
+
+    def __len__(self) -> int:
+        return len(self.actions)
+
+    @property
+    def episode_return(self) -> float:
+        return float(self.rewards.sum())
+
+    def check_finite(self, origin: str = "") -> None:
+        where = f" (tool {self.tool}{', ' + origin if origin else ''})"
+        for name, array in [*(("obs/" + k, v) for k, v in self.obs.items()), ("actions", self.actions), ("rewards", self.rewards)]:
+            if array.dtype.kind == "f" and not np.isfinite(array).all():
+                step = int(np.argwhere(~np.isfinite(array.reshape(len(array), -1)))[0][0])
+                raise NonFiniteError(f"non-finite value in {name} at step {step}{where}: the environment or the policy produced NaN/inf")
+
+    def nbytes(self) -> int:
+        return sum(v.nbytes for v in self.obs.values()) + self.actions.nbytes + self.rewards.nbytes + self.terminated.nbytes + self.truncated.nbytes + self.language.nbytes
+
+
+@dataclass
+class Batch:
+    obs: dict[str, np.ndarray]
+    actions: np.ndarray
+    rewards: np.ndarray
+    next_obs: dict[str, np.ndarray]
+    terminated: np.ndarray
+    language: np.ndarray
+    from_meta: np.ndarray
+    """True for samples drawn from the meta buffer (for the mixing test and logs)."""
+
+
+class ReplayBuffer:
+    def __init__(self, capacity: int | None = None):
+        self.capacity = capacity
+        """Transitions kept at most (``None``: unbounded)."""
+        self.episodes: deque[Episode] = deque()
+        self._size = 0
+        self._cumulative: np.ndarray | None = None
+
+    def __len__(self) -> int:
+        return self._size
+
+    def add(self, episode: Episode) -> None:
+        episode.check_finite()
+        if len(episode) == 0:
+            return
+        self.episodes.append(episode)
+        self._size += len(episode)
+        while self.capacity is not None and self._size > self.capacity and len(self.episodes) > 1:
+            self._size -= len(self.episodes.popleft())
+        self._cumulative = None
+
+    def clear(self) -> None:
+        self.episodes.clear()
+        self._size = 0
+        self._cumulative = None
+
+    def nbytes(self) -> int:
+        return sum(e.nbytes() for e in self.episodes)
+
+    def _locate(self, flat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        if self._cumulative is None:
+            self._cumulative = np.cumsum([len(e) for e in self.episodes])
+        episode = np.searchsorted(self._cumulative, flat, side="right")
+        start = np.where(episode > 0, self._cumulative[np.maximum(episode - 1, 0)], 0)
+        return episode, flat - start
+
+    def sample_indices(self, n: int, rng: np.random.Generator) -> list[tuple[int, int]]:
+        if self._size == 0:
+            raise ValueError("cannot sample from an empty replay buffer")
+        episodes, steps = self._locate(rng.integers(0, self._size, size=n))
+        return list(zip(episodes.tolist(), steps.tolist()))
+
+    def gather(self, picks: list[tuple[int, int]]) -> dict[str, np.ndarray]:
+        eps = [self.episodes[e] for e, _ in picks]
+        steps = np.array([t for _, t in picks])
+        keys = eps[0].obs.keys()
+        return {
+            "obs": {k: np.stack([e.obs[k][t] for e, t in zip(eps, steps)]) for k in keys},
+            "next_obs": {k: np.stack([e.obs[k][t + 1] for e, t in zip(eps, steps)]) for k in keys},
+            "actions": np.stack([e.actions[t] for e, t in zip(eps, steps)]),
+            "rewards": np.array([e.rewards[t] for e, t in zip(eps, steps)], np.float32),
+            "terminated": np.array([e.terminated[t] for e, t in zip(eps, steps)], np.float32),
+            "language": np.array([e.language[t] for e, t in zip(eps, steps)], np.int64),
+        }
+
+    def sample_episodes(self, n_transitions: int, rng: np.random.Generator) -> list[Episode]:
+        """Whole episodes drawn at random until about ``n_transitions`` are covered."""
+        chosen, covered = [], 0
+        order = rng.permutation(len(self.episodes))
+        for i in order:
+            if covered >= n_transitions:
+                break
+            chosen.append(self.episodes[int(i)])
+            covered += len(self.episodes[int(i)])
+        return chosen
+
+
+def sample_mixed(base: ReplayBuffer, meta: ReplayBuffer | None, batch_size: int, meta_fraction: float, rng: np.random.Generator) -> Batch:
+    """A batch with ``meta_fraction`` of it from the meta buffer (0 at test time)."""
+    n_meta = int(round(batch_size * meta_fraction)) if meta is not None and len(meta) > 0 else 0
+    parts, flags = [], []
+    if batch_size - n_meta > 0:
+        parts.append(base.gather(base.sample_indices(batch_size - n_meta, rng)))
+        flags.append(np.zeros(batch_size - n_meta, bool))
+    if n_meta:
+        parts.append(meta.gather(meta.sample_indices(n_meta, rng)))
+        flags.append(np.ones(n_meta, bool))
+
+    def cat(key):
+        if isinstance(parts[0][key], dict):
+            return {k: np.concatenate([p[key][k] for p in parts]) for k in parts[0][key]}
+        return np.concatenate([p[key] for p in parts])
+
+    return Batch(cat("obs"), cat("actions"), cat("rewards"), cat("next_obs"), cat("terminated"), cat("language"), np.concatenate(flags))

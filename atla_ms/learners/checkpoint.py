@@ -1,0 +1,96 @@
+"""Checkpoints: everything needed to resume, written atomically, validated when loaded.
+
+A checkpoint is one ``torch.save`` file of tensors and plain Python values (loadable with
+``weights_only=True``): networks, target networks, optimisers including the meta optimiser,
+RNG states, counters, the run's config and what the networks were built for (method, task,
+observation spec, embedding size). Replay buffers optionally go beside it as ``.npz``.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from atla_ms.learners.buffers import Episode, ReplayBuffer
+
+FORMAT = 1
+
+
+class CheckpointError(ValueError):
+    """A checkpoint that is missing, broken or made for something else."""
+
+
+def _atomic(path: Path, write) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".partial", dir=path.parent)
+    os.close(fd)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def save_checkpoint(path: Path, state: dict) -> Path:
+    return _atomic(Path(path), lambda tmp: torch.save({"format": FORMAT, **state}, tmp))
+
+
+def load_checkpoint(path: Path, expect: dict | None = None) -> dict:
+    """Load and check that the identity fields in ``expect`` (method, task, ...) match."""
+    path = Path(path)
+    if not path.is_file():
+        raise CheckpointError(f"no checkpoint at {path}: train first ('atla-ms train ...') or point at a run directory that has one")
+    try:
+        state = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:  # torch raises many types for a broken file
+        raise CheckpointError(f"cannot read checkpoint {path} ({type(exc).__name__}); it is broken or not an atla-ms checkpoint") from exc
+    if not isinstance(state, dict) or state.get("format") != FORMAT:
+        raise CheckpointError(f"{path} is not an atla-ms checkpoint of format {FORMAT}")
+    mismatches = [f"{k}: checkpoint has {state.get('identity', {}).get(k)!r}, expected {v!r}" for k, v in (expect or {}).items() if state.get("identity", {}).get(k) != v]
+    if mismatches:
+        raise CheckpointError(f"checkpoint {path} was made for something else ({'; '.join(mismatches)})")
+    return state
+
+
+def rng_state(rng: np.random.Generator) -> dict:
+    return {"numpy": rng.bit_generator.state, "torch": torch.get_rng_state()}
+
+
+def restore_rng(rng: np.random.Generator, state: dict) -> None:
+    rng.bit_generator.state = state["numpy"]
+    torch.set_rng_state(state["torch"])
+
+
+def save_buffer(path: Path, buffer: ReplayBuffer) -> Path:
+    arrays: dict[str, np.ndarray] = {"count": np.array(len(buffer.episodes))}
+    tools = []
+    for i, e in enumerate(buffer.episodes):
+        for k, v in e.obs.items():
+            arrays[f"{i}/obs/{k}"] = v
+        for name in ("actions", "rewards", "terminated", "truncated", "language"):
+            arrays[f"{i}/{name}"] = getattr(e, name)
+        tools.append(e.tool)
+    arrays["tools"] = np.array(tools, dtype=str)
+
+    def write(tmp):
+        with open(tmp, "wb") as f:
+            np.savez(f, **arrays)
+
+    return _atomic(Path(path), write)
+
+
+def load_buffer(path: Path, buffer: ReplayBuffer) -> ReplayBuffer:
+    buffer.clear()
+    with np.load(path) as data:
+        tools = data["tools"].tolist()
+        for i in range(int(data["count"])):
+            prefix = f"{i}/obs/"
+            obs = {k[len(prefix):]: data[k] for k in data.files if k.startswith(prefix)}
+            buffer.add(Episode(obs, data[f"{i}/actions"], data[f"{i}/rewards"], data[f"{i}/terminated"], data[f"{i}/truncated"], data[f"{i}/language"], tools[i]))
+    return buffer

@@ -1,0 +1,189 @@
+"""Language-conditioned SAC, the base learner (twin Q, target networks, fixed entropy
+coefficient 0.01 as in the paper, optionally tuned automatically).
+
+Gradient contract: the observation encoder and the language head are trained by the critic
+loss only; the actor sees detached features (marked at the line that does it).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+import torch
+from torch.nn import functional as F
+
+from atla_ms.learners.buffers import Batch, NonFiniteError
+from atla_ms.learners.networks import ObsSpec, Policy, TwinCritic
+
+
+@dataclass(frozen=True)
+class SACConfig:
+    gamma: float = 0.99
+    """Discount factor."""
+    lr: float = 3e-4
+    """Adam learning rate of the base learner (actor and critic)."""
+    batch_size: int = 128
+    alpha: float = 0.01
+    """Entropy coefficient (fixed unless ``auto_alpha``)."""
+    auto_alpha: bool = False
+    """Tune the entropy coefficient towards a target entropy of -|A|."""
+    tau: float = 0.01
+    """Soft-update rate of the target networks."""
+    hidden: int = 128
+    """Width of the actor and critic heads (256 for AT-XL)."""
+    actor_update_period: int = 1
+    """Actor (and target) updates every this many critic updates."""
+
+
+def soft_update(target: torch.nn.Module, source: torch.nn.Module, tau: float) -> None:
+    with torch.no_grad():
+        for t, s in zip(target.parameters(), source.parameters()):
+            t.lerp_(s, tau)
+
+
+def hard_update(target: torch.nn.Module, source: torch.nn.Module) -> None:
+    target.load_state_dict(source.state_dict())
+
+
+def obs_to_torch(obs: dict[str, np.ndarray], device: str = "cpu") -> dict[str, torch.Tensor]:
+    return {k: torch.as_tensor(v, device=device) for k, v in obs.items()}
+
+
+class SAC:
+    def __init__(self, spec: ObsSpec, action_dim: int, embeddings: np.ndarray | None, config: SACConfig = SACConfig(), device: str = "cpu"):
+        self.spec, self.action_dim, self.config, self.device = spec, action_dim, config, device
+        self.embeddings = None if embeddings is None else torch.as_tensor(np.asarray(embeddings, np.float32), device=device)
+        embed_dim = None if embeddings is None else int(self.embeddings.shape[1])
+        self.policy = Policy(spec, embed_dim, action_dim, config.hidden).to(device)
+        self.critic = TwinCritic(self.policy.encoder.out_dim, action_dim, config.hidden).to(device)
+        self.target_encoder = copy.deepcopy(self.policy.encoder).requires_grad_(False)
+        self.target_critic = copy.deepcopy(self.critic).requires_grad_(False)
+        # The critic optimiser owns the encoder and language head: they learn from the critic loss only.
+        self.critic_opt = torch.optim.Adam([*self.policy.encoder.parameters(), *self.critic.parameters()], lr=config.lr)
+        self.actor_opt = torch.optim.Adam(self.policy.actor.parameters(), lr=config.lr)
+        self.log_alpha = torch.tensor(math.log(config.alpha), device=device, requires_grad=config.auto_alpha)
+        self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=config.lr) if config.auto_alpha else None
+        self.updates = 0
+
+    # --- modules ---------------------------------------------------------------------------
+
+    def online_modules(self) -> dict[str, torch.nn.Module]:
+        """The networks Reptile meta-learns (targets follow them, optimisers are separate)."""
+        return {"encoder": self.policy.encoder, "actor": self.policy.actor, "critic": self.critic}
+
+    def sync_targets(self) -> None:
+        hard_update(self.target_encoder, self.policy.encoder)
+        hard_update(self.target_critic, self.critic)
+
+    def set_embeddings(self, embeddings: np.ndarray | None) -> None:
+        """Swap the embedding table (adaptation to a new tool brings its descriptions)."""
+        expected = self.policy.encoder.embed_dim
+        got = None if embeddings is None else int(np.asarray(embeddings).shape[1])
+        if expected != got:
+            raise ValueError(f"embedding table is {got}-d but the network's language head takes {expected}-d; use the encoder the run was trained with")
+        self.embeddings = None if embeddings is None else torch.as_tensor(np.asarray(embeddings, np.float32), device=self.device)
+
+    def language(self, rows: np.ndarray | torch.Tensor) -> torch.Tensor | None:
+        if self.embeddings is None:
+            return None
+        return self.embeddings[torch.as_tensor(rows, device=self.device, dtype=torch.long)]
+
+    @property
+    def alpha(self) -> torch.Tensor:
+        return self.log_alpha.exp().detach()
+
+    # --- acting ----------------------------------------------------------------------------
+
+    def act(self, obs: dict[str, np.ndarray], language_row: int, deterministic: bool = False) -> np.ndarray:
+        """One action for one observation (numpy in, numpy out)."""
+        batch = {k: torch.as_tensor(v[None], device=self.device) for k, v in obs.items()}
+        action = self.policy.act(batch, self.language(np.array([language_row])), deterministic)
+        return action[0].cpu().numpy()
+
+    # --- learning --------------------------------------------------------------------------
+
+    def update(self, batch: Batch) -> dict[str, float]:
+        """One critic update and, every ``actor_update_period``, one actor update."""
+        features, metrics = self.critic_step(batch)
+        self.updates += 1
+        if self.updates % self.config.actor_update_period == 0:
+            metrics.update(self.actor_step(features))
+        metrics["losses/alpha"] = float(self.alpha)
+        return metrics
+
+    def critic_step(self, batch: Batch) -> tuple[torch.Tensor, dict[str, float]]:
+        """Critic loss -> encoder, language head and critics. Returns the batch's features."""
+        cfg = self.config
+        obs, next_obs = obs_to_torch(batch.obs, self.device), obs_to_torch(batch.next_obs, self.device)
+        actions = torch.as_tensor(batch.actions, device=self.device)
+        rewards = torch.as_tensor(batch.rewards, device=self.device)
+        not_done = 1.0 - torch.as_tensor(batch.terminated, device=self.device)  # truncation still bootstraps
+        language = self.language(batch.language)
+        with torch.no_grad():
+            next_action, next_log_prob = self.policy.actor(self.policy.encoder(next_obs, language))
+            tq1, tq2 = self.target_critic(self.target_encoder(next_obs, language), next_action)
+            target = rewards + cfg.gamma * not_done * (torch.min(tq1, tq2) - self.alpha * next_log_prob)
+        features = self.policy.encoder(obs, language)
+        q1, q2 = self.critic(features, actions)
+        critic_loss = F.mse_loss(q1, target) + F.mse_loss(q2, target)
+        self._check(critic_loss, "critic loss")
+        self.critic_opt.zero_grad(set_to_none=True)
+        critic_loss.backward()
+        self.critic_opt.step()
+        return features, {"losses/critic": float(critic_loss.detach()), "losses/q_mean": float(q1.detach().mean())}
+
+    def actor_step(self, features: torch.Tensor) -> dict[str, float]:
+        """Actor loss -> actor head only (and the entropy coefficient when tuned)."""
+        detached = features.detach()  # gradient contract: the actor never trains the encoder or language head
+        action, log_prob = self.policy.actor(detached)
+        q1, q2 = self.critic(detached, action)
+        actor_loss = (self.alpha * log_prob - torch.min(q1, q2)).mean()
+        self._check(actor_loss, "actor loss")
+        self.actor_opt.zero_grad(set_to_none=True)
+        actor_loss.backward()
+        self.actor_opt.step()
+        if self.alpha_opt is not None:
+            alpha_loss = -(self.log_alpha * (log_prob.detach() - self.action_dim).mean())
+            self.alpha_opt.zero_grad(set_to_none=True)
+            alpha_loss.backward()
+            self.alpha_opt.step()
+        soft_update(self.target_encoder, self.policy.encoder, self.config.tau)
+        soft_update(self.target_critic, self.critic, self.config.tau)
+        return {"losses/actor": float(actor_loss.detach()), "losses/entropy": float(-log_prob.detach().mean())}
+
+    @staticmethod
+    def _check(loss: torch.Tensor, what: str) -> None:
+        if not torch.isfinite(loss):
+            raise NonFiniteError(f"{what} became {float(loss)}: check the observations and rewards of the replayed data")
+
+    # --- state -----------------------------------------------------------------------------
+
+    def state_dict(self) -> dict:
+        return {
+            "policy": self.policy.state_dict(),
+            "critic": self.critic.state_dict(),
+            "target_encoder": self.target_encoder.state_dict(),
+            "target_critic": self.target_critic.state_dict(),
+            "critic_opt": self.critic_opt.state_dict(),
+            "actor_opt": self.actor_opt.state_dict(),
+            "log_alpha": self.log_alpha.detach().clone(),
+            "alpha_opt": None if self.alpha_opt is None else self.alpha_opt.state_dict(),
+            "updates": self.updates,
+            "config": asdict(self.config),
+        }
+
+    def load_state_dict(self, state: dict) -> None:
+        self.policy.load_state_dict(state["policy"])
+        self.critic.load_state_dict(state["critic"])
+        self.target_encoder.load_state_dict(state["target_encoder"])
+        self.target_critic.load_state_dict(state["target_critic"])
+        self.critic_opt.load_state_dict(state["critic_opt"])
+        self.actor_opt.load_state_dict(state["actor_opt"])
+        with torch.no_grad():
+            self.log_alpha.copy_(state["log_alpha"])
+        if self.alpha_opt is not None and state["alpha_opt"] is not None:
+            self.alpha_opt.load_state_dict(state["alpha_opt"])
+        self.updates = int(state["updates"])

@@ -1,0 +1,335 @@
+"""The in-process driver: meta-training (Alg. 1), multi-task training and test-time
+adaptation (Alg. 2) on one environment, without Ray. Tests use it, and it is the reference
+the Ray runtime must reproduce.
+
+A run directory holds everything: ``config.json``, ``metrics.csv``, TensorBoard events under
+``tb/``, ``checkpoints/last.pt`` (+ buffers) and ``checkpoints/best.pt`` (the highest
+running-average training return), so that ``resume`` continues exactly where a run stopped.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import time
+from collections import deque
+from dataclasses import asdict, dataclass, field, fields, is_dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from atla_ms.learners.buffers import ReplayBuffer, sample_mixed
+from atla_ms.learners.checkpoint import CheckpointError, load_buffer, load_checkpoint, restore_rng, rng_state, save_buffer, save_checkpoint
+from atla_ms.learners.methods import MethodSpec, get_method
+from atla_ms.learners.networks import ObsSpec, count_parameters
+from atla_ms.learners.reptile import Reptile, ReptileConfig, updates_for
+from atla_ms.learners.rollout import collect, make_task_env, obs_spec_of
+from atla_ms.learners.sac import SAC, SACConfig
+
+METRICS = (
+    "iteration", "tool", "episodes", "transitions", "updates", "train/episode_return", "train/running_return", "train/success",
+    "losses/critic", "losses/actor", "losses/entropy", "meta/step_norm", "meta/meta_sample_fraction", "time/collect_s", "time/update_s",
+)
+
+
+@dataclass
+class TrainConfig:
+    """Everything a training run needs; saved as ``config.json`` in its run directory."""
+
+    task: str = "push"
+    """Tool task: push, lift, sweep or hammer."""
+    method: str = "atla"
+    """atla, at-tinyla, at, at-xl, sac-la or sac."""
+    obs: str = "state"
+    """Observation mode: state or rgb."""
+    iterations: int = 10
+    """Meta iterations (one tool each); multi-task methods run iterations x B collection rounds."""
+    episodes_per_collect: int = 1
+    """Episodes collected per base iteration (the paper's budget implies 20)."""
+    seed: int = 0
+    tools: list[str] | None = None
+    """Training tools (default: the train split)."""
+    descriptions_per_tool: int = 100
+    """Descriptions per tool embedded for the run (up to 800; fewer embed faster)."""
+    language: str = "text"
+    """text (the descriptions), or random: a fixed random vector per description (control)."""
+    sac: SACConfig = field(default_factory=SACConfig)
+    reptile: ReptileConfig = field(default_factory=ReptileConfig)
+    multitask_capacity: int = 100000
+    """Replay capacity of the multi-task baselines (transitions)."""
+    running_average: int = 20
+    """Episodes in the running average that picks the best checkpoint."""
+    checkpoint_every: int = 1
+    """Write checkpoints/last.pt every this many iterations."""
+    save_buffers: bool = True
+    """Save replay buffers with last.pt so that a resumed run continues exactly."""
+    torch_threads: int = 1
+    """torch intra-op threads of the learner."""
+
+    @classmethod
+    def from_dict(cls, d: dict) -> TrainConfig:
+        kwargs = dict(d)
+        kwargs["sac"] = SACConfig(**kwargs.get("sac", {}))
+        kwargs["reptile"] = ReptileConfig(**kwargs.get("reptile", {}))
+        return cls(**{f.name: kwargs[f.name] for f in fields(cls) if f.name in kwargs})
+
+
+def _to_jsonable(obj):
+    return asdict(obj) if is_dataclass(obj) else obj
+
+
+def build_language(config: TrainConfig, method: MethodSpec, tools: list[str], progress: bool = True):
+    """The embedding table of the run's tools (plus the test split, for adaptation)."""
+    if not method.uses_language:
+        return None
+    from atla_ms.language.corpus import Corpus
+    from atla_ms.language.embeddings import embed_corpus
+    from atla_ms.language.encoder import TextEncoder
+    from atla_ms.tools import tool_names
+
+    corpus = Corpus.load()
+    wanted = list(dict.fromkeys([*tools, *tool_names("test")]))
+    missing = [t for t in wanted if t not in corpus.tools()]
+    if missing:
+        corpus.descriptions(missing[0])  # raises the "how to add descriptions" error
+    table = embed_corpus(corpus.subsample(config.descriptions_per_tool, seed=0, tools=wanted), TextEncoder(method.encoder), progress=progress)
+    if config.language == "random":
+        # Control: same shapes and table, but the vectors carry no meaning.
+        table.vectors = np.random.default_rng(1234).standard_normal(table.vectors.shape).astype(np.float32)
+    elif config.language != "text":
+        raise ValueError(f"unknown language mode {config.language!r}: use 'text' or 'random'")
+    return table
+
+
+class RunLogger:
+    """metrics.csv (fixed columns) and TensorBoard scalars in the run directory."""
+
+    def __init__(self, run_dir: Path):
+        from torch.utils.tensorboard import SummaryWriter
+
+        self.csv_path = run_dir / "metrics.csv"
+        new = not self.csv_path.exists()
+        self._file = open(self.csv_path, "a", newline="")
+        self._writer = csv.DictWriter(self._file, fieldnames=METRICS, extrasaction="ignore")
+        if new:
+            self._writer.writeheader()
+        self.tb = SummaryWriter(str(run_dir / "tb"))
+
+    def log(self, row: dict) -> None:
+        self._writer.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
+        self._file.flush()
+        for key, value in row.items():
+            if "/" in key and isinstance(value, (int, float)):
+                self.tb.add_scalar(key, value, row["iteration"])
+        self.tb.flush()
+
+    def close(self) -> None:
+        self._file.close()
+        self.tb.close()
+
+
+class Trainer:
+    def __init__(self, config: TrainConfig, run_dir: str | Path, resume: bool = False, progress: bool = True):
+        self.config = config
+        self.method = get_method(config.method)
+        self.run_dir = Path(run_dir)
+        self.progress = progress
+        torch.set_num_threads(config.torch_threads)
+        torch.manual_seed(config.seed)  # before any network is built: same seed, same weights
+        from atla_ms.tools import tool_names
+
+        self.tools = list(config.tools or tool_names("train"))
+        self.env = make_task_env(config.task, config.obs, self.tools)
+        self.spec: ObsSpec = obs_spec_of(self.env, config.obs)
+        self.action_dim = int(self.env.action_space.shape[-1])
+        self.table = build_language(config, self.method, self.tools, progress)
+        sac_config = SACConfig(**{**asdict(config.sac), "hidden": self.method.hidden})
+        self.sac = SAC(self.spec, self.action_dim, None if self.table is None else self.table.vectors, sac_config)
+        self.reptile = Reptile(self.sac, config.reptile, seed=config.seed) if self.method.meta else None
+        self.buffer = None if self.method.meta else ReplayBuffer(config.multitask_capacity)
+        self.rng = np.random.default_rng(config.seed)
+        self.iteration = self.episodes = self.transitions = 0
+        self.recent = deque(maxlen=config.running_average)
+        self.best = -float("inf")
+        if resume:
+            self._resume()
+        else:
+            if (self.run_dir / "checkpoints" / "last.pt").exists():
+                raise CheckpointError(f"{self.run_dir} already holds a run; resume it or choose another run directory")
+            self.run_dir.mkdir(parents=True, exist_ok=True)
+            (self.run_dir / "config.json").write_text(json.dumps(asdict(config), indent=2, default=_to_jsonable) + "\n")
+        self.logger = RunLogger(self.run_dir)
+
+    # --- identity and checkpoints ----------------------------------------------------------
+
+    @property
+    def identity(self) -> dict:
+        return {
+            "method": self.method.name,
+            "task": self.config.task,
+            "obs": self.spec.to_dict(),
+            "embed_dim": None if self.table is None else self.table.dim,
+            "encoder": None if self.table is None else self.table.encoder_key,
+        }
+
+    def state(self) -> dict:
+        return {
+            "identity": self.identity,
+            "config": json.loads(json.dumps(asdict(self.config), default=_to_jsonable)),
+            "sac": self.sac.state_dict(),
+            "reptile": None if self.reptile is None else self.reptile.state_dict(),
+            "rng": rng_state(self.rng),
+            "counters": {"iteration": self.iteration, "episodes": self.episodes, "transitions": self.transitions, "best": self.best, "recent": list(self.recent)},
+        }
+
+    def save(self, name: str = "last.pt") -> Path:
+        directory = self.run_dir / "checkpoints"
+        path = save_checkpoint(directory / name, self.state())
+        if name == "last.pt" and self.config.save_buffers:
+            save_buffer(directory / "buffer.npz", self.reptile.meta_buffer if self.reptile else self.buffer)
+        return path
+
+    def _resume(self) -> None:
+        state = load_checkpoint(self.run_dir / "checkpoints" / "last.pt", expect=self.identity)
+        self.sac.load_state_dict(state["sac"])
+        if self.reptile is not None:
+            self.reptile.load_state_dict(state["reptile"])
+        restore_rng(self.rng, state["rng"])
+        c = state["counters"]
+        self.iteration, self.episodes, self.transitions, self.best = c["iteration"], c["episodes"], c["transitions"], c["best"]
+        self.recent.extend(c["recent"])
+        buffer_path = self.run_dir / "checkpoints" / "buffer.npz"
+        if buffer_path.exists():
+            load_buffer(buffer_path, self.reptile.meta_buffer if self.reptile else self.buffer)
+
+    # --- collection ------------------------------------------------------------------------
+
+    def language_rows(self, tool: str) -> np.ndarray | None:
+        return None if self.table is None else self.table.rows(tool)
+
+    def collect(self, tool: str, episodes: int) -> list:
+        def act(obs, language_row):
+            return self.sac.act(obs, language_row)
+
+        out = collect(self.env, self.spec, act, tool, episodes, self.language_rows(tool), self.rng)
+        for e in out:
+            self.recent.append(e.episode_return)
+            self.episodes += 1
+            self.transitions += len(e)
+        return out
+
+    # --- training --------------------------------------------------------------------------
+
+    def run(self, iterations: int | None = None) -> Path:
+        """Train until ``iterations`` (default: the config's) and return the best checkpoint."""
+        from tqdm import tqdm
+
+        total = iterations or self.config.iterations
+        bar = tqdm(total=total, initial=self.iteration, desc=f"{self.method.name} {self.config.task}", unit="iter", disable=not self.progress)
+        try:
+            while self.iteration < total:
+                row = self._meta_iteration() if self.reptile else self._multitask_iteration()
+                self.iteration += 1
+                running = float(np.mean(self.recent)) if self.recent else 0.0
+                row.update({"iteration": self.iteration, "episodes": self.episodes, "transitions": self.transitions, "updates": self.sac.updates, "train/running_return": running})
+                self.logger.log(row)
+                if running > self.best:
+                    self.best = running
+                    self.save("best.pt")
+                if self.iteration % self.config.checkpoint_every == 0 or self.iteration == total:
+                    self.save("last.pt")
+                bar.update(1)
+                bar.set_postfix(tool=row["tool"], ret=f"{row['train/episode_return']:.2f}", avg=f"{running:.2f}", transitions=self.transitions)
+        finally:
+            bar.close()
+        return self.run_dir / "checkpoints" / "best.pt"
+
+    def _meta_iteration(self) -> dict:
+        cfg, reptile = self.config.reptile, self.reptile
+        tool = str(self.rng.choice(self.tools))
+        reptile.begin_tool(tool)
+        returns, successes, metrics, t_collect, t_update = [], [], {}, 0.0, 0.0
+        for m in range(cfg.meta_updates):
+            reptile.begin_adaptation()
+            for _ in range(cfg.base_iterations):
+                if m == 0:  # experiences are collected only at the first meta update
+                    start = time.perf_counter()
+                    episodes = self.collect(tool, self.config.episodes_per_collect)
+                    t_collect += time.perf_counter() - start
+                    reptile.add_episodes(episodes)
+                    returns += [e.episode_return for e in episodes]
+                    successes += [e.info["success"] for e in episodes]
+                start = time.perf_counter()
+                metrics = reptile.base_update()
+                t_update += time.perf_counter() - start
+            metrics.update(reptile.meta_update())
+        reptile.end_tool()
+        return {"tool": tool, "train/episode_return": float(np.mean(returns)), "train/success": float(np.mean(successes)), "time/collect_s": t_collect, "time/update_s": t_update, **metrics}
+
+    def _multitask_iteration(self) -> dict:
+        """As many collection rounds as one meta iteration (matched transition budget)."""
+        returns, successes, metrics, t_collect, t_update, tools = [], [], {}, 0.0, 0.0, []
+        for _ in range(self.config.reptile.base_iterations):
+            tool = str(self.rng.choice(self.tools))
+            tools.append(tool)
+            start = time.perf_counter()
+            episodes = self.collect(tool, self.config.episodes_per_collect)
+            t_collect += time.perf_counter() - start
+            for e in episodes:
+                self.buffer.add(e)
+            returns += [e.episode_return for e in episodes]
+            successes += [e.info["success"] for e in episodes]
+            start = time.perf_counter()
+            for _ in range(updates_for(sum(len(e) for e in episodes), self.config.reptile.replay_ratio, self.sac.config.batch_size)):
+                metrics = self.sac.update(sample_mixed(self.buffer, None, self.sac.config.batch_size, 0.0, self.rng))
+            t_update += time.perf_counter() - start
+        return {"tool": "+".join(tools), "train/episode_return": float(np.mean(returns)), "train/success": float(np.mean(successes)), "time/collect_s": t_collect, "time/update_s": t_update, **metrics}
+
+    def parameter_counts(self) -> dict[str, int]:
+        return {"policy": count_parameters(self.sac.policy), "critic": count_parameters(self.sac.critic), "total": count_parameters(self.sac.policy) + count_parameters(self.sac.critic)}
+
+    def close(self) -> None:
+        self.logger.close()
+        self.env.close()
+
+
+@dataclass
+class AdaptationResult:
+    tool: str
+    returns: list[float]
+    """Mean episode return at each adaptation iteration (before that iteration's update)."""
+    successes: list[float]
+    sac: SAC
+
+    @property
+    def best(self) -> float:
+        """The paper's metric: the highest reward reached during adaptation."""
+        return max(self.returns)
+
+    @property
+    def final(self) -> float:
+        return self.returns[-1]
+
+
+def adapt(trainer: Trainer, checkpoint: Path, tool: str, iterations: int = 10, episodes: int | None = None, seed: int = 0) -> AdaptationResult:
+    """Paper Alg. 2: from a checkpoint, B_nu rounds of collect + update on ``tool``, with its
+    descriptions, a fresh base buffer and no meta samples. The trainer's own networks are left
+    untouched; the adapted learner is returned."""
+    state = load_checkpoint(checkpoint, expect=trainer.identity)
+    sac = SAC(trainer.spec, trainer.action_dim, None if trainer.table is None else trainer.table.vectors, trainer.sac.config)
+    sac.load_state_dict(state["sac"])
+    base = ReplayBuffer(None)
+    rng = np.random.default_rng(seed)
+    episodes = episodes or trainer.config.episodes_per_collect
+    returns, successes = [], []
+    rows = trainer.language_rows(tool)
+    for _ in range(iterations):
+        collected = collect(trainer.env, trainer.spec, lambda o, l: sac.act(o, l), tool, episodes, rows, rng)
+        for e in collected:
+            base.add(e)
+        returns.append(float(np.mean([e.episode_return for e in collected])))
+        successes.append(float(np.mean([e.info["success"] for e in collected])))
+        for _ in range(updates_for(sum(len(e) for e in collected), trainer.config.reptile.replay_ratio, sac.config.batch_size)):
+            sac.update(sample_mixed(base, None, sac.config.batch_size, 0.0, rng))
+    return AdaptationResult(tool, returns, successes, sac)

@@ -1,0 +1,284 @@
+"""Learners: SAC learns, exact Reptile steps, Alg. 1 sequencing, buffers and mixing, the
+gradient contract, every method end to end with bit-exact checkpoints, resume, bad input."""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import pytest
+import torch
+
+from atla_ms.learners import METHODS, TrainConfig, Trainer, adapt
+from atla_ms.learners.buffers import Episode, NonFiniteError, ReplayBuffer, sample_mixed
+from atla_ms.learners.checkpoint import CheckpointError, load_checkpoint
+from atla_ms.learners.networks import ObsSpec
+from atla_ms.learners.reptile import Reptile, ReptileConfig, updates_for
+from atla_ms.learners.sac import SAC, SACConfig
+
+TOOLS = ["hammer", "wrench", "spatula"]
+
+
+def episode(length: int = 5, state_dim: int = 3, tool: str = "t", language: int = -1, value: float = 0.0) -> Episode:
+    return Episode(
+        obs={"state": np.full((length + 1, state_dim), value, np.float32)},
+        actions=np.zeros((length, 2), np.float32),
+        rewards=np.ones(length, np.float32),
+        terminated=np.zeros(length, bool),
+        truncated=np.r_[np.zeros(length - 1, bool), True],
+        language=np.full(length, language, np.int64),
+        tool=tool,
+    )
+
+
+# --- SAC learns ------------------------------------------------------------------------------
+
+
+class PointMass:
+    """A 1-D point that should be driven to the origin: reward -|x|, 20 steps."""
+
+    def __init__(self, seed: int):
+        self.rng = np.random.default_rng(seed)
+
+    def reset(self):
+        self.t, self.x = 0, float(self.rng.uniform(-1, 1))
+        return np.array([self.x], np.float32)
+
+    def step(self, action: float):
+        self.x = float(np.clip(self.x + 0.25 * float(action), -1.5, 1.5))
+        self.t += 1
+        return np.array([self.x], np.float32), -abs(self.x), self.t >= 20
+
+
+def run_point_mass(act, env: PointMass, episodes: int) -> list[Episode]:
+    out = []
+    for _ in range(episodes):
+        frames, actions, rewards = [env.reset()], [], []
+        done = False
+        while not done:
+            a = np.asarray(act(frames[-1]), np.float32).reshape(1)
+            obs, r, done = env.step(a[0])
+            frames.append(obs)
+            actions.append(a)
+            rewards.append(r)
+        n = len(actions)
+        out.append(Episode({"state": np.stack(frames)}, np.stack(actions), np.array(rewards, np.float32), np.zeros(n, bool), np.r_[np.zeros(n - 1, bool), True], np.full(n, -1, np.int64)))
+    return out
+
+
+def test_sac_learns_a_point_mass_task():
+    torch.manual_seed(0)
+    rng = np.random.default_rng(0)
+    sac = SAC(ObsSpec("state", state_dim=1), 1, None, SACConfig(batch_size=64, lr=1e-3, gamma=0.9))
+    buffer = ReplayBuffer()
+    env = PointMass(0)
+    random_returns = [e.episode_return for e in run_point_mass(lambda o: rng.uniform(-1, 1, 1), PointMass(1), 20)]
+    for _ in range(30):
+        for e in run_point_mass(lambda o: sac.act({"state": o}, -1), env, 1):
+            buffer.add(e)
+        for _ in range(40):
+            sac.update(sample_mixed(buffer, None, 64, 0.0, rng))
+    learned = [e.episode_return for e in run_point_mass(lambda o: sac.act({"state": o}, -1, deterministic=True), PointMass(1), 20)]
+    assert np.mean(learned) > np.mean(random_returns) + 4.0, (np.mean(learned), np.mean(random_returns))
+
+
+# --- Reptile ---------------------------------------------------------------------------------
+
+
+def _toy_reptile(optimizer: str, lr: float) -> tuple[Reptile, list[torch.nn.Parameter]]:
+    sac = SAC(ObsSpec("state", state_dim=2), 1, None, SACConfig(hidden=4))
+    reptile = Reptile(sac, ReptileConfig(meta_optimizer=optimizer, meta_lr=lr))
+    with torch.no_grad():
+        for p in reptile.params:
+            p.fill_(1.0)
+    return reptile, reptile.params
+
+
+@pytest.mark.parametrize("optimizer,lr,expected", [("sgd", 0.5, 2.0), ("sgd", 1.0, 3.0), ("adam", 0.1, 1.1)])
+def test_reptile_step_is_exact(optimizer, lr, expected):
+    """theta = 1, theta' = 3. SGD: theta + lr (theta' - theta). Adam's first step moves
+    theta by lr * sign(theta' - theta) (m_hat / sqrt(v_hat) = -1 for g = -2)."""
+    reptile, params = _toy_reptile(optimizer, lr)
+    reptile.begin_adaptation()
+    with torch.no_grad():
+        for p in params:
+            p.fill_(3.0)
+    reptile.meta_update()
+    for p in params:
+        assert torch.allclose(p, torch.full_like(p, expected), atol=1e-6), (optimizer, float(p.flatten()[0]))
+    for target, online in ((reptile.sac.target_critic, reptile.sac.critic), (reptile.sac.target_encoder, reptile.sac.policy.encoder)):
+        for t, o in zip(target.parameters(), online.parameters()):
+            assert torch.equal(t, o), "targets follow the meta parameters"
+
+
+def test_alg1_sequencing_on_a_real_task(tmp_path):
+    """One meta iteration, M = 2, B = 3: collection only at m = 1, M x B base updates, M meta steps."""
+    cfg = TrainConfig(method="at", iterations=1, episodes_per_collect=1, tools=TOOLS, reptile=ReptileConfig(meta_updates=2, base_iterations=3), save_buffers=False)
+    trainer = Trainer(cfg, tmp_path / "run", progress=False)
+    try:
+        trainer.run()
+        assert trainer.episodes == 3, "episodes collected at m = 1 only"
+        assert trainer.reptile.meta_steps == 2
+        assert trainer.sac.updates == 2 * 3 * updates_for(25, 16, 128), "the second pass repeats the update counts"
+        assert len(trainer.reptile.meta_buffer) == 3 * 25, "the base episodes joined the meta buffer"
+        assert len(trainer.reptile.meta_buffer.episodes) == 3
+    finally:
+        trainer.close()
+
+
+def test_meta_buffer_capacity_and_base_reset():
+    reptile, _ = _toy_reptile("sgd", 0.1)
+    reptile.meta_buffer = ReplayBuffer(capacity=30)
+    for i in range(4):
+        reptile.begin_tool("t")
+        reptile.add_episodes([episode(10, state_dim=2, value=i)])
+        reptile.end_tool()
+    assert len(reptile.meta_buffer) == 30 and [e.obs["state"][0, 0] for e in reptile.meta_buffer.episodes] == [1, 2, 3]
+    reptile.begin_tool("t")
+    assert 0 < len(reptile.base_buffer) <= 30 + 10, "base buffer starts from meta samples"
+    reptile.end_tool()
+    assert len(reptile.meta_buffer) == 30, "copied meta samples are not added back"
+
+
+def test_mixing_ratio_and_no_meta_samples_at_test_time():
+    rng = np.random.default_rng(0)
+    base, meta = ReplayBuffer(), ReplayBuffer()
+    for _ in range(5):
+        base.add(episode(value=0.0))
+        meta.add(episode(value=1.0))
+    batch = sample_mixed(base, meta, 1000, 0.3, rng)
+    assert batch.from_meta.mean() == pytest.approx(0.3, abs=0.005)
+    assert np.array_equal(batch.obs["state"][:, 0] == 1.0, batch.from_meta)
+    test_time = sample_mixed(base, None, 1000, 0.3, rng)
+    assert not test_time.from_meta.any() and (test_time.obs["state"] == 0).all()
+    assert not sample_mixed(base, meta, 100, 0.0, rng).from_meta.any()
+
+
+def test_buffer_stores_each_frame_once_and_next_obs_is_the_next_frame():
+    buffer = ReplayBuffer()
+    e = episode(4)
+    e.obs["state"] = np.arange(5, dtype=np.float32)[:, None].repeat(3, 1)
+    buffer.add(e)
+    batch = buffer.gather([(0, 0), (0, 3)])
+    assert batch["obs"]["state"][:, 0].tolist() == [0, 3] and batch["next_obs"]["state"][:, 0].tolist() == [1, 4]
+    assert buffer.nbytes() == e.nbytes() and e.obs["state"].shape[0] == len(e) + 1
+
+
+# --- gradient contract -----------------------------------------------------------------------
+
+
+def test_actor_update_leaves_encoder_and_language_head_alone():
+    torch.manual_seed(0)
+    embeddings = np.random.default_rng(0).standard_normal((4, 16)).astype(np.float32)
+    sac = SAC(ObsSpec("state", state_dim=3), 2, embeddings, SACConfig(batch_size=8))
+    buffer = ReplayBuffer()
+    for i in range(3):
+        buffer.add(episode(6, language=i, value=0.1 * i))
+    batch = sample_mixed(buffer, None, 8, 0.0, np.random.default_rng(0))
+
+    def snapshot(module):
+        return [p.detach().clone() for p in module.parameters()]
+
+    encoder, language, actor = sac.policy.encoder.obs, sac.policy.encoder.language, sac.policy.actor
+    before = snapshot(encoder), snapshot(language), snapshot(actor)
+    features, _ = sac.critic_step(batch)
+    after_critic = snapshot(encoder), snapshot(language), snapshot(actor)
+    assert any(not torch.equal(a, b) for a, b in zip(before[0], after_critic[0])), "critic loss trains the encoder"
+    assert any(not torch.equal(a, b) for a, b in zip(before[1], after_critic[1])), "critic loss trains the language head"
+    assert all(torch.equal(a, b) for a, b in zip(before[2], after_critic[2]))
+    sac.actor_step(features)
+    after_actor = snapshot(encoder), snapshot(language), snapshot(actor)
+    assert all(torch.equal(a, b) for a, b in zip(after_critic[0], after_actor[0])), "actor loss must not touch the encoder"
+    assert all(torch.equal(a, b) for a, b in zip(after_critic[1], after_actor[1])), "actor loss must not touch the language head"
+    assert any(not torch.equal(a, b) for a, b in zip(after_critic[2], after_actor[2]))
+
+
+# --- every method end to end -----------------------------------------------------------------
+
+
+@pytest.mark.parametrize("method", list(METHODS))
+def test_method_trains_and_checkpoint_reproduces_actions(tmp_path, method):
+    cfg = TrainConfig(method=method, iterations=1, episodes_per_collect=1, tools=TOOLS, descriptions_per_tool=4, reptile=ReptileConfig(base_iterations=2), save_buffers=False)
+    trainer = Trainer(cfg, tmp_path / method, progress=False)
+    try:
+        best = trainer.run()
+        assert trainer.transitions == 2 * 25, "one meta iteration and its multi-task match collect the same"
+        assert (tmp_path / method / "metrics.csv").read_text().count("\n") == 2
+        state = load_checkpoint(trainer.run_dir / "checkpoints" / "last.pt", expect=trainer.identity)
+        clone = SAC(trainer.spec, trainer.action_dim, None if trainer.table is None else trainer.table.vectors, trainer.sac.config)
+        clone.load_state_dict(state["sac"])
+        obs = {"state": np.random.default_rng(0).standard_normal(trainer.spec.state_dim).astype(np.float32)}
+        row = -1 if trainer.table is None else int(trainer.table.rows("hammer")[0])
+        assert np.array_equal(clone.act(obs, row, deterministic=True), trainer.sac.act(obs, row, deterministic=True))
+        torch.manual_seed(7)
+        a = clone.act(obs, row)
+        torch.manual_seed(7)
+        assert np.array_equal(a, trainer.sac.act(obs, row)), "stochastic actions too, given the same seed"
+        result = adapt(trainer, best, "crowbar", iterations=2)
+        assert len(result.returns) == 2 and result.best >= result.final
+    finally:
+        trainer.close()
+
+
+def test_at_xl_has_more_parameters_than_atla(tmp_path):
+    counts = {}
+    for method in ("atla", "at-xl"):
+        trainer = Trainer(TrainConfig(method=method, tools=TOOLS, descriptions_per_tool=4), tmp_path / method, progress=False)
+        counts[method] = trainer.parameter_counts()["total"]
+        trainer.close()
+    assert counts["at-xl"] > counts["atla"]
+
+
+def test_resume_continues_exactly(tmp_path):
+    cfg = TrainConfig(method="sac", iterations=2, episodes_per_collect=1, tools=TOOLS, reptile=ReptileConfig(base_iterations=1))
+    straight = Trainer(cfg, tmp_path / "straight", progress=False)
+    straight.run()
+    straight.close()
+    first = Trainer(copy.deepcopy(cfg), tmp_path / "resumed", progress=False)
+    first.run(iterations=1)
+    first.close()
+    resumed = Trainer(copy.deepcopy(cfg), tmp_path / "resumed", resume=True, progress=False)
+    assert resumed.iteration == 1
+    resumed.run()
+    resumed.close()
+    for a, b in zip(straight.sac.policy.parameters(), resumed.sac.policy.parameters()):
+        assert torch.equal(a, b)
+    assert straight.transitions == resumed.transitions == 50
+
+
+# --- bad input -------------------------------------------------------------------------------
+
+
+def test_embedding_table_of_the_wrong_size_is_refused():
+    sac = SAC(ObsSpec("state", state_dim=3), 2, np.zeros((4, 16), np.float32))
+    with pytest.raises(ValueError, match="embedding table is 32-d but the network's language head takes 16-d"):
+        sac.set_embeddings(np.zeros((4, 32), np.float32))
+
+
+def test_checkpoint_of_another_method_or_task_is_refused(tmp_path):
+    trainer = Trainer(TrainConfig(method="sac", iterations=1, tools=TOOLS, reptile=ReptileConfig(base_iterations=1)), tmp_path / "sac", progress=False)
+    trainer.run()
+    trainer.close()
+    path = tmp_path / "sac" / "checkpoints" / "last.pt"
+    with pytest.raises(CheckpointError, match="method: checkpoint has 'sac', expected 'at'"):
+        load_checkpoint(path, expect={"method": "at"})
+    with pytest.raises(CheckpointError, match="task: checkpoint has 'push', expected 'lift'"):
+        load_checkpoint(path, expect={"task": "lift"})
+    with pytest.raises(CheckpointError, match="no checkpoint at"):
+        load_checkpoint(tmp_path / "nothing.pt")
+    (tmp_path / "junk.pt").write_bytes(b"not a checkpoint")
+    with pytest.raises(CheckpointError, match="cannot read checkpoint"):
+        load_checkpoint(tmp_path / "junk.pt")
+
+
+def test_nan_in_observations_or_rewards_is_reported_with_its_origin():
+    buffer = ReplayBuffer()
+    bad = episode(5, tool="hammer")
+    bad.obs["state"][3, 1] = np.nan
+    with pytest.raises(NonFiniteError, match=r"obs/state at step 3 \(tool hammer\)"):
+        buffer.add(bad)
+    bad = episode(5, tool="axe")
+    bad.rewards[2] = np.inf
+    with pytest.raises(NonFiniteError, match=r"rewards at step 2 \(tool axe\)"):
+        buffer.add(bad)
+    assert len(buffer) == 0
