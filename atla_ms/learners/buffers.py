@@ -107,17 +107,30 @@ class ReplayBuffer:
         return list(zip(episodes.tolist(), steps.tolist()))
 
     def gather(self, picks: list[tuple[int, int]]) -> dict[str, np.ndarray]:
-        eps = [self.episodes[e] for e, _ in picks]
-        steps = np.array([t for _, t in picks])
-        keys = eps[0].obs.keys()
-        return {
-            "obs": {k: np.stack([e.obs[k][t] for e, t in zip(eps, steps)]) for k in keys},
-            "next_obs": {k: np.stack([e.obs[k][t + 1] for e, t in zip(eps, steps)]) for k in keys},
-            "actions": np.stack([e.actions[t] for e, t in zip(eps, steps)]),
-            "rewards": np.array([e.rewards[t] for e, t in zip(eps, steps)], np.float32),
-            "terminated": np.array([e.terminated[t] for e, t in zip(eps, steps)], np.float32),
-            "language": np.array([e.language[t] for e, t in zip(eps, steps)], np.int64),
+        """Arrays of the picked (episode, step) transitions, filled episode by episode."""
+        first = self.episodes[picks[0][0]]
+        n = len(picks)
+        out = {
+            "obs": {k: np.empty((n, *v.shape[1:]), v.dtype) for k, v in first.obs.items()},
+            "next_obs": {k: np.empty((n, *v.shape[1:]), v.dtype) for k, v in first.obs.items()},
+            "actions": np.empty((n, *first.actions.shape[1:]), np.float32),
+            "rewards": np.empty(n, np.float32),
+            "terminated": np.empty(n, np.float32),
+            "language": np.empty(n, np.int64),
         }
+        episodes = np.array([e for e, _ in picks])
+        steps = np.array([t for _, t in picks])
+        for index in np.unique(episodes):
+            where = np.flatnonzero(episodes == index)
+            e, t = self.episodes[int(index)], steps[where]
+            for k, frames in e.obs.items():
+                out["obs"][k][where] = frames[t]
+                out["next_obs"][k][where] = frames[t + 1]
+            out["actions"][where] = e.actions[t]
+            out["rewards"][where] = e.rewards[t]
+            out["terminated"][where] = e.terminated[t]
+            out["language"][where] = e.language[t]
+        return out
 
     def sample_episodes(self, n_transitions: int, rng: np.random.Generator) -> list[Episode]:
         """Whole episodes drawn at random until about ``n_transitions`` are covered."""
@@ -143,6 +156,8 @@ def sample_mixed(base: ReplayBuffer, meta: ReplayBuffer | None, batch_size: int,
         flags.append(np.ones(n_meta, bool))
 
     def cat(key):
+        if len(parts) == 1:
+            return parts[0][key]
         if isinstance(parts[0][key], dict):
             return {k: np.concatenate([p[key][k] for p in parts]) for k in parts[0][key]}
         return np.concatenate([p[key] for p in parts])
