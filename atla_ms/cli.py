@@ -12,7 +12,10 @@ import sys
 from pathlib import Path
 
 
-class UserError(Exception):
+from atla_ms.errors import UserFacingError
+
+
+class UserError(UserFacingError):
     """Raised by handlers for bad input: printed as one line, exit status 2."""
 
 
@@ -206,6 +209,12 @@ def _language_describe(args) -> int:
     return 0
 
 
+def _train(argv: list[str]) -> int:
+    from atla_ms.runtime.train_cli import main
+
+    return main(argv)
+
+
 def _doctor(args) -> int:
     from atla_ms import doctor
 
@@ -307,6 +316,9 @@ def build_parser() -> argparse.ArgumentParser:
     corpus_options(p, encoder=False)
     p.set_defaults(handler=_language_describe)
 
+    p = groups.add_parser("train", help="meta-train (or train a baseline) on Ray or in-process; --help for every option", add_help=False)
+    p.set_defaults(handler=lambda args: _train(["--help"]))
+
     p = groups.add_parser("quickstart", help="the main job on embedded defaults (see README)")
     p.add_argument("--run-dir", default="runs/quickstart")
     p.add_argument("--tool", default="hammer")
@@ -321,13 +333,15 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from atla_ms.language.corpus import LanguageError
-    from atla_ms.tools.library import ToolError
-
-    args = build_parser().parse_args(argv)
+    argv = sys.argv[1:] if argv is None else argv
+    if argv[:1] == ["train"]:
+        # `train` has its own typed parser (tyro); argparse would swallow its options.
+        args = argparse.Namespace(handler=lambda a: _train(argv[1:]))
+    else:
+        args = build_parser().parse_args(argv)
     try:
         return args.handler(args)
-    except (UserError, ToolError, LanguageError, FileExistsError) as exc:
+    except (UserFacingError, FileExistsError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
 

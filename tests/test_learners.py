@@ -118,10 +118,10 @@ def test_alg1_sequencing_on_a_real_task(tmp_path):
     try:
         trainer.run()
         assert trainer.episodes == 3, "episodes collected at m = 1 only"
-        assert trainer.reptile.meta_steps == 2
-        assert trainer.sac.updates == 2 * 3 * updates_for(25, 16, 128), "the second pass repeats the update counts"
-        assert len(trainer.reptile.meta_buffer) == 3 * 25, "the base episodes joined the meta buffer"
-        assert len(trainer.reptile.meta_buffer.episodes) == 3
+        assert trainer.learner.reptile.meta_steps == 2
+        assert trainer.learner.sac.updates == 2 * 3 * updates_for(25, 16, 128), "the second pass repeats the update counts"
+        assert len(trainer.learner.reptile.meta_buffer) == 3 * 25, "the base episodes joined the meta buffer"
+        assert len(trainer.learner.reptile.meta_buffer.episodes) == 3
     finally:
         trainer.close()
 
@@ -205,15 +205,15 @@ def test_method_trains_and_checkpoint_reproduces_actions(tmp_path, method):
         assert trainer.transitions == 2 * 25, "one meta iteration and its multi-task match collect the same"
         assert (tmp_path / method / "metrics.csv").read_text().count("\n") == 2
         state = load_checkpoint(trainer.run_dir / "checkpoints" / "last.pt", expect=trainer.identity)
-        clone = SAC(trainer.spec, trainer.action_dim, None if trainer.table is None else trainer.table.vectors, trainer.sac.config)
-        clone.load_state_dict(state["sac"])
+        clone = SAC(trainer.spec, trainer.action_dim, None if trainer.table is None else trainer.table.vectors, trainer.learner.sac.config)
+        clone.load_state_dict(state["learner"]["sac"])
         obs = {"state": np.random.default_rng(0).standard_normal(trainer.spec.state_dim).astype(np.float32)}
         row = -1 if trainer.table is None else int(trainer.table.rows("hammer")[0])
-        assert np.array_equal(clone.act(obs, row, deterministic=True), trainer.sac.act(obs, row, deterministic=True))
+        assert np.array_equal(clone.act(obs, row, deterministic=True), trainer.learner.sac.act(obs, row, deterministic=True))
         torch.manual_seed(7)
         a = clone.act(obs, row)
         torch.manual_seed(7)
-        assert np.array_equal(a, trainer.sac.act(obs, row)), "stochastic actions too, given the same seed"
+        assert np.array_equal(a, trainer.learner.sac.act(obs, row)), "stochastic actions too, given the same seed"
         result = adapt(trainer, best, "crowbar", iterations=2)
         assert len(result.returns) == 2 and result.best >= result.final
     finally:
@@ -241,7 +241,7 @@ def test_resume_continues_exactly(tmp_path):
     assert resumed.iteration == 1
     resumed.run()
     resumed.close()
-    for a, b in zip(straight.sac.policy.parameters(), resumed.sac.policy.parameters()):
+    for a, b in zip(straight.learner.sac.policy.parameters(), resumed.learner.sac.policy.parameters()):
         assert torch.equal(a, b)
     assert straight.transitions == resumed.transitions == 50
 

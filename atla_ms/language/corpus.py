@@ -14,6 +14,8 @@ paragraph 7; ``hammer/t0`` is the first free-form description.
 
 from __future__ import annotations
 
+from atla_ms.errors import UserFacingError
+
 import hashlib
 import json
 import os
@@ -31,7 +33,7 @@ USE_FEATURES = ("common use", "purpose")
 CODES = {"shape": "s", "geometry": "g", "common use": "u", "purpose": "p"}
 
 
-class LanguageError(ValueError):
+class LanguageError(ValueError, UserFacingError):
     """Bad language input (a tool without descriptions, an unknown feature, ...)."""
 
 

@@ -11,13 +11,15 @@ Capacity is in transitions; the oldest whole episodes are evicted first.
 
 from __future__ import annotations
 
+from atla_ms.errors import UserFacingError
+
 from collections import deque
 from dataclasses import dataclass, field
 
 import numpy as np
 
 
-class NonFiniteError(ValueError):
+class NonFiniteError(ValueError, UserFacingError):
     """NaN or infinity in collected data; the message says where it came from."""
 
 

@@ -8,6 +8,8 @@ observation spec, embedding size). Replay buffers optionally go beside it as ``.
 
 from __future__ import annotations
 
+from atla_ms.errors import UserFacingError
+
 import os
 import tempfile
 from pathlib import Path
@@ -20,7 +22,7 @@ from atla_ms.learners.buffers import Episode, ReplayBuffer
 FORMAT = 1
 
 
-class CheckpointError(ValueError):
+class CheckpointError(ValueError, UserFacingError):
     """A checkpoint that is missing, broken or made for something else."""
 
 

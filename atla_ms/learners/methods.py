@@ -15,7 +15,13 @@ multi-task round per base iteration of the meta-learner (``iterations x B`` roun
 
 from __future__ import annotations
 
+from atla_ms.errors import UserFacingError
+
 from dataclasses import dataclass
+
+
+class ConfigError(ValueError, UserFacingError):
+    """A training configuration that cannot run (unknown method, task, mode, ...)."""
 
 
 @dataclass(frozen=True)
@@ -45,5 +51,5 @@ METHODS: dict[str, MethodSpec] = {
 
 def get_method(name: str) -> MethodSpec:
     if name not in METHODS:
-        raise ValueError(f"unknown method {name!r}: choose one of {', '.join(METHODS)}")
+        raise ConfigError(f"unknown method {name!r}: choose one of {', '.join(METHODS)}")
     return METHODS[name]

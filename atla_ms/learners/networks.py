@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
 import torch
 from torch import nn
 from torch.nn import functional as F
@@ -93,13 +94,13 @@ class ActorHead(nn.Module):
         super().__init__()
         self.net = _head(feature_dim, hidden, 2 * action_dim)
 
-    def forward(self, features: torch.Tensor, deterministic: bool = False) -> tuple[torch.Tensor, torch.Tensor]:
+    def forward(self, features: torch.Tensor, deterministic: bool = False, generator: torch.Generator | None = None) -> tuple[torch.Tensor, torch.Tensor]:
         mean, log_std = self.net(features).chunk(2, -1)
         log_std = LOG_STD_MIN + 0.5 * (LOG_STD_MAX - LOG_STD_MIN) * (torch.tanh(log_std) + 1)
         if deterministic:
             return torch.tanh(mean), torch.zeros(mean.shape[0], device=mean.device)
         std = log_std.exp()
-        noise = torch.randn_like(mean)
+        noise = torch.randn(mean.shape, generator=generator, device=mean.device, dtype=mean.dtype)
         pre_tanh = mean + std * noise
         action = torch.tanh(pre_tanh)
         log_prob = (-0.5 * noise.pow(2) - log_std - 0.5 * math.log(2 * math.pi)).sum(-1)
@@ -127,8 +128,23 @@ class Policy(nn.Module):
         self.actor = ActorHead(self.encoder.out_dim, action_dim, hidden)
 
     @torch.no_grad()
-    def act(self, obs: dict[str, torch.Tensor], language: torch.Tensor | None, deterministic: bool = False) -> torch.Tensor:
-        return self.actor(self.encoder(obs, language), deterministic)[0]
+    def act(self, obs: dict[str, torch.Tensor], language: torch.Tensor | None, deterministic: bool = False, generator: torch.Generator | None = None) -> torch.Tensor:
+        return self.actor(self.encoder(obs, language), deterministic, generator)[0]
+
+    def flat_weights(self) -> np.ndarray:
+        """All parameters as one float32 vector: what the learner broadcasts (one ray.put)."""
+        return torch.cat([p.detach().reshape(-1) for p in self.parameters()]).cpu().numpy().astype(np.float32)
+
+    def load_flat_weights(self, flat: np.ndarray) -> None:
+        flat = torch.as_tensor(flat)
+        total = sum(p.numel() for p in self.parameters())
+        if flat.numel() != total:
+            raise ValueError(f"weight vector has {flat.numel()} values; this policy has {total} parameters")
+        offset = 0
+        with torch.no_grad():
+            for p in self.parameters():
+                p.copy_(flat[offset : offset + p.numel()].view_as(p))
+                offset += p.numel()
 
 
 def count_parameters(module: nn.Module) -> int:

@@ -17,12 +17,13 @@ ActFn = Callable[[dict[str, np.ndarray], int], np.ndarray]
 
 
 def make_task_env(task: str, obs_mode: str, tools: list[str] | None = None):
+    from atla_ms.learners.methods import ConfigError
     from atla_ms.tasks import TASKS
 
     if task not in TASKS:
-        raise ValueError(f"unknown task {task!r}: choose one of {', '.join(TASKS)}")
+        raise ConfigError(f"unknown task {task!r}: choose one of {', '.join(TASKS)}")
     if obs_mode not in ("state", "rgb"):
-        raise ValueError(f"unknown observation mode {obs_mode!r}: use 'state' or 'rgb'")
+        raise ConfigError(f"unknown observation mode {obs_mode!r}: use 'state' or 'rgb'")
     return gym.make(f"atla_ms.tasks:{TASKS[task][0]}", obs_mode=obs_mode, tools=tools)
 
 

@@ -52,6 +52,13 @@ def obs_to_torch(obs: dict[str, np.ndarray], device: str = "cpu") -> dict[str, t
     return {k: torch.as_tensor(v, device=device) for k, v in obs.items()}
 
 
+def policy_action(policy: Policy, embeddings: torch.Tensor | None, obs: dict[str, np.ndarray], language_row: int, deterministic: bool = False, generator: torch.Generator | None = None) -> np.ndarray:
+    """One action of ``policy`` for one observation; shared by the learner and rollout workers."""
+    batch = {k: torch.as_tensor(v[None]) for k, v in obs.items()}
+    language = None if embeddings is None else embeddings[torch.tensor([language_row])]
+    return policy.act(batch, language, deterministic, generator)[0].cpu().numpy()
+
+
 class SAC:
     def __init__(self, spec: ObsSpec, action_dim: int, embeddings: np.ndarray | None, config: SACConfig = SACConfig(), device: str = "cpu"):
         self.spec, self.action_dim, self.config, self.device = spec, action_dim, config, device
@@ -97,11 +104,9 @@ class SAC:
 
     # --- acting ----------------------------------------------------------------------------
 
-    def act(self, obs: dict[str, np.ndarray], language_row: int, deterministic: bool = False) -> np.ndarray:
+    def act(self, obs: dict[str, np.ndarray], language_row: int, deterministic: bool = False, generator: torch.Generator | None = None) -> np.ndarray:
         """One action for one observation (numpy in, numpy out)."""
-        batch = {k: torch.as_tensor(v[None], device=self.device) for k, v in obs.items()}
-        action = self.policy.act(batch, self.language(np.array([language_row])), deterministic)
-        return action[0].cpu().numpy()
+        return policy_action(self.policy, self.embeddings, obs, language_row, deterministic, generator)
 
     # --- learning --------------------------------------------------------------------------
 

@@ -20,10 +20,11 @@ import numpy as np
 import torch
 
 from atla_ms.learners.buffers import ReplayBuffer, sample_mixed
-from atla_ms.learners.checkpoint import CheckpointError, load_buffer, load_checkpoint, restore_rng, rng_state, save_buffer, save_checkpoint
-from atla_ms.learners.methods import MethodSpec, get_method
-from atla_ms.learners.networks import ObsSpec, count_parameters
-from atla_ms.learners.reptile import Reptile, ReptileConfig, updates_for
+from atla_ms.learners.learner import Learner
+from atla_ms.learners.checkpoint import CheckpointError, load_checkpoint, restore_rng, rng_state, save_checkpoint
+from atla_ms.learners.methods import ConfigError, MethodSpec, get_method
+from atla_ms.learners.networks import ObsSpec
+from atla_ms.learners.reptile import ReptileConfig, updates_for
 from atla_ms.learners.rollout import collect, make_task_env, obs_spec_of
 from atla_ms.learners.sac import SAC, SACConfig
 
@@ -98,17 +99,25 @@ def build_language(config: TrainConfig, method: MethodSpec, tools: list[str], pr
         # Control: same shapes and table, but the vectors carry no meaning.
         table.vectors = np.random.default_rng(1234).standard_normal(table.vectors.shape).astype(np.float32)
     elif config.language != "text":
-        raise ValueError(f"unknown language mode {config.language!r}: use 'text' or 'random'")
+        raise ConfigError(f"unknown language mode {config.language!r}: use 'text' or 'random'")
     return table
 
 
 class RunLogger:
     """metrics.csv (fixed columns) and TensorBoard scalars in the run directory."""
 
-    def __init__(self, run_dir: Path):
+    def __init__(self, run_dir: Path, keep_until: int | None = None):
         from torch.utils.tensorboard import SummaryWriter
 
         self.csv_path = run_dir / "metrics.csv"
+        if keep_until is not None and self.csv_path.exists():
+            # A resumed run repeats the iterations after its last checkpoint: drop their rows.
+            with open(self.csv_path, newline="") as f:
+                rows = [r for r in csv.DictReader(f) if int(r["iteration"]) <= keep_until]
+            with open(self.csv_path, "w", newline="") as f:
+                writer = csv.DictWriter(f, fieldnames=METRICS)
+                writer.writeheader()
+                writer.writerows(rows)
         new = not self.csv_path.exists()
         self._file = open(self.csv_path, "a", newline="")
         self._writer = csv.DictWriter(self._file, fieldnames=METRICS, extrasaction="ignore")
@@ -129,14 +138,40 @@ class RunLogger:
         self.tb.close()
 
 
+class LocalCollector:
+    """Collects in this process with the learner's live policy (the in-process driver's case)."""
+
+    def __init__(self, env, spec: ObsSpec, sac: SAC, table):
+        self.env, self.spec, self.sac, self.table = env, spec, sac, table
+
+    def collect(self, tool: str, episodes: int, seed: int) -> list:
+        return collect_with(self.env, self.spec, self.sac.policy, self.sac.embeddings, self.table, tool, episodes, seed)
+
+    def close(self) -> None:
+        pass
+
+
+def collect_with(env, spec: ObsSpec, policy, embeddings, table, tool: str, episodes: int, seed: int) -> list:
+    """One collection request: everything random in it (resets, descriptions, action noise)
+    comes from ``seed``, so any worker that serves it returns the same episodes."""
+    from atla_ms.learners.sac import policy_action
+
+    generator = torch.Generator().manual_seed(seed)
+    rows = None if table is None else table.rows(tool)
+    return collect(env, spec, lambda o, r: policy_action(policy, embeddings, o, r, generator=generator), tool, episodes, rows, np.random.default_rng(seed))
+
+
 class Trainer:
-    def __init__(self, config: TrainConfig, run_dir: str | Path, resume: bool = False, progress: bool = True):
+    """Sequences Alg. 1 (or the multi-task baselines) over a learner and a collector, and
+    keeps the run directory. The learner and collector are local objects here; the Ray
+    runtime passes remote ones with the same methods."""
+
+    def __init__(self, config: TrainConfig, run_dir: str | Path, resume: bool = False, progress: bool = True, runtime=None):
         self.config = config
         self.method = get_method(config.method)
         self.run_dir = Path(run_dir)
         self.progress = progress
         torch.set_num_threads(config.torch_threads)
-        torch.manual_seed(config.seed)  # before any network is built: same seed, same weights
         from atla_ms.tools import tool_names
 
         self.tools = list(config.tools or tool_names("train"))
@@ -144,10 +179,12 @@ class Trainer:
         self.spec: ObsSpec = obs_spec_of(self.env, config.obs)
         self.action_dim = int(self.env.action_space.shape[-1])
         self.table = build_language(config, self.method, self.tools, progress)
-        sac_config = SACConfig(**{**asdict(config.sac), "hidden": self.method.hidden})
-        self.sac = SAC(self.spec, self.action_dim, None if self.table is None else self.table.vectors, sac_config)
-        self.reptile = Reptile(self.sac, config.reptile, seed=config.seed) if self.method.meta else None
-        self.buffer = None if self.method.meta else ReplayBuffer(config.multitask_capacity)
+        learner_args = (self.spec, self.action_dim, None if self.table is None else self.table.vectors, self.method, config.sac, config.reptile, config.multitask_capacity, config.seed, config.torch_threads)
+        if runtime is None:
+            self.learner = Learner(*learner_args)
+            self.collector = LocalCollector(self.env, self.spec, self.learner.sac, self.table)
+        else:
+            self.learner, self.collector = runtime.start(self, learner_args)
         self.rng = np.random.default_rng(config.seed)
         self.iteration = self.episodes = self.transitions = 0
         self.recent = deque(maxlen=config.running_average)
@@ -156,10 +193,10 @@ class Trainer:
             self._resume()
         else:
             if (self.run_dir / "checkpoints" / "last.pt").exists():
-                raise CheckpointError(f"{self.run_dir} already holds a run; resume it or choose another run directory")
+                raise CheckpointError(f"{self.run_dir} already holds a run; resume it with --resume or choose another run directory")
             self.run_dir.mkdir(parents=True, exist_ok=True)
             (self.run_dir / "config.json").write_text(json.dumps(asdict(config), indent=2, default=_to_jsonable) + "\n")
-        self.logger = RunLogger(self.run_dir)
+        self.logger = RunLogger(self.run_dir, keep_until=self.iteration if resume else None)
 
     # --- identity and checkpoints ----------------------------------------------------------
 
@@ -177,8 +214,7 @@ class Trainer:
         return {
             "identity": self.identity,
             "config": json.loads(json.dumps(asdict(self.config), default=_to_jsonable)),
-            "sac": self.sac.state_dict(),
-            "reptile": None if self.reptile is None else self.reptile.state_dict(),
+            "learner": self.learner.state(),
             "rng": rng_state(self.rng),
             "counters": {"iteration": self.iteration, "episodes": self.episodes, "transitions": self.transitions, "best": self.best, "recent": list(self.recent)},
         }
@@ -187,32 +223,24 @@ class Trainer:
         directory = self.run_dir / "checkpoints"
         path = save_checkpoint(directory / name, self.state())
         if name == "last.pt" and self.config.save_buffers:
-            save_buffer(directory / "buffer.npz", self.reptile.meta_buffer if self.reptile else self.buffer)
+            self.learner.save_buffer(directory / "buffer.npz")
         return path
 
     def _resume(self) -> None:
         state = load_checkpoint(self.run_dir / "checkpoints" / "last.pt", expect=self.identity)
-        self.sac.load_state_dict(state["sac"])
-        if self.reptile is not None:
-            self.reptile.load_state_dict(state["reptile"])
+        self.learner.load_state(state["learner"])
         restore_rng(self.rng, state["rng"])
         c = state["counters"]
         self.iteration, self.episodes, self.transitions, self.best = c["iteration"], c["episodes"], c["transitions"], c["best"]
         self.recent.extend(c["recent"])
         buffer_path = self.run_dir / "checkpoints" / "buffer.npz"
         if buffer_path.exists():
-            load_buffer(buffer_path, self.reptile.meta_buffer if self.reptile else self.buffer)
+            self.learner.load_buffer(buffer_path)
 
     # --- collection ------------------------------------------------------------------------
 
-    def language_rows(self, tool: str) -> np.ndarray | None:
-        return None if self.table is None else self.table.rows(tool)
-
     def collect(self, tool: str, episodes: int) -> list:
-        def act(obs, language_row):
-            return self.sac.act(obs, language_row)
-
-        out = collect(self.env, self.spec, act, tool, episodes, self.language_rows(tool), self.rng)
+        out = self.collector.collect(tool, episodes, int(self.rng.integers(2**31 - 1)))
         for e in out:
             self.recent.append(e.episode_return)
             self.episodes += 1
@@ -229,10 +257,10 @@ class Trainer:
         bar = tqdm(total=total, initial=self.iteration, desc=f"{self.method.name} {self.config.task}", unit="iter", disable=not self.progress)
         try:
             while self.iteration < total:
-                row = self._meta_iteration() if self.reptile else self._multitask_iteration()
+                row = self._meta_iteration() if self.method.meta else self._multitask_iteration()
                 self.iteration += 1
                 running = float(np.mean(self.recent)) if self.recent else 0.0
-                row.update({"iteration": self.iteration, "episodes": self.episodes, "transitions": self.transitions, "updates": self.sac.updates, "train/running_return": running})
+                row.update({"iteration": self.iteration, "episodes": self.episodes, "transitions": self.transitions, "updates": self.learner.updates, "train/running_return": running})
                 self.logger.log(row)
                 if running > self.best:
                     self.best = running
@@ -246,25 +274,25 @@ class Trainer:
         return self.run_dir / "checkpoints" / "best.pt"
 
     def _meta_iteration(self) -> dict:
-        cfg, reptile = self.config.reptile, self.reptile
+        cfg, learner = self.config.reptile, self.learner
         tool = str(self.rng.choice(self.tools))
-        reptile.begin_tool(tool)
+        learner.begin_tool(tool)
         returns, successes, metrics, t_collect, t_update = [], [], {}, 0.0, 0.0
         for m in range(cfg.meta_updates):
-            reptile.begin_adaptation()
+            learner.begin_adaptation()
             for _ in range(cfg.base_iterations):
                 if m == 0:  # experiences are collected only at the first meta update
                     start = time.perf_counter()
                     episodes = self.collect(tool, self.config.episodes_per_collect)
                     t_collect += time.perf_counter() - start
-                    reptile.add_episodes(episodes)
+                    learner.add_episodes(episodes)
                     returns += [e.episode_return for e in episodes]
                     successes += [e.info["success"] for e in episodes]
                 start = time.perf_counter()
-                metrics = reptile.base_update()
+                metrics = learner.base_update()
                 t_update += time.perf_counter() - start
-            metrics.update(reptile.meta_update())
-        reptile.end_tool()
+            metrics.update(learner.meta_update())
+        learner.end_tool()
         return {"tool": tool, "train/episode_return": float(np.mean(returns)), "train/success": float(np.mean(successes)), "time/collect_s": t_collect, "time/update_s": t_update, **metrics}
 
     def _multitask_iteration(self) -> dict:
@@ -276,21 +304,19 @@ class Trainer:
             start = time.perf_counter()
             episodes = self.collect(tool, self.config.episodes_per_collect)
             t_collect += time.perf_counter() - start
-            for e in episodes:
-                self.buffer.add(e)
             returns += [e.episode_return for e in episodes]
             successes += [e.info["success"] for e in episodes]
             start = time.perf_counter()
-            for _ in range(updates_for(sum(len(e) for e in episodes), self.config.reptile.replay_ratio, self.sac.config.batch_size)):
-                metrics = self.sac.update(sample_mixed(self.buffer, None, self.sac.config.batch_size, 0.0, self.rng))
+            metrics = self.learner.add_and_update(episodes)
             t_update += time.perf_counter() - start
         return {"tool": "+".join(tools), "train/episode_return": float(np.mean(returns)), "train/success": float(np.mean(successes)), "time/collect_s": t_collect, "time/update_s": t_update, **metrics}
 
     def parameter_counts(self) -> dict[str, int]:
-        return {"policy": count_parameters(self.sac.policy), "critic": count_parameters(self.sac.critic), "total": count_parameters(self.sac.policy) + count_parameters(self.sac.critic)}
+        return self.learner.parameter_counts()
 
     def close(self) -> None:
         self.logger.close()
+        self.collector.close()
         self.env.close()
 
 
@@ -317,15 +343,14 @@ def adapt(trainer: Trainer, checkpoint: Path, tool: str, iterations: int = 10, e
     descriptions, a fresh base buffer and no meta samples. The trainer's own networks are left
     untouched; the adapted learner is returned."""
     state = load_checkpoint(checkpoint, expect=trainer.identity)
-    sac = SAC(trainer.spec, trainer.action_dim, None if trainer.table is None else trainer.table.vectors, trainer.sac.config)
-    sac.load_state_dict(state["sac"])
+    sac = SAC(trainer.spec, trainer.action_dim, None if trainer.table is None else trainer.table.vectors, SACConfig(**state["learner"]["sac"]["config"]))
+    sac.load_state_dict(state["learner"]["sac"])
     base = ReplayBuffer(None)
     rng = np.random.default_rng(seed)
     episodes = episodes or trainer.config.episodes_per_collect
     returns, successes = [], []
-    rows = trainer.language_rows(tool)
     for _ in range(iterations):
-        collected = collect(trainer.env, trainer.spec, lambda o, l: sac.act(o, l), tool, episodes, rows, rng)
+        collected = collect_with(trainer.env, trainer.spec, sac.policy, sac.embeddings, trainer.table, tool, episodes, int(rng.integers(2**31 - 1)))
         for e in collected:
             base.add(e)
         returns.append(float(np.mean([e.episode_return for e in collected])))

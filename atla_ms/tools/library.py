@@ -14,6 +14,8 @@ same way by every task.
 
 from __future__ import annotations
 
+from atla_ms.errors import UserFacingError
+
 import json
 import os
 from dataclasses import dataclass
@@ -28,7 +30,7 @@ COLLISION_FILE = "collision.obj"
 META_FILE = "tool.json"
 
 
-class ToolError(ValueError):
+class ToolError(ValueError, UserFacingError):
     """Bad tool input (unknown name, unreadable mesh, ...): the message says what to do."""
 
 

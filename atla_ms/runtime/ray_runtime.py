@@ -1,0 +1,289 @@
+"""Training on Ray: rollout worker actors, a central learner actor, versioned weight broadcast
+and fault-tolerant collection.
+
+- The **learner actor** wraps :class:`atla_ms.learners.learner.Learner` (SAC + Reptile or the
+  multi-task buffer). After each change it can publish its policy as one flat float32 vector
+  with a single ``ray.put`` per version.
+- **Rollout workers** each own one ManiSkill env of the task and the policy network only
+  (encoder, language head, actor head). The embedding table is put into the object store
+  once and handed to every worker by reference. A request is small (tool, number of
+  episodes, seed, weights version and reference); a worker fetches weights only when its
+  version is stale, and answers with numpy episodes, statistics and timings.
+- **Fault tolerance**: workers restart on death (``max_restarts=-1``). The collector notices
+  a lost request (``RayActorError``), waits for the restart and re-issues the same request
+  (same seed, so the same episodes): transitions are neither lost nor counted twice, because
+  only delivered results are counted.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from atla_ms.learners.networks import ObsSpec
+
+
+@dataclass(frozen=True)
+class RuntimeConfig:
+    rollout_workers: int = 2
+    """Rollout actors; each owns one env (CPU backend)."""
+    address: str | None = None
+    """Ray cluster address; None starts a local instance unless RAY_ADDRESS is set."""
+    num_cpus: int | None = None
+    """CPUs of the local instance (default: this machine's)."""
+    object_store_mb: int = 512
+    """Object store size of the local instance."""
+    worker_cpus: float = 1.0
+    """CPUs reserved per rollout actor."""
+    learner_cpus: float = 0.0
+    """CPUs reserved for the learner actor (it shares the machine with the workers on a laptop)."""
+    worker_resources: dict | None = None
+    """Custom resources rollout actors require (e.g. {"rollout": 1} to pin them to such nodes)."""
+    learner_resources: dict | None = None
+    learner_threads: int = 1
+    worker_threads: int = 1
+
+
+def init_ray(config: RuntimeConfig) -> None:
+    """Connect to a cluster (``address`` or RAY_ADDRESS, as inside ``ray job submit``) or
+    start a local instance with bounded resources, bound to 127.0.0.1."""
+    import ray
+
+    if ray.is_initialized():
+        return
+    address = config.address or os.environ.get("RAY_ADDRESS")
+    if address:
+        ray.init(address=address, log_to_driver=False)
+    else:
+        ray.init(
+            address="local",
+            num_cpus=config.num_cpus or os.cpu_count(),
+            object_store_memory=config.object_store_mb * 1024 * 1024,
+            include_dashboard=False,
+            log_to_driver=False,
+        )
+
+
+def _options(cpus: float, resources: dict | None) -> dict:
+    opts = {"num_cpus": cpus}
+    if resources:
+        opts["resources"] = dict(resources)
+    return opts
+
+
+class RolloutWorker:
+    """Body of the rollout actor (decorated with ``ray.remote`` in :meth:`RayRuntime.start`)."""
+
+    def __init__(self, task: str, obs_mode: str, tools: list[str], spec: dict, embed_dim: int | None, action_dim: int, hidden: int, table: dict | None, threads: int = 1):
+        import torch
+
+        from atla_ms.learners.networks import Policy
+        from atla_ms.learners.rollout import make_task_env
+
+        torch.set_num_threads(threads)
+        self.env = make_task_env(task, obs_mode, tools)
+        self.spec = ObsSpec.from_dict(spec)
+        self.policy = Policy(self.spec, embed_dim, action_dim, hidden)
+        self.table = None
+        self.embeddings = None
+        if table is not None:  # {"ref": ObjectRef} -- resolved once, here
+            import ray
+
+            from atla_ms.language.embeddings import EmbeddingTable
+
+            data = ray.get(table["ref"])
+            self.table = EmbeddingTable(data["vectors"], data["ids"], data["tools"], data["encoder"], data["corpus"])
+            self.embeddings = torch.as_tensor(self.table.vectors)
+        self.version = -1
+        self.fetches = 0
+
+    def sample(self, request: dict) -> dict:
+        import ray
+
+        from atla_ms.learners.trainer import collect_with
+
+        fetched = False
+        if request["version"] != self.version:
+            start = time.perf_counter()
+            self.policy.load_flat_weights(ray.get(request["weights"][0]))
+            self.version, fetched = request["version"], True
+            self.fetches += 1
+            fetch_s = time.perf_counter() - start
+        else:
+            fetch_s = 0.0
+        start = time.perf_counter()
+        episodes = collect_with(self.env, self.spec, self.policy, self.embeddings, self.table, request["tool"], request["episodes"], request["seed"])
+        return {"episodes": episodes, "version": self.version, "fetched": fetched, "timings": {"fetch_s": fetch_s, "collect_s": time.perf_counter() - start}, "pid": os.getpid()}
+
+    def version_seen(self) -> int:
+        return self.version
+
+    def pid(self) -> int:
+        return os.getpid()
+
+
+class LearnerHandle:
+    """The learner actor behind the local :class:`Learner`'s interface (blocking calls)."""
+
+    def __init__(self, actor):
+        self.actor = actor
+        self._published: tuple[int, object] | None = None
+
+    def __getattr__(self, name):
+        import ray
+
+        method = getattr(self.actor, name)
+        return lambda *args, **kwargs: ray.get(method.remote(*args, **kwargs))
+
+    @property
+    def updates(self) -> int:
+        import ray
+
+        return ray.get(self.actor.get_updates.remote())
+
+    def published(self) -> tuple[int, object]:
+        """The current weights' version and object ref, published at most once per version."""
+        import ray
+
+        version = ray.get(self.actor.get_version.remote())
+        if self._published is None or self._published[0] != version:
+            self._published = ray.get(self.actor.publish.remote())
+        return self._published
+
+
+class RemoteLearner:
+    """Body of the learner actor: the local Learner plus publishing."""
+
+    def __init__(self, *args):
+        from atla_ms.learners.learner import Learner
+
+        self.learner = Learner(*args)
+        self._ref = None
+
+    # Ray exposes only methods defined on the class: forward the Learner's explicitly.
+    def begin_tool(self, tool):
+        return self.learner.begin_tool(tool)
+
+    def begin_adaptation(self):
+        return self.learner.begin_adaptation()
+
+    def add_episodes(self, episodes):
+        return self.learner.add_episodes(episodes)
+
+    def base_update(self):
+        return self.learner.base_update()
+
+    def meta_update(self):
+        return self.learner.meta_update()
+
+    def end_tool(self):
+        return self.learner.end_tool()
+
+    def add_and_update(self, episodes):
+        return self.learner.add_and_update(episodes)
+
+    def state(self):
+        return self.learner.state()
+
+    def load_state(self, state):
+        return self.learner.load_state(state)
+
+    def save_buffer(self, path):
+        return self.learner.save_buffer(path)
+
+    def load_buffer(self, path):
+        return self.learner.load_buffer(path)
+
+    def buffer_sizes(self):
+        return self.learner.buffer_sizes()
+
+    def parameter_counts(self):
+        return self.learner.parameter_counts()
+
+    def get_updates(self):
+        return self.learner.updates
+
+    def get_version(self):
+        return self.learner.version
+
+    def publish(self):
+        """One ray.put per version; the ref travels inside a list so that it is not resolved."""
+        import ray
+
+        version, flat = self.learner.weights()
+        self._ref = ray.put(flat)
+        return version, [self._ref]
+
+
+class RayCollector:
+    """Splits each collection over the rollout workers; re-issues requests lost to a dead worker."""
+
+    def __init__(self, workers: list, learner: LearnerHandle, retry_wait_s: float = 0.5, max_retries: int = 20):
+        self.workers, self.learner = workers, learner
+        self.retry_wait_s, self.max_retries = retry_wait_s, max_retries
+        self.reissued = 0
+        self.weight_fetches = 0
+
+    def collect(self, tool: str, episodes: int, seed: int) -> list:
+        import ray
+        from ray.exceptions import RayActorError
+
+        version, weights = self.learner.published()
+        chunks = [n for n in np.array_split(np.arange(episodes), min(len(self.workers), episodes)) if len(n)]
+        requests = [{"tool": tool, "episodes": len(chunk), "seed": seed + 1_000_003 * i, "version": version, "weights": weights} for i, chunk in enumerate(chunks)]
+        pending = {self.workers[i].sample.remote(r): i for i, r in enumerate(requests)}
+        results: dict[int, dict] = {}
+        attempts = {i: 0 for i in pending.values()}
+        while pending:
+            done, _ = ray.wait(list(pending), num_returns=1)
+            ref = done[0]
+            i = pending.pop(ref)
+            try:
+                results[i] = ray.get(ref)
+            except RayActorError:
+                attempts[i] += 1
+                if attempts[i] > self.max_retries:
+                    raise RuntimeError(f"rollout worker {i} kept dying; {attempts[i]} attempts at one request") from None
+                self.reissued += 1
+                time.sleep(self.retry_wait_s)  # let Ray restart the actor
+                pending[self.workers[i].sample.remote(requests[i])] = i
+        self.weight_fetches += sum(r["fetched"] for r in results.values())
+        return [e for i in sorted(results) for e in results[i]["episodes"]]
+
+    def close(self) -> None:
+        import ray
+
+        for w in self.workers:
+            ray.kill(w, no_restart=True)
+        ray.kill(self.learner.actor, no_restart=True)
+
+
+class RayRuntime:
+    """Plugged into :class:`atla_ms.learners.trainer.Trainer` to run it on Ray."""
+
+    def __init__(self, config: RuntimeConfig = RuntimeConfig()):
+        self.config = config
+        self.collector: RayCollector | None = None
+
+    def start(self, trainer, learner_args: tuple):
+        import ray
+
+        init_ray(self.config)
+        cfg = self.config
+        learner_actor = ray.remote(RemoteLearner).options(**_options(cfg.learner_cpus, cfg.learner_resources), max_restarts=0).remote(*learner_args[:-1], cfg.learner_threads)
+        learner = LearnerHandle(learner_actor)
+        table = None
+        if trainer.table is not None:
+            t = trainer.table
+            table = {"ref": ray.put({"vectors": t.vectors, "ids": t.ids, "tools": t.tools, "encoder": t.encoder_key, "corpus": t.corpus_digest})}
+        worker_cls = ray.remote(RolloutWorker).options(**_options(cfg.worker_cpus, cfg.worker_resources), max_restarts=-1, max_task_retries=0)
+        workers = [
+            worker_cls.remote(trainer.config.task, trainer.config.obs, trainer.tools, trainer.spec.to_dict(), None if trainer.table is None else trainer.table.dim, trainer.action_dim, trainer.method.hidden, table, cfg.worker_threads)
+            for _ in range(cfg.rollout_workers)
+        ]
+        self._table = table  # keeps the table's object alive for worker restarts
+        self.collector = RayCollector(workers, learner)
+        return learner, self.collector

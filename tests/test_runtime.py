@@ -1,0 +1,191 @@
+"""The Ray runtime on a real local instance: distributed training, equivalence with the
+in-process driver, weight versioning, fault injection, multi-node placement, ray job submit."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from atla_ms.learners import TrainConfig, Trainer
+from atla_ms.learners.reptile import ReptileConfig
+from atla_ms.runtime import RayRuntime, RuntimeConfig
+
+TOOLS = ["hammer", "wrench"]
+REPO = Path(__file__).resolve().parents[1]
+
+
+def config(method: str = "atla", **kw) -> TrainConfig:
+    kw.setdefault("iterations", 2)
+    return TrainConfig(method=method, episodes_per_collect=2, tools=TOOLS, descriptions_per_tool=4, reptile=ReptileConfig(base_iterations=2), **kw)
+
+
+def buffer_arrays(run_dir: Path) -> dict[str, np.ndarray]:
+    with np.load(run_dir / "checkpoints" / "buffer.npz") as data:
+        return {k: data[k] for k in data.files}
+
+
+def test_distributed_run_matches_the_in_process_driver(ray_local, tmp_path):
+    local = Trainer(config(), tmp_path / "local", progress=False)
+    local.run()
+    local.close()
+    runtime = RayRuntime(RuntimeConfig(rollout_workers=1))
+    remote = Trainer(config(), tmp_path / "ray", runtime=runtime, progress=False)
+    remote.run()
+    remote.close()
+    for name in ("config.json", "metrics.csv", "checkpoints/last.pt", "checkpoints/best.pt", "checkpoints/buffer.npz"):
+        assert (tmp_path / "ray" / name).is_file(), name
+    assert list((tmp_path / "ray" / "tb").iterdir())
+    a, b = buffer_arrays(tmp_path / "local"), buffer_arrays(tmp_path / "ray")
+    assert a.keys() == b.keys()
+    for key in a:
+        assert np.array_equal(a[key], b[key]), f"transitions differ in {key}"
+    assert remote.transitions == local.transitions == 2 * 2 * 2 * 25
+
+
+def test_two_workers_complete_a_run_with_exact_counts(ray_local, tmp_path):
+    runtime = RayRuntime(RuntimeConfig(rollout_workers=2))
+    trainer = Trainer(config("sac-la"), tmp_path / "run", runtime=runtime, progress=False)
+    trainer.run()
+    assert trainer.episodes == 2 * 2 * 2
+    assert trainer.transitions == sum(1 for _ in range(trainer.episodes)) * 25
+    rows = (tmp_path / "run" / "metrics.csv").read_text().strip().splitlines()
+    assert len(rows) == 3 and rows[-1].split(",")[0] == "2"
+    trainer.close()
+
+
+def test_workers_never_act_with_stale_weights_and_fetch_only_when_stale(ray_local, tmp_path):
+    import ray
+
+    runtime = RayRuntime(RuntimeConfig(rollout_workers=1))
+    trainer = Trainer(config("at"), tmp_path / "run", runtime=runtime, progress=False)
+    try:
+        collector, learner = runtime.collector, trainer.learner
+        worker = collector.workers[0]
+        collector.collect("hammer", 1, seed=1)
+        assert collector.weight_fetches == 1
+        collector.collect("hammer", 1, seed=2)
+        assert collector.weight_fetches == 1, "no fetch while the version is current"
+        learner.begin_tool("hammer")
+        learner.begin_adaptation()
+        learner.add_episodes(collector.collect("hammer", 1, seed=3))
+        learner.base_update()
+        version, _ = learner.published()
+        collector.collect("hammer", 1, seed=4)
+        assert collector.weight_fetches == 2 and ray.get(worker.version_seen.remote()) == version
+    finally:
+        trainer.close()
+
+
+def test_killing_a_rollout_worker_mid_run_loses_and_duplicates_nothing(ray_local, tmp_path):
+    import ray
+
+    reference = Trainer(config("at", iterations=3), tmp_path / "reference", progress=False)
+    reference.run()
+    reference.close()
+    runtime = RayRuntime(RuntimeConfig(rollout_workers=1))
+    trainer = Trainer(config("at", iterations=3), tmp_path / "killed", runtime=runtime, progress=False)
+    worker = runtime.collector.workers[0]
+    pid = ray.get(worker.pid.remote())
+
+    def kill_soon():
+        time.sleep(4.0)
+        os.kill(pid, signal.SIGKILL)
+
+    killer = threading.Thread(target=kill_soon)
+    killer.start()
+    trainer.run()
+    killer.join()
+    trainer.close()
+    assert runtime.collector.reissued >= 1, "the kill must have cost a request"
+    assert trainer.transitions == reference.transitions and trainer.episodes == reference.episodes
+    a, b = buffer_arrays(tmp_path / "reference"), buffer_arrays(tmp_path / "killed")
+    assert all(np.array_equal(a[k], b[k]) for k in a), "the re-issued request gave the same episodes"
+
+
+def _cli(*args: str, env=None, **kw) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "atla_ms.cli", *args], env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True, **kw)
+
+
+def test_killed_driver_resumes_from_its_last_checkpoint(tmp_path):
+    run_dir = tmp_path / "run"
+    args = ["train", "--task", "push", "--method", "sac", "--iterations", "6", "--episodes-per-collect", "1", "--tools", *TOOLS, "--reptile.base-iterations", "1", "--rollout-workers", "0", "--run-dir", str(run_dir)]
+    proc = _cli(*args)
+    deadline = time.time() + 240
+    while time.time() < deadline:
+        rows = (run_dir / "metrics.csv").read_text().strip().splitlines() if (run_dir / "metrics.csv").exists() else []
+        if len(rows) >= 3 and (run_dir / "checkpoints" / "last.pt").exists():
+            break
+        time.sleep(0.2)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    resumed = _cli("train", "--resume", str(run_dir))
+    out, _ = resumed.communicate(timeout=300)
+    assert resumed.returncode == 0, out
+    assert "done: 6 iterations" in out
+    iterations = [int(line.split(",")[0]) for line in (run_dir / "metrics.csv").read_text().strip().splitlines()[1:]]
+    assert iterations == [1, 2, 3, 4, 5, 6], "each iteration logged once"
+
+
+MULTINODE = r'''
+import json, sys, ray
+from ray.cluster_utils import Cluster
+from atla_ms.learners import TrainConfig, Trainer
+from atla_ms.learners.reptile import ReptileConfig
+from atla_ms.runtime import RayRuntime, RuntimeConfig
+cluster = Cluster(initialize_head=True, head_node_args={"num_cpus": 1, "resources": {"learner": 1}})
+cluster.add_node(num_cpus=2, resources={"rollout": 2})
+ray.init(address=cluster.address, log_to_driver=False)
+runtime = RayRuntime(RuntimeConfig(rollout_workers=2, worker_resources={"rollout": 1}, learner_resources={"learner": 1}))
+cfg = TrainConfig(method="at", iterations=1, episodes_per_collect=2, tools=["hammer"], reptile=ReptileConfig(base_iterations=1))
+trainer = Trainer(cfg, sys.argv[1], runtime=runtime, progress=False)
+trainer.run()
+head = ray.get_runtime_context().get_node_id()
+worker_nodes = {ray.get(w.__ray_call__.remote(lambda self: ray.get_runtime_context().get_node_id())) for w in runtime.collector.workers}
+learner_node = ray.get(trainer.learner.actor.__ray_call__.remote(lambda self: ray.get_runtime_context().get_node_id()))
+print(json.dumps({"transitions": trainer.transitions, "workers_on_head": head in worker_nodes, "learner_on_head": learner_node == head, "worker_nodes": len(worker_nodes)}))
+trainer.close(); ray.shutdown(); cluster.shutdown()
+'''
+
+
+def test_multi_node_placement_by_custom_resources(tmp_path):
+    result = subprocess.run([sys.executable, "-c", MULTINODE, str(tmp_path / "run")], capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr[-3000:]
+    report = json.loads(result.stdout.strip().splitlines()[-1])
+    assert report == {"transitions": 50, "workers_on_head": False, "learner_on_head": True, "worker_nodes": 1}
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_ray_job_submit_end_to_end(tmp_path):
+    ray_bin = str(Path(sys.executable).with_name("ray"))
+    port, dashboard = _free_port(), _free_port()
+    env = dict(os.environ, RAY_API_SERVER_ADDRESS=f"http://127.0.0.1:{dashboard}")
+    start = subprocess.run([ray_bin, "start", "--head", f"--port={port}", "--node-ip-address=127.0.0.1", "--num-cpus=2", "--include-dashboard=true", "--dashboard-host=127.0.0.1", f"--dashboard-port={dashboard}", "--disable-usage-stats"], capture_output=True, text=True, timeout=180, env=env)
+    assert start.returncode == 0, start.stderr[-2000:]
+    try:
+        run_dir = tmp_path / "job-run"
+        entry = f"{sys.executable} -m atla_ms.cli train --task push --method at --iterations 1 --episodes-per-collect 1 --tools hammer --reptile.base-iterations 1 --rollout-workers 1 --run-dir {run_dir}"
+        submit = subprocess.run(
+            [ray_bin, "job", "submit", "--submission-id", "atla-ms-test-job", "--working-dir", str(REPO), "--runtime-env-json", json.dumps({"excludes": [".venv", ".git", "runs", "docs", "*.mp4"]}), "--", *entry.split()],
+            capture_output=True, text=True, timeout=420, env=env,
+        )
+        assert submit.returncode == 0, (submit.stdout + submit.stderr)[-3000:]
+        status = subprocess.run([ray_bin, "job", "status", "atla-ms-test-job"], capture_output=True, text=True, timeout=60, env=env)
+        assert "SUCCEEDED" in status.stdout + status.stderr, status.stdout + status.stderr
+        assert (run_dir / "checkpoints" / "last.pt").is_file() and (run_dir / "metrics.csv").is_file()
+    finally:
+        subprocess.run([ray_bin, "stop", "--force"], capture_output=True, timeout=120)
