@@ -184,8 +184,11 @@ def test_ray_job_submit_end_to_end(tmp_path):
             capture_output=True, text=True, timeout=420, env=env,
         )
         assert submit.returncode == 0, (submit.stdout + submit.stderr)[-3000:]
-        status = subprocess.run([ray_bin, "job", "status", "atla-ms-test-job"], capture_output=True, text=True, timeout=60, env=env)
-        assert "SUCCEEDED" in status.stdout + status.stderr, status.stdout + status.stderr
+        from ray.job_submission import JobStatus, JobSubmissionClient
+
+        client = JobSubmissionClient(f"http://127.0.0.1:{dashboard}")
+        assert client.get_job_status("atla-ms-test-job") == JobStatus.SUCCEEDED
+        assert "done: 1 iterations" in client.get_job_logs("atla-ms-test-job")
         assert (run_dir / "checkpoints" / "last.pt").is_file() and (run_dir / "metrics.csv").is_file()
     finally:
         subprocess.run([ray_bin, "stop", "--force"], capture_output=True, timeout=120)
