@@ -40,9 +40,9 @@ class RuntimeConfig:
     """CPUs reserved per rollout actor."""
     learner_cpus: float = 0.0
     """CPUs reserved for the learner actor (it shares the machine with the workers on a laptop)."""
-    worker_resources: dict | None = None
+    worker_resources: dict[str, float] | None = None
     """Custom resources rollout actors require (e.g. {"rollout": 1} to pin them to such nodes)."""
-    learner_resources: dict | None = None
+    learner_resources: dict[str, float] | None = None
     learner_threads: int = 1
     worker_threads: int = 1
 

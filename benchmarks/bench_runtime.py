@@ -1,0 +1,92 @@
+"""Runtime benchmarks: collection throughput of a distributed run (state obs) with 1 and 2
+rollout workers against the raw single-process env loop of the same run, broadcast cost per
+weight version against one base update, learner idle fraction, object-store use over a run.
+
+Target (issue): per-worker efficiency >= 0.85 of the raw rate, with learning running.
+"""
+
+from __future__ import annotations
+
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from atla_ms.learners import TrainConfig, Trainer
+from atla_ms.learners.reptile import ReptileConfig
+from atla_ms.learners.rollout import make_task_env
+from benchmarks.common import Figure
+
+TOOLS = ["hammer", "wrench"]
+
+
+def raw_rate(steps: int = 300) -> float:
+    env = make_task_env("push", "state", TOOLS)
+    env.reset(seed=0)
+    rng = np.random.default_rng(0)
+    start = time.perf_counter()
+    for _ in range(steps):
+        _, _, term, trunc, _ = env.step(rng.uniform(-1, 1, 3).astype(np.float32))
+        if bool(term) or bool(trunc):
+            env.reset()
+    rate = steps / (time.perf_counter() - start)
+    env.close()
+    return rate
+
+
+def _store_used() -> float:
+    import ray
+
+    total = ray.cluster_resources().get("object_store_memory", 0.0)
+    return total - ray.available_resources().get("object_store_memory", total)
+
+
+def distributed(workers: int, iterations: int, base: float) -> list[Figure]:
+    from atla_ms.runtime import RayRuntime, RuntimeConfig
+
+    runtime = RayRuntime(RuntimeConfig(rollout_workers=workers, num_cpus=2, object_store_mb=256))
+    cfg = TrainConfig(method="sac", iterations=iterations, episodes_per_collect=2 * workers, tools=TOOLS, reptile=ReptileConfig(base_iterations=2), save_buffers=False, checkpoint_every=10**6)
+    with tempfile.TemporaryDirectory() as tmp:
+        trainer = Trainer(cfg, Path(tmp) / "run", runtime=runtime, progress=False)
+        trainer.run(iterations=1)  # warm up: workers built, weights fetched
+        used_early = _store_used()
+        t0, transitions0 = time.perf_counter(), trainer.transitions
+        collect_s = update_s = 0.0
+        while trainer.iteration < iterations:
+            start = time.perf_counter()
+            episodes = trainer.collect(TOOLS[trainer.iteration % 2], cfg.episodes_per_collect)
+            collect_s += time.perf_counter() - start
+            start = time.perf_counter()
+            trainer.learner.add_and_update(episodes)
+            update_s += time.perf_counter() - start
+            trainer.iteration += 1
+        wall = time.perf_counter() - t0
+        moved = trainer.transitions - transitions0
+        used_late = _store_used()
+        import ray
+
+        learner = trainer.learner
+        start = time.perf_counter()
+        for _ in range(5):  # one publish (ray.put in the learner) and one fetch, per version
+            learner._published = None
+            _, ref = learner.published()
+            ray.get(ref[0])
+        broadcast = (time.perf_counter() - start) / 5
+        one_update = update_s / max(1, iterations - 1)
+        trainer.close()
+    ray.shutdown()
+    per_worker = moved / collect_s / workers
+    return [
+        Figure(f"{workers} worker(s): collection transitions/s per worker vs raw env loop", per_worker, base, "trans/s", target=0.85),
+        Figure(f"{workers} worker(s): end-to-end transitions/s (learning included) vs raw", moved / wall, base, "trans/s"),
+        Figure(f"{workers} worker(s): broadcast per weight version vs one update round", broadcast * 1e3, one_update * 1e3, "ms", higher_is_better=False),
+        Figure(f"{workers} worker(s): learner idle fraction (wall time not updating)", 1 - update_s / wall, 1.0, "fraction", higher_is_better=False),
+        Figure(f"{workers} worker(s): object store in use, late vs early in the run", max(used_late, 1.0), max(used_early, 1.0), "bytes", higher_is_better=False),
+    ]
+
+
+def run(quick: bool = False) -> list[Figure]:
+    base = raw_rate(150 if quick else 400)
+    iterations = 4 if quick else 12
+    return distributed(1, iterations, base) + distributed(2, iterations, base)
