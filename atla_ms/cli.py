@@ -131,12 +131,71 @@ def _tasks_scripted(args) -> int:
     return 0
 
 
-def _quickstart(args) -> int:
-    from atla_ms.tasks.demo import run_episode
+def _split(value: str | None) -> tuple[str, ...] | None:
+    return tuple(v.strip() for v in value.split(",") if v.strip()) if value else None
 
-    out = Path(args.run_dir)
-    print(f"quickstart: one scripted pushing episode with the {args.tool} (a test tool), recorded under {out}/")
-    _print_episode(run_episode("push", args.tool, policy="scripted", seed=args.seed, video=out / f"push_{args.tool}.mp4", image=out / f"push_{args.tool}.png"))
+
+def _print_report(paths: dict) -> None:
+    print()
+    print(Path(paths["table"]).read_text())
+    for key in ("report", "results", "curves", "training"):
+        print(f"{key}: {paths[key]}")
+
+
+def _experiment(args) -> int:
+    from atla_ms.eval.experiment import ExperimentConfig, run_experiment
+
+    exp = ExperimentConfig(task=args.task, methods=_split(args.methods), seeds=args.seeds, budget=args.budget, ablation=args.ablation, tools=_split(args.tools), test_tools=_split(args.test_tools), rollout_workers=args.rollout_workers)
+    out = Path(args.out or f"runs/experiments/{args.task}-{args.budget}{'-' + args.ablation if args.ablation else ''}")
+    _print_report(run_experiment(exp, out))
+    return 0
+
+
+def _evaluate(args) -> int:
+    from atla_ms.eval.protocol import evaluate_run, save_curves
+    from atla_ms.eval.report import markdown_table, plot_curves, write_results_csv
+    from atla_ms.eval.video import default_protocol
+
+    protocol = default_protocol(args.iterations, args.episodes, list(_split(args.tools) or []) or None, args.seeds)
+    curves = []
+    for run_dir in args.run_dirs:
+        run_curves = evaluate_run(run_dir, protocol)
+        save_curves(run_dir / "eval.json", run_curves, protocol)
+        curves += run_curves
+    out = Path(args.out or args.run_dirs[0] / "eval")
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "table.md").write_text(markdown_table(curves))
+    _print_report({"table": out / "table.md", "report": out / "table.md", "results": write_results_csv(out / "results.csv", curves), "curves": plot_curves(out / "curves.png", curves), "training": args.run_dirs[0] / "metrics.csv"})
+    return 0
+
+
+def _video(args) -> int:
+    from atla_ms.eval.video import video
+
+    out = args.out or args.run_dir / f"{args.tool}{'-adapted' if args.adapted else ''}.mp4"
+    path, total = video(args.run_dir, args.tool, out, adapted=args.adapted, iterations=args.iterations)
+    print(f"{args.tool} ({'after' if args.adapted else 'before'} adaptation): return {total:.3f}; video: {path}")
+    return 0
+
+
+def _adapt(args) -> int:
+    from atla_ms.eval.video import adapt_user_tool
+
+    r = adapt_user_tool(args.run_dir, args.mesh, args.describe or [], name=args.name, scale=args.scale, mass=args.mass, iterations=args.iterations)
+    print(f"adapted to {r.tool}: returns per iteration " + ", ".join(f"{x:.2f}" for x in r.curve.returns))
+    print(f"episode return before {r.before_return:.3f}, after {r.after_return:.3f}")
+    for label, path in (("checkpoint", r.checkpoint), ("curve", r.plot), ("video before", r.before), ("video after", r.after)):
+        print(f"{label}: {path}")
+    return 0
+
+
+def _quickstart(args) -> int:
+    """The main job: a short ATLA meta-training on pushing, then adaptation to the test tools."""
+    from atla_ms.eval.experiment import ExperimentConfig, run_experiment
+
+    print(f"quickstart: ATLA meta-training on the pushing task (budget '{args.budget}'), then adaptation to each test tool; everything goes to {args.run_dir}/")
+    exp = ExperimentConfig(task="push", methods=("atla",), seeds=1, budget=args.budget, tools=_split(args.tools), test_tools=_split(args.test_tools), rollout_workers=args.rollout_workers)
+    _print_report(run_experiment(exp, Path(args.run_dir)))
     return 0
 
 
@@ -319,10 +378,51 @@ def build_parser() -> argparse.ArgumentParser:
     p = groups.add_parser("train", help="meta-train (or train a baseline) on Ray or in-process; --help for every option", add_help=False)
     p.set_defaults(handler=lambda args: _train(["--help"]))
 
-    p = groups.add_parser("quickstart", help="the main job on embedded defaults (see README)")
+    p = groups.add_parser("evaluate", help="adapt runs to the test tools; results.csv, table, curves")
+    p.add_argument("run_dirs", nargs="+", type=Path)
+    p.add_argument("--iterations", type=int, default=10, help="B_nu adaptation iterations")
+    p.add_argument("--episodes", type=int, help="episodes per iteration (default: the run's)")
+    p.add_argument("--tools", help="comma-separated tools (default: the test split)")
+    p.add_argument("--seeds", type=int, default=1, help="adaptation seeds per run")
+    p.add_argument("--out", type=Path, help="report folder (default: RUN_DIR/eval)")
+    p.set_defaults(handler=_evaluate)
+
+    p = groups.add_parser("experiment", help="train and evaluate methods x seeds into one report (resumable)")
+    p.add_argument("--task", default="push", choices=("push", "lift", "sweep", "hammer"))
+    p.add_argument("--methods", default="atla,at,sac-la,sac")
+    p.add_argument("--seeds", type=int, default=3)
+    p.add_argument("--budget", default="small", help="tiny, quick, small or paper")
+    p.add_argument("--ablation", help="no-meta-buffer, crowbar-single-sentence, trowel-no-handle or random-language")
+    p.add_argument("--tools", help="training tools (default: the train split)")
+    p.add_argument("--test-tools", help="adaptation tools (default: the test split)")
+    p.add_argument("--rollout-workers", type=int, default=2, help="0 trains in-process")
+    p.add_argument("--out", help="report folder (default: runs/experiments/TASK-BUDGET)")
+    p.set_defaults(handler=_experiment)
+
+    p = groups.add_parser("video", help="record an episode of a run's policy, before or after adaptation")
+    p.add_argument("run_dir", type=Path)
+    p.add_argument("--tool", required=True)
+    p.add_argument("--adapted", action="store_true", help="adapt to the tool first (B_nu iterations)")
+    p.add_argument("--iterations", type=int, default=10)
+    p.add_argument("--out", type=Path)
+    p.set_defaults(handler=_video)
+
+    p = groups.add_parser("adapt", help="your own tool: import a mesh, describe it, adapt a trained policy to it")
+    p.add_argument("run_dir", type=Path)
+    p.add_argument("--mesh", type=Path, required=True)
+    p.add_argument("--describe", action="append", metavar="TEXT", help="a description of the tool (repeatable)")
+    p.add_argument("--name", help="tool name (default: from the file name)")
+    p.add_argument("--scale", type=float, default=1.0)
+    p.add_argument("--mass", type=float, default=0.3)
+    p.add_argument("--iterations", type=int, default=10)
+    p.set_defaults(handler=_adapt)
+
+    p = groups.add_parser("quickstart", help="the main job: short ATLA meta-training on pushing + adaptation to the test tools")
     p.add_argument("--run-dir", default="runs/quickstart")
-    p.add_argument("--tool", default="hammer")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--budget", default="quick", help="tiny, quick (default), small or paper")
+    p.add_argument("--tools", help="training tools (default: the train split)")
+    p.add_argument("--test-tools", help="adaptation tools (default: the test split)")
+    p.add_argument("--rollout-workers", type=int, default=2, help="0 trains in-process")
     p.set_defaults(handler=_quickstart)
 
     p = groups.add_parser("doctor", help="print versions and check that SAPIEN can render here")

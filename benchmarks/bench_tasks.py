@@ -28,8 +28,8 @@ def _steps_per_second(env, steps: int) -> float:
     return steps / (time.perf_counter() - start)
 
 
-def _baseline(obs_mode: str):
-    return gym.make("PushCube-v1", obs_mode=obs_mode, sim_config=dict(sim_freq=SIM_FREQ, control_freq=CONTROL_FREQ))
+def _baseline(obs_mode: str, control_mode: str = "pd_joint_delta_pos"):
+    return gym.make("PushCube-v1", obs_mode=obs_mode, control_mode=control_mode, sim_config=dict(sim_freq=SIM_FREQ, control_freq=CONTROL_FREQ))
 
 
 def _task(task: str, obs_mode: str):
@@ -37,16 +37,19 @@ def _task(task: str, obs_mode: str):
 
 
 def bench_steps(obs_mode: str, steps: int) -> list[Figure]:
-    baseline_env = _baseline(obs_mode)
-    base = _steps_per_second(baseline_env, steps)
+    """Against PushCube-v1 with its default joint controller, and with the same end-effector
+    controller our tasks use (whose IK costs ManiSkill about 2.5 ms a step here)."""
+    baselines = {"joint ctrl": _baseline(obs_mode), "EE ctrl": _baseline(obs_mode, "pd_ee_target_delta_pose")}
+    rates = {k: _steps_per_second(env, steps) for k, env in baselines.items()}
     figures = []
     for task in TASKS:
         env = _task(task, obs_mode)
         rate = _steps_per_second(env, steps)
         env.close()
-        base = max(base, _steps_per_second(baseline_env, steps)) if obs_mode == "state" else base
-        figures.append(Figure(f"{task} {obs_mode} steps/s vs PushCube-v1", rate, base, "steps/s", target=0.8 if obs_mode == "state" else None))
-    baseline_env.close()
+        for k, base in rates.items():
+            figures.append(Figure(f"{task} {obs_mode} steps/s vs PushCube-v1 ({k})", rate, base, "steps/s", target=0.8 if obs_mode == "state" else None))
+    for env in baselines.values():
+        env.close()
     return figures
 
 

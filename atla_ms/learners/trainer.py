@@ -55,6 +55,8 @@ class TrainConfig:
     """Descriptions per tool embedded for the run (up to 800; fewer embed faster)."""
     language: str = "text"
     """text (the descriptions), or random: a fixed random vector per description (control)."""
+    corpus_edits: list[str] = field(default_factory=list)
+    """Ablation edits of the corpus: 'replace:TOOL:SENTENCE' or 'remove:TOOL:PHRASE'."""
     sac: SACConfig = field(default_factory=SACConfig)
     reptile: ReptileConfig = field(default_factory=ReptileConfig)
     multitask_capacity: int = 100000
@@ -80,6 +82,20 @@ def _to_jsonable(obj):
     return asdict(obj) if is_dataclass(obj) else obj
 
 
+def apply_corpus_edits(corpus, edits: list[str]):
+    """The paper's description ablations, spelled 'replace:TOOL:SENTENCE' / 'remove:TOOL:PHRASE'."""
+    for edit in edits:
+        kind, _, rest = edit.partition(":")
+        tool, _, text = rest.partition(":")
+        if kind == "replace" and tool and text:
+            corpus = corpus.with_replaced(tool, [text])
+        elif kind == "remove" and tool and text:
+            corpus = corpus.without_phrase(tool, text)
+        else:
+            raise ConfigError(f"bad corpus edit {edit!r}: use 'replace:TOOL:SENTENCE' or 'remove:TOOL:PHRASE'")
+    return corpus
+
+
 def build_language(config: TrainConfig, method: MethodSpec, tools: list[str], progress: bool = True):
     """The embedding table of the run's tools (plus the test split, for adaptation)."""
     if not method.uses_language:
@@ -89,7 +105,7 @@ def build_language(config: TrainConfig, method: MethodSpec, tools: list[str], pr
     from atla_ms.language.encoder import TextEncoder
     from atla_ms.tools import tool_names
 
-    corpus = Corpus.load()
+    corpus = apply_corpus_edits(Corpus.load(), config.corpus_edits)
     wanted = list(dict.fromkeys([*tools, *tool_names("test")]))
     missing = [t for t in wanted if t not in corpus.tools()]
     if missing:
@@ -166,7 +182,7 @@ class Trainer:
     keeps the run directory. The learner and collector are local objects here; the Ray
     runtime passes remote ones with the same methods."""
 
-    def __init__(self, config: TrainConfig, run_dir: str | Path, resume: bool = False, progress: bool = True, runtime=None):
+    def __init__(self, config: TrainConfig, run_dir: str | Path, resume: bool = False, progress: bool = True, runtime=None, read_only: bool = False):
         self.config = config
         self.method = get_method(config.method)
         self.run_dir = Path(run_dir)
@@ -189,14 +205,15 @@ class Trainer:
         self.iteration = self.episodes = self.transitions = 0
         self.recent = deque(maxlen=config.running_average)
         self.best = -float("inf")
-        if resume:
+        if resume or read_only:
             self._resume()
         else:
             if (self.run_dir / "checkpoints" / "last.pt").exists():
                 raise CheckpointError(f"{self.run_dir} already holds a run; resume it with --resume or choose another run directory")
             self.run_dir.mkdir(parents=True, exist_ok=True)
             (self.run_dir / "config.json").write_text(json.dumps(asdict(config), indent=2, default=_to_jsonable) + "\n")
-        self.logger = RunLogger(self.run_dir, keep_until=self.iteration if resume else None)
+        # read_only: opened for evaluation; nothing in the run directory is written.
+        self.logger = None if read_only else RunLogger(self.run_dir, keep_until=self.iteration if resume else None)
 
     # --- identity and checkpoints ----------------------------------------------------------
 
@@ -315,7 +332,8 @@ class Trainer:
         return self.learner.parameter_counts()
 
     def close(self) -> None:
-        self.logger.close()
+        if self.logger is not None:
+            self.logger.close()
         self.collector.close()
         self.env.close()
 

@@ -267,7 +267,8 @@ class ToolTaskEnv(BaseEnv):
         if self.task_spec.gripper == "closed":
             return torch.ones(self.num_envs, dtype=torch.bool, device=self.device)
         z = self.agent.tcp.pose.p[:, 2] - FINGERTIP_BELOW_TCP  # fingertip height
-        held = self.agent.is_grasping(self.tool)
+        held = self._held  # from the last evaluate(): nothing has moved since
+
         closed = self._gripper_closed | (z < self.task_spec.close_below)
         closed = closed & ~((z > self.task_spec.open_above) & ~held)
         self._gripper_closed = closed
@@ -310,7 +311,7 @@ class ToolTaskEnv(BaseEnv):
         info.update({f"norm_dist_{k}": v for k, v in normalized.items()})
         info["success"] = self._is_success(normalized)
         info["fail"] = ~inside
-        info["is_grasped"] = self.agent.is_grasping(self.tool)
+        info["is_grasped"] = self._held = self.agent.is_grasping(self.tool)
         info["gripper_closed"] = self._gripper_closed.clone()
         return info
 
@@ -352,6 +353,7 @@ class ToolTaskEnv(BaseEnv):
             self._gripper_closed[idx] = task["gripper_closed"][:, 0] > 0.5
             self._needs_reference[idx] = task["needs_reference"][:, 0] > 0.5
             self._reference[idx] = task["reference"]
+        self._held = self.agent.is_grasping(self.tool)
 
     def set_state(self, state, env_idx: torch.Tensor = None):
         state = common.to_tensor(state, device=self.device)

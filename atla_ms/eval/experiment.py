@@ -1,0 +1,192 @@
+"""Experiments: train each method x seed, evaluate each run with the adaptation protocol,
+and write one report directory. Resumable: finished runs and evaluations are skipped, a
+half-finished run is resumed from its last checkpoint.
+
+    report_dir/
+      runs/<method>[-<ablation>]-seed<k>/   one training run each (+ eval.json, timing.json)
+      results.csv  table.md  curves.png  training.png  report.md
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import time
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+
+from atla_ms.eval.protocol import AdaptationProtocol, Curve, EvaluationError, evaluate_run, load_curves, save_curves
+from atla_ms.eval.report import markdown_table, plot_curves, plot_training, write_results_csv
+
+#: Budgets: meta iterations, episodes per collection, base iterations B, adaptation iterations B_nu, episodes per adaptation iteration.
+BUDGETS = {
+    "tiny": dict(iterations=2, episodes_per_collect=1, base_iterations=2, adapt_iterations=2, adapt_episodes=1),
+    "quick": dict(iterations=30, episodes_per_collect=2, base_iterations=5, adapt_iterations=10, adapt_episodes=2),
+    "small": dict(iterations=100, episodes_per_collect=2, base_iterations=5, adapt_iterations=10, adapt_episodes=2),
+    "paper": dict(iterations=1000, episodes_per_collect=20, base_iterations=5, adapt_iterations=10, adapt_episodes=20),
+}
+
+#: Ablations: what each changes in the training config.
+ABLATIONS = {
+    "no-meta-buffer": "ATLA without the meta replay buffer (paper Sec. 5 ablation)",
+    "crowbar-single-sentence": "the crowbar described only by 'A crowbar is a long and thin bar.' (paper Fig. 5a)",
+    "trowel-no-handle": "'handle' removed from all of the trowel's descriptions (paper Fig. 5b)",
+    "random-language": "each description replaced by a fixed random vector of the same size (a control)",
+}
+
+
+@dataclass
+class ExperimentConfig:
+    task: str = "push"
+    methods: tuple[str, ...] = ("atla", "at", "sac-la", "sac")
+    seeds: int = 3
+    budget: str = "small"
+    ablation: str | None = None
+    tools: tuple[str, ...] | None = None
+    """Training tools (default: the train split)."""
+    test_tools: tuple[str, ...] | None = None
+    """Adaptation tools (default: the test split)."""
+    rollout_workers: int = 2
+    """0 trains in-process; otherwise on Ray with this many rollout actors."""
+    obs: str = "state"
+    extra: dict = field(default_factory=dict)
+
+
+def _train_config(exp: ExperimentConfig, method: str, seed: int):
+    from atla_ms.learners.methods import ConfigError, get_method
+    from atla_ms.learners.reptile import ReptileConfig
+    from atla_ms.learners.trainer import TrainConfig
+
+    get_method(method)
+    if exp.budget not in BUDGETS:
+        raise ConfigError(f"unknown budget {exp.budget!r}: choose one of {', '.join(BUDGETS)}")
+    if exp.ablation is not None and exp.ablation not in ABLATIONS:
+        raise ConfigError(f"unknown ablation {exp.ablation!r}: choose one of {', '.join(ABLATIONS)}")
+    b = BUDGETS[exp.budget]
+    reptile = ReptileConfig(base_iterations=b["base_iterations"], use_meta_buffer=exp.ablation != "no-meta-buffer")
+    edits = {"crowbar-single-sentence": ["replace:crowbar:A crowbar is a long and thin bar."], "trowel-no-handle": ["remove:trowel:handle"]}.get(exp.ablation or "", [])
+    return TrainConfig(
+        task=exp.task, method=method, obs=exp.obs, iterations=b["iterations"], episodes_per_collect=b["episodes_per_collect"], seed=seed,
+        tools=list(exp.tools) if exp.tools else None, reptile=reptile, language="random" if exp.ablation == "random-language" else "text",
+        corpus_edits=edits, **exp.extra,
+    )
+
+
+def _run_name(method: str, ablation: str | None, seed: int) -> str:
+    return f"{method}{'-' + ablation if ablation else ''}-seed{seed}"
+
+
+def _finished(run_dir: Path, iterations: int) -> bool:
+    metrics = run_dir / "metrics.csv"
+    if not metrics.is_file() or not (run_dir / "checkpoints" / "best.pt").is_file():
+        return False
+    lines = metrics.read_text().strip().splitlines()
+    return len(lines) > 1 and int(lines[-1].split(",")[0]) >= iterations
+
+
+def _add_time(run_dir: Path, key: str, seconds: float) -> None:
+    path = run_dir / "timing.json"
+    timing = json.loads(path.read_text()) if path.exists() else {}
+    timing[key] = timing.get(key, 0.0) + seconds
+    path.write_text(json.dumps(timing))
+
+
+def train_run(config, run_dir: Path, rollout_workers: int, progress: bool = True) -> None:
+    from atla_ms.learners.trainer import Trainer
+
+    runtime = None
+    if rollout_workers > 0:
+        from atla_ms.runtime import RayRuntime, RuntimeConfig
+
+        runtime = RayRuntime(RuntimeConfig(rollout_workers=rollout_workers))
+    start = time.perf_counter()
+    resume = (run_dir / "checkpoints" / "last.pt").is_file()
+    trainer = Trainer(config, run_dir, resume=resume, progress=progress, runtime=runtime)
+    try:
+        trainer.run()
+        counts = trainer.parameter_counts()
+        (run_dir / "parameters.json").write_text(json.dumps(counts))
+    finally:
+        trainer.close()
+        if runtime is not None:
+            import ray
+
+            ray.shutdown()
+    _add_time(run_dir, "train_s", time.perf_counter() - start)
+
+
+def run_experiment(exp: ExperimentConfig, report_dir: str | Path, progress: bool = True) -> dict[str, Path]:
+    report_dir = Path(report_dir)
+    b = BUDGETS.get(exp.budget)
+    configs = [(m, s, _train_config(exp, m, s)) for m in exp.methods for s in range(exp.seeds)]  # validates first
+    protocol = AdaptationProtocol(iterations=b["adapt_iterations"], episodes_per_iteration=b["adapt_episodes"], tools=tuple(exp.test_tools) if exp.test_tools else None)
+    started = time.perf_counter()
+    curves: list[Curve] = []
+    run_dirs = []
+    for method, seed, config in configs:
+        run_dir = report_dir / "runs" / _run_name(method, exp.ablation, seed)
+        run_dirs.append(run_dir)
+        if _finished(run_dir, config.iterations):
+            print(f"[experiment] {run_dir.name}: trained already, skipping")
+        else:
+            print(f"[experiment] training {run_dir.name} ({config.iterations} iterations)")
+            train_run(config, run_dir, exp.rollout_workers, progress)
+        cached = load_curves(run_dir / "eval.json", protocol)
+        if cached is None:
+            print(f"[experiment] adapting {run_dir.name} to {len(protocol.tools or ()) or 'the test'} tools")
+            start = time.perf_counter()
+            cached = evaluate_run(run_dir, protocol, progress)
+            save_curves(run_dir / "eval.json", cached, protocol)
+            _add_time(run_dir, "eval_s", time.perf_counter() - start)
+        else:
+            print(f"[experiment] {run_dir.name}: evaluated already, skipping")
+        curves.extend(cached)
+    for c in curves:  # an ablation's rows are labelled with it
+        if exp.ablation:
+            c.method = f"{c.method} ({exp.ablation})"
+    return write_report(report_dir, exp, curves, run_dirs, protocol, time.perf_counter() - started)
+
+
+def write_report(report_dir: Path, exp: ExperimentConfig, curves: list[Curve], run_dirs: list[Path], protocol: AdaptationProtocol, session_s: float) -> dict[str, Path]:
+    paths = {
+        "results": write_results_csv(report_dir / "results.csv", curves),
+        "curves": plot_curves(report_dir / "curves.png", curves, f"{exp.task}: adaptation to test tools"),
+        "training": plot_training(report_dir / "training.png", run_dirs),
+    }
+    best, final = markdown_table(curves, "best"), markdown_table(curves, "final")
+    (report_dir / "table.md").write_text(best)
+    paths["table"] = report_dir / "table.md"
+    timing = {d.name: json.loads((d / "timing.json").read_text()) for d in run_dirs if (d / "timing.json").exists()}
+    params = {d.name: json.loads((d / "parameters.json").read_text()) for d in run_dirs if (d / "parameters.json").exists()}
+    b = BUDGETS[exp.budget]
+    transitions = b["iterations"] * b["base_iterations"] * b["episodes_per_collect"]
+    total = sum(t.get("train_s", 0) + t.get("eval_s", 0) for t in timing.values())
+    lines = [
+        f"# {exp.task}: {', '.join(exp.methods)}{' (' + exp.ablation + ')' if exp.ablation else ''}",
+        "",
+        f"- budget `{exp.budget}`: {b['iterations']} meta iterations x B={b['base_iterations']} collections x {b['episodes_per_collect']} episodes "
+        f"= {transitions} training episodes per run (multi-task methods: the same number); adaptation B_nu={protocol.iterations} iterations x {protocol.episodes_per_iteration} episodes per test tool",
+        f"- seeds: {exp.seeds}; observation: {exp.obs}; rollout workers: {exp.rollout_workers}",
+        f"- machine: {platform.node()}, {platform.machine()}, {os.cpu_count()} CPUs; wall time of all runs: {total / 60:.1f} min (this invocation: {session_s / 60:.1f} min)",
+        f"- parameters: " + ", ".join(f"{k}: {v['total']}" for k, v in params.items()),
+        "",
+        "## Highest reward reached during adaptation (the paper's metric), mean ± std over seeds",
+        "",
+        best,
+        "## Reward at the last adaptation iteration",
+        "",
+        final,
+        "## Adaptation curves",
+        "",
+        "![adaptation curves](curves.png)",
+        "",
+        "## Training",
+        "",
+        "![training](training.png)",
+        "",
+        f"Per-iteration figures: `results.csv`; runs: `runs/`.",
+    ]
+    (report_dir / "report.md").write_text("\n".join(lines) + "\n")
+    paths["report"] = report_dir / "report.md"
+    return paths

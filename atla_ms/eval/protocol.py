@@ -1,0 +1,116 @@
+"""The adaptation protocol (paper Sec. 5, Alg. 2) as an interface: given a run directory,
+load its best checkpoint (highest running-average training return), adapt to each test tool
+with its descriptions for B_nu iterations, and record the reward of every iteration.
+
+The paper's metric per tool is the highest reward reached during adaptation; the final
+reward is reported beside it. Mean and std are over training seeds (and evaluation seeds).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from atla_ms.errors import UserFacingError
+
+
+class EvaluationError(ValueError, UserFacingError):
+    """A run that cannot be evaluated (missing, no checkpoint, unknown tool)."""
+
+
+@dataclass(frozen=True)
+class AdaptationProtocol:
+    iterations: int = 10
+    """B_nu: adaptation iterations (collect + update) per tool."""
+    episodes_per_iteration: int | None = None
+    """Episodes per iteration (default: the run's episodes per collection)."""
+    tools: tuple[str, ...] | None = None
+    """Tools to adapt to (default: the test split)."""
+    eval_seeds: tuple[int, ...] = (0,)
+    """Seeds of the adaptation runs (each gives one curve per tool)."""
+
+
+@dataclass
+class Curve:
+    method: str
+    train_seed: int
+    eval_seed: int
+    tool: str
+    returns: list[float]
+    successes: list[float] = field(default_factory=list)
+
+    @property
+    def best(self) -> float:
+        return max(self.returns)
+
+    @property
+    def final(self) -> float:
+        return self.returns[-1]
+
+
+def _open_run(run_dir: Path):
+    from atla_ms.learners.trainer import TrainConfig, Trainer
+
+    if not run_dir.is_dir():
+        raise EvaluationError(f"run directory {run_dir} does not exist")
+    config_path, best = run_dir / "config.json", run_dir / "checkpoints" / "best.pt"
+    if not config_path.is_file() or not best.is_file():
+        raise EvaluationError(f"{run_dir} has no {'config.json' if not config_path.is_file() else 'checkpoints/best.pt'}: train it first ('atla-ms train --run-dir {run_dir}')")
+    config = TrainConfig.from_dict(json.loads(config_path.read_text()))
+    return Trainer(config, run_dir, progress=False, read_only=True), best
+
+
+def evaluate_run(run_dir: str | Path, protocol: AdaptationProtocol = AdaptationProtocol(), progress: bool = True) -> list[Curve]:
+    """Adaptation curves of one run, one per (tool, evaluation seed)."""
+    from tqdm import tqdm
+
+    from atla_ms.learners.trainer import adapt
+    from atla_ms.tools import get_tool, tool_names
+
+    run_dir = Path(run_dir)
+    tools = list(protocol.tools or tool_names("test"))
+    for name in tools:
+        get_tool(name)  # an unknown tool fails here, before any work
+    trainer, best = _open_run(run_dir)
+    curves = []
+    try:
+        jobs = [(t, s) for t in tools for s in protocol.eval_seeds]
+        for tool, seed in tqdm(jobs, desc=f"adapting {run_dir.name}", unit="tool", disable=not progress):
+            result = adapt(trainer, best, tool, iterations=protocol.iterations, episodes=protocol.episodes_per_iteration, seed=seed)
+            curves.append(Curve(trainer.method.name, trainer.config.seed, seed, tool, result.returns, result.successes))
+    finally:
+        trainer.close()
+    return curves
+
+
+def save_curves(path: Path, curves: list[Curve], protocol: AdaptationProtocol) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.partial")
+    tmp.write_text(json.dumps({"protocol": asdict(protocol), "curves": [asdict(c) for c in curves]}, indent=1))
+    tmp.replace(path)
+    return path
+
+
+def load_curves(path: Path, protocol: AdaptationProtocol | None = None) -> list[Curve] | None:
+    """Cached curves, or None when absent or made with another protocol."""
+    if not path.is_file():
+        return None
+    data = json.loads(path.read_text())
+    if protocol is not None and data["protocol"] != json.loads(json.dumps(asdict(protocol))):
+        return None
+    return [Curve(**c) for c in data["curves"]]
+
+
+def summarize(curves: list[Curve]) -> dict[tuple[str, str], dict[str, float]]:
+    """(method, tool) -> mean/std of the best and of the final reward over seeds."""
+    groups: dict[tuple[str, str], list[Curve]] = {}
+    for c in curves:
+        groups.setdefault((c.method, c.tool), []).append(c)
+    out = {}
+    for key, cs in groups.items():
+        best, final = np.array([c.best for c in cs]), np.array([c.final for c in cs])
+        out[key] = {"best_mean": float(best.mean()), "best_std": float(best.std()), "final_mean": float(final.mean()), "final_std": float(final.std()), "n": len(cs)}
+    return out

@@ -1,0 +1,108 @@
+"""Reports computed from adaptation curves: results.csv, a Markdown table laid out like the
+paper's Table A3 (methods x test tools), and adaptation-curve plots."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+
+from atla_ms.eval.protocol import Curve, summarize
+
+
+def write_results_csv(path: Path, curves: list[Curve]) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(["method", "train_seed", "eval_seed", "tool", "iteration", "return", "success"])
+        for c in curves:
+            for i, r in enumerate(c.returns):
+                writer.writerow([c.method, c.train_seed, c.eval_seed, c.tool, i + 1, f"{r:.4f}", f"{c.successes[i]:.3f}" if c.successes else ""])
+    return path
+
+
+def markdown_table(curves: list[Curve], metric: str = "best") -> str:
+    """Rows: methods; columns: tools; cells: mean ± std of the metric over seeds."""
+    stats = summarize(curves)
+    methods = list(dict.fromkeys(c.method for c in curves))
+    tools = list(dict.fromkeys(c.tool for c in curves))
+    lines = ["| Method | " + " | ".join(tools) + " |", "|---|" + "---|" * len(tools)]
+    for method in methods:
+        cells = []
+        best_in_column = {t: max(stats[(m, t)][f"{metric}_mean"] for m in methods if (m, t) in stats) for t in tools}
+        for tool in tools:
+            s = stats.get((method, tool))
+            if s is None:
+                cells.append("-")
+                continue
+            text = f"{s[f'{metric}_mean']:.1f} ± {s[f'{metric}_std']:.1f}"
+            cells.append(f"**{text}**" if len(methods) > 1 and s[f"{metric}_mean"] == best_in_column[tool] else text)
+        lines.append(f"| {method} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def plot_curves(path: Path, curves: list[Curve], title: str = "") -> Path:
+    """One panel per tool, one line per method (mean over seeds, shaded std)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    methods = list(dict.fromkeys(c.method for c in curves))
+    tools = list(dict.fromkeys(c.tool for c in curves))
+    cols = min(5, len(tools))
+    rows = -(-len(tools) // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 2.6 * rows), dpi=100, squeeze=False, sharex=True)
+    colors = plt.get_cmap("tab10")
+    for ax, tool in zip(axes.flat, tools):
+        for k, method in enumerate(methods):
+            runs = [c.returns for c in curves if c.tool == tool and c.method == method]
+            if not runs:
+                continue
+            length = min(len(r) for r in runs)
+            data = np.array([r[:length] for r in runs])
+            x = np.arange(1, length + 1)
+            mean, std = data.mean(0), data.std(0)
+            ax.plot(x, mean, color=colors(k), label=method)
+            ax.fill_between(x, mean - std, mean + std, color=colors(k), alpha=0.2)
+        ax.set_title(tool, fontsize=10)
+        ax.grid(alpha=0.3)
+    for ax in axes.flat[len(tools):]:
+        ax.set_visible(False)
+    for ax in axes[-1]:
+        ax.set_xlabel("adaptation iteration")
+    for ax in axes[:, 0]:
+        ax.set_ylabel("episode return")
+    handles, labels = axes.flat[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="upper center", ncol=len(methods), bbox_to_anchor=(0.5, 1.0 + 0.02 / rows))
+    if title:
+        fig.suptitle(title, y=1.0 + 0.08 / rows)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+def plot_training(path: Path, run_dirs: list[Path]) -> Path:
+    """Running-average training return against environment transitions, one line per run."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 3.5), dpi=100)
+    for run_dir in run_dirs:
+        with open(run_dir / "metrics.csv", newline="") as f:
+            rows = list(csv.DictReader(f))
+        if rows:
+            ax.plot([int(r["transitions"]) for r in rows], [float(r["train/running_return"]) for r in rows], label=run_dir.name)
+    ax.set_xlabel("environment transitions")
+    ax.set_ylabel("running-average return")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, bbox_inches="tight")
+    plt.close(fig)
+    return path
