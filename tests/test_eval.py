@@ -1,0 +1,135 @@
+"""Evaluation: the adaptation protocol on a tiny run, reports, resumable experiments, the main
+job end to end, videos, adapting to a user's mesh, and bad input."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import trimesh
+
+from atla_ms.eval.experiment import ExperimentConfig, run_experiment
+from atla_ms.eval.protocol import AdaptationProtocol, EvaluationError, evaluate_run
+from atla_ms.tools import tool_names
+
+TOOLS = ("hammer", "wrench")
+
+
+@pytest.fixture(scope="module")
+def tiny_experiment(tmp_path_factory):
+    out = tmp_path_factory.mktemp("experiment")
+    exp = ExperimentConfig(methods=("at", "sac"), seeds=2, budget="tiny", tools=TOOLS, rollout_workers=0)
+    paths = run_experiment(exp, out, progress=False)
+    return exp, out, paths
+
+
+def test_protocol_gives_numbers_for_all_nine_test_tools(tiny_experiment):
+    _, out, paths = tiny_experiment
+    curves = evaluate_run(out / "runs" / "at-seed0", AdaptationProtocol(iterations=2, episodes_per_iteration=1), progress=False)
+    assert sorted(c.tool for c in curves) == sorted(tool_names("test"))
+    assert all(len(c.returns) == 2 and c.best >= c.final for c in curves)
+    for key in ("results", "curves", "training", "table", "report"):
+        assert Path(paths[key]).stat().st_size > 0, key
+    assert Path(paths["curves"]).stat().st_size > 20_000, "the curves PNG has content"
+
+
+def test_table_is_methods_by_test_tools(tiny_experiment):
+    _, _, paths = tiny_experiment
+    lines = Path(paths["table"]).read_text().strip().splitlines()
+    header = [c.strip() for c in lines[0].strip("|").split("|")]
+    assert header == ["Method", *tool_names("test")] or sorted(header[1:]) == sorted(tool_names("test"))
+    rows = {line.strip("|").split("|")[0].strip(): line for line in lines[2:]}
+    assert set(rows) == {"at", "sac"}
+    for line in rows.values():
+        cells = [c.strip().strip("*") for c in line.strip("|").split("|")[1:]]
+        assert len(cells) == 9 and all("±" in c for c in cells)
+        assert all(float(c.split("±")[0]) == float(c.split("±")[0]) for c in cells)
+    report = Path(paths["report"]).read_text()
+    assert "budget `tiny`" in report and "wall time" in report and "curves.png" in report
+
+
+def test_restarted_experiment_skips_finished_runs_and_gives_the_same_report(tiny_experiment, capsys):
+    exp, out, paths = tiny_experiment
+    before = Path(paths["results"]).read_text()
+    again = run_experiment(exp, out, progress=False)
+    printed = capsys.readouterr().out
+    assert printed.count("trained already, skipping") == 4 and printed.count("evaluated already, skipping") == 4
+    assert Path(again["results"]).read_text() == before
+
+
+def test_interrupted_experiment_resumes_the_unfinished_run(tmp_path):
+    exp = ExperimentConfig(methods=("sac",), seeds=1, budget="tiny", tools=TOOLS, test_tools=("crowbar",), rollout_workers=0)
+    run_experiment(exp, tmp_path, progress=False)
+    run_dir = tmp_path / "runs" / "sac-seed0"
+    metrics = run_dir / "metrics.csv"
+    lines = metrics.read_text().splitlines()
+    (run_dir / "eval.json").unlink()
+    # Pretend the run stopped after its first iteration: roll its checkpoint and log back.
+    from atla_ms.learners.checkpoint import load_checkpoint, save_checkpoint
+
+    state = load_checkpoint(run_dir / "checkpoints" / "last.pt")
+    state["counters"]["iteration"] = 1
+    save_checkpoint(run_dir / "checkpoints" / "last.pt", {k: v for k, v in state.items() if k != "format"})
+    metrics.write_text("\n".join(lines[:2]) + "\n")
+    run_experiment(exp, tmp_path, progress=False)
+    assert [line.split(",")[0] for line in metrics.read_text().strip().splitlines()[1:]] == ["1", "2"]
+    assert (run_dir / "eval.json").is_file()
+
+
+def test_main_job_runs_end_to_end_with_a_test_budget(tmp_path):
+    env = dict(os.environ)
+    result = subprocess.run(
+        [sys.executable, "-m", "atla_ms.cli", "quickstart", "--budget", "tiny", "--run-dir", str(tmp_path / "qs"), "--tools", ",".join(TOOLS), "--test-tools", "crowbar,trowel", "--rollout-workers", "1"],
+        capture_output=True, text=True, timeout=900, env=env,
+    )
+    assert result.returncode == 0, result.stdout[-2000:] + result.stderr[-3000:]
+    assert "| atla | " in result.stdout and "curves: " in result.stdout
+    assert (tmp_path / "qs" / "curves.png").is_file() and (tmp_path / "qs" / "report.md").is_file()
+
+
+def test_video_before_and_after_adaptation(tiny_experiment, tmp_path):
+    from atla_ms.eval.video import video
+
+    _, out, _ = tiny_experiment
+    before, _ = video(out / "runs" / "at-seed0", "crowbar", tmp_path / "before.mp4")
+    after, _ = video(out / "runs" / "at-seed0", "crowbar", tmp_path / "after.mp4", adapted=True, iterations=1)
+    assert before.stat().st_size > 10_000 and after.stat().st_size > 10_000
+
+
+def test_adapt_to_a_users_own_mesh(tiny_experiment, tmp_path, monkeypatch):
+    from atla_ms.eval.video import adapt_user_tool
+
+    monkeypatch.setenv("ATLA_MS_TOOLS_DIR", str(tmp_path / "tools"))
+    monkeypatch.setenv("ATLA_MS_CORPUS_DIR", str(tmp_path / "corpus"))
+    _, out, _ = tiny_experiment
+    mesh = tmp_path / "paddle.stl"
+    blade = trimesh.creation.box(extents=[0.08, 0.06, 0.01])
+    blade.apply_translation([0.1, 0, 0])
+    handle = trimesh.creation.box(extents=[0.14, 0.02, 0.02])
+    trimesh.boolean.union([blade, handle], engine="manifold").export(mesh)
+    result = adapt_user_tool(out / "runs" / "at-seed0", mesh, ["A paddle has a flat blade on a short handle.", "It is used to push things."], iterations=2)
+    assert result.tool == "paddle" and len(result.curve.returns) == 2
+    for path in (result.checkpoint, result.plot, result.before, result.after):
+        assert path.stat().st_size > 0
+
+
+def test_bad_input_gives_one_clear_error(tmp_path, tiny_experiment):
+    _, out, _ = tiny_experiment
+
+    def cli(*args):
+        return subprocess.run([sys.executable, "-m", "atla_ms.cli", *args], capture_output=True, text=True, timeout=300)
+
+    missing = cli("evaluate", str(tmp_path / "nope"))
+    assert missing.returncode == 2 and "does not exist" in missing.stderr.strip().splitlines()[-1]
+    (tmp_path / "empty").mkdir()
+    empty = cli("evaluate", str(tmp_path / "empty"))
+    assert empty.returncode == 2 and "no config.json" in empty.stderr
+    method = cli("experiment", "--methods", "atla,magic", "--budget", "tiny", "--out", str(tmp_path / "x"))
+    assert method.returncode == 2 and "unknown method 'magic'" in method.stderr
+    tool = cli("evaluate", str(out / "runs" / "at-seed0"), "--tools", "lightsaber")
+    assert tool.returncode == 2 and "unknown tool 'lightsaber'" in tool.stderr
+    with pytest.raises(EvaluationError):
+        evaluate_run(tmp_path / "empty")
