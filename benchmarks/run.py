@@ -12,7 +12,7 @@ import importlib
 import os
 import platform
 
-GROUPS = {"tools": "benchmarks.bench_tools", "tasks": "benchmarks.bench_tasks", "language": "benchmarks.bench_language", "learners": "benchmarks.bench_learners", "runtime": "benchmarks.bench_runtime"}
+GROUPS = {"tools": "benchmarks.bench_tools", "tasks": "benchmarks.bench_tasks", "language": "benchmarks.bench_language", "learners": "benchmarks.bench_learners", "runtime": "benchmarks.bench_runtime", "mainjob": "benchmarks.bench_mainjob"}
 
 
 def main() -> None:

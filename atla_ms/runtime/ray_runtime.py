@@ -49,7 +49,7 @@ class RuntimeConfig:
 
 def init_ray(config: RuntimeConfig) -> None:
     """Connect to a cluster (``address`` or RAY_ADDRESS, as inside ``ray job submit``) or
-    start a local instance with bounded resources, bound to 127.0.0.1."""
+    start a local instance with bounded resources and no dashboard (no HTTP surface)."""
     import ray
 
     if ray.is_initialized():

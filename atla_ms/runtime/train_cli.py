@@ -5,7 +5,7 @@
     atla-ms train --rollout-workers 0 ...          # in-process, no Ray
 
 Inside ``ray job submit`` (RAY_ADDRESS is set) it connects to that cluster; otherwise it
-starts a local Ray instance with bounded resources bound to 127.0.0.1.
+starts a local Ray instance with bounded resources and no dashboard.
 """
 
 from __future__ import annotations
