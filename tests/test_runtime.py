@@ -14,7 +14,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-import pytest
 
 from atla_ms.learners import TrainConfig, Trainer
 from atla_ms.learners.reptile import ReptileConfig

@@ -13,10 +13,10 @@ import json
 import os
 import platform
 import time
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 
-from atla_ms.eval.protocol import AdaptationProtocol, Curve, EvaluationError, evaluate_run, load_curves, save_curves
+from atla_ms.eval.protocol import AdaptationProtocol, Curve, evaluate_run, load_curves, save_curves
 from atla_ms.eval.report import markdown_table, plot_curves, plot_training, write_results_csv
 
 #: Budgets: meta iterations, episodes per collection, base iterations B, adaptation iterations B_nu, episodes per adaptation iteration.
@@ -169,7 +169,7 @@ def write_report(report_dir: Path, exp: ExperimentConfig, curves: list[Curve], r
         f"= {transitions} training episodes per run (multi-task methods: the same number); adaptation B_nu={protocol.iterations} iterations x {protocol.episodes_per_iteration} episodes per test tool",
         f"- seeds: {exp.seeds}; observation: {exp.obs}; rollout workers: {exp.rollout_workers}",
         f"- machine: {platform.node()}, {platform.machine()}, {os.cpu_count()} CPUs; wall time of all runs: {total / 60:.1f} min (this invocation: {session_s / 60:.1f} min)",
-        f"- parameters: " + ", ".join(f"{k}: {v['total']}" for k, v in params.items()),
+        "- parameters: " + ", ".join(f"{k}: {v['total']}" for k, v in params.items()),
         "",
         "## Highest reward reached during adaptation (the paper's metric), mean ± std over seeds",
         "",
@@ -185,7 +185,7 @@ def write_report(report_dir: Path, exp: ExperimentConfig, curves: list[Curve], r
         "",
         "![training](training.png)",
         "",
-        f"Per-iteration figures: `results.csv`; runs: `runs/`.",
+        "Per-iteration figures: `results.csv`; runs: `runs/`.",
     ]
     (report_dir / "report.md").write_text("\n".join(lines) + "\n")
     paths["report"] = report_dir / "report.md"

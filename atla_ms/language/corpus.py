@@ -15,6 +15,7 @@ paragraph 7; ``hammer/t0`` is the first free-form description.
 from __future__ import annotations
 
 from atla_ms.errors import UserFacingError
+from atla_ms.paths import user_path
 
 import hashlib
 import json
@@ -44,12 +45,7 @@ def builtin_corpus_dir() -> Path:
 
 
 def user_corpus_dir() -> Path:
-    env = os.environ.get("ATLA_MS_CORPUS_DIR")
-    if env:
-        return Path(env).expanduser()
-    import platformdirs
-
-    return Path(platformdirs.user_data_dir("atla-ms")) / "descriptions"
+    return user_path("ATLA_MS_CORPUS_DIR", "data", "descriptions")
 
 
 @dataclass(frozen=True)

@@ -19,17 +19,13 @@ from pathlib import Path
 import numpy as np
 
 from atla_ms.language.corpus import Corpus, LanguageError
+from atla_ms.paths import user_path
 
 VECTORS_FILE, INDEX_FILE = "embeddings.npy", "index.json"
 
 
 def default_cache_dir() -> Path:
-    env = os.environ.get("ATLA_MS_CACHE_DIR")
-    if env:
-        return Path(env).expanduser() / "embeddings"
-    import platformdirs
-
-    return Path(platformdirs.user_cache_dir("atla-ms")) / "embeddings"
+    return user_path("ATLA_MS_CACHE_DIR", "cache", "") / "embeddings"
 
 
 @dataclass

@@ -195,14 +195,19 @@ class GraspingPolicy(ScriptedPolicy):
             return self.command({})
         return None
 
-
-class LiftPolicy(GraspingPolicy):
     def act(self) -> np.ndarray:
-        if self.grasp is None:
+        if self.grasp is None:  # nothing on the tool fits between the fingers
             return self.command({})
         action = self.grasp_step()
-        if action is not None:
-            return action
+        return action if action is not None else self.after_grasp()
+
+    def after_grasp(self) -> np.ndarray:
+        """What to do with the tool once it is held."""
+        raise NotImplementedError
+
+
+class LiftPolicy(GraspingPolicy):
+    def after_grasp(self) -> np.ndarray:
         com, _ = self.tool_pose()
         rise = 0.10 - com[2] + 0.01
         return self.command({"vz": rise * CONTROL_FREQ})
@@ -211,12 +216,7 @@ class LiftPolicy(GraspingPolicy):
 class SweepPolicy(GraspingPolicy):
     """Grasp, lift a little, bring the tool's long side behind the cylinder (+y), sweep to -y."""
 
-    def act(self) -> np.ndarray:
-        if self.grasp is None:
-            return self.command({})
-        action = self.grasp_step()
-        if action is not None:
-            return action
+    def after_grasp(self) -> np.ndarray:
         from atla_ms.tasks.sweep import CYLINDER_RADIUS, TARGET_Y
 
         cylinder = self.env.cylinder.pose.p[0].cpu().numpy()
@@ -256,12 +256,7 @@ class HammerPolicy(GraspingPolicy):
         (self.x0, _, z0), (self.x1, _, z1) = mesh.bounds
         self.z_mid = (z0 + z1) / 2
 
-    def act(self) -> np.ndarray:
-        if self.grasp is None:
-            return self.command({})
-        action = self.grasp_step()
-        if action is not None:
-            return action
+    def after_grasp(self) -> np.ndarray:
         from atla_ms.tasks.hammer import HEAD_THICKNESS, SHAFT_LENGTH
 
         head = self.env._nail_tip()[0].cpu().numpy() + np.array([0.0, SHAFT_LENGTH + HEAD_THICKNESS, 0.0])

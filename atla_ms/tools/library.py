@@ -15,6 +15,7 @@ same way by every task.
 from __future__ import annotations
 
 from atla_ms.errors import UserFacingError
+from atla_ms.paths import user_path
 
 import json
 import os
@@ -46,12 +47,7 @@ def builtin_tools_dir() -> Path:
 
 def user_tools_dir() -> Path:
     """Where ``atla-ms tools import`` puts tools: ``$ATLA_MS_TOOLS_DIR`` or the user data dir."""
-    env = os.environ.get("ATLA_MS_TOOLS_DIR")
-    if env:
-        return Path(env).expanduser()
-    import platformdirs
-
-    return Path(platformdirs.user_data_dir("atla-ms")) / "tools"
+    return user_path("ATLA_MS_TOOLS_DIR", "data", "tools")
 
 
 @dataclass(frozen=True)
