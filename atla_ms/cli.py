@@ -152,11 +152,10 @@ def _experiment(args) -> int:
 
 
 def _evaluate(args) -> int:
-    from atla_ms.eval.protocol import evaluate_run, save_curves
+    from atla_ms.eval.protocol import evaluate_run, protocol_for, save_curves
     from atla_ms.eval.report import markdown_table, plot_curves, write_results_csv
-    from atla_ms.eval.video import default_protocol
 
-    protocol = default_protocol(args.iterations, args.episodes, list(_split(args.tools) or []) or None, args.seeds)
+    protocol = protocol_for(args.iterations, args.episodes, list(_split(args.tools) or []) or None, args.seeds)
     curves = []
     for run_dir in args.run_dirs:
         run_curves = evaluate_run(run_dir, protocol)

@@ -33,6 +33,10 @@ class AdaptationProtocol:
     """Seeds of the adaptation runs (each gives one curve per tool)."""
 
 
+def protocol_for(iterations: int, episodes: int | None, tools: list[str] | None, seeds: int) -> AdaptationProtocol:
+    return AdaptationProtocol(iterations=iterations, episodes_per_iteration=episodes, tools=tuple(tools) if tools else None, eval_seeds=tuple(range(seeds)))
+
+
 @dataclass
 class Curve:
     method: str

@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from atla_ms.eval.protocol import AdaptationProtocol, Curve, _open_run
+from atla_ms.eval.protocol import Curve, _open_run
 
 
 def record_policy(trainer, sac, tool: str, path: Path, seed: int = 0) -> tuple[Path, float]:
@@ -104,8 +104,3 @@ def adapt_user_tool(run_dir: Path, mesh: Path, descriptions: list[str], name: st
         return UserToolResult(tool.name, curve, checkpoint, plot, before, after, before_return, after_return)
     finally:
         trainer.close()
-
-
-def default_protocol(iterations: int, episodes: int | None, tools: list[str] | None, seeds: int) -> AdaptationProtocol:
-    return AdaptationProtocol(iterations=iterations, episodes_per_iteration=episodes, tools=tuple(tools) if tools else None, eval_seeds=tuple(range(seeds)))
-

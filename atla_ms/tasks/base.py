@@ -176,19 +176,20 @@ class ToolTaskEnv(BaseEnv):
         lo, hi = lo_hi
         return lo + (hi - lo) * torch.rand(b, device=self.device)
 
+    def _after_reconfigure(self, options: dict):
+        super()._after_reconfigure(options)
+        # Per-env task state: the gripper heuristic and the reward normalisers.
+        self._gripper_closed = torch.zeros(self.num_envs, dtype=torch.bool, device=self.device)
+        self._reference = torch.ones(self.num_envs, len(self.task_spec.reward_weights), device=self.device)
+        self._needs_reference = torch.ones(self.num_envs, dtype=torch.bool, device=self.device)
+
     def _initialize_episode(self, env_idx: torch.Tensor, options: dict):
         with torch.device(self.device):
-            b = len(env_idx)
             self.table_scene.initialize(env_idx)
             self._place_end_effector(env_idx)
             self._initialize_task(env_idx)
-            if not hasattr(self, "_gripper_closed") or self._gripper_closed.shape[0] != self.num_envs:
-                self._gripper_closed = torch.zeros(self.num_envs, dtype=torch.bool)
-                self._reference = torch.ones(self.num_envs, len(self.task_spec.reward_weights))
-                self._needs_reference = torch.ones(self.num_envs, dtype=torch.bool)
             self._gripper_closed[env_idx] = self.task_spec.gripper == "closed"
             self._needs_reference[env_idx] = True
-            del b
 
     def _place_end_effector(self, env_idx: torch.Tensor):
         """Solve IK for the sampled start pose of the fingertip centre (TCP), gripper down."""

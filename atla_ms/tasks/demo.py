@@ -33,9 +33,9 @@ def make_env(task: str, tool: str, obs_mode: str = "state", render: bool = False
     import gymnasium as gym
 
     if task not in TASKS:
-        from atla_ms.tools import ToolError
+        from atla_ms.learners.methods import ConfigError
 
-        raise ToolError(f"unknown task {task!r}: choose one of {', '.join(TASKS)}")
+        raise ConfigError(f"unknown task {task!r}: choose one of {', '.join(TASKS)}")
     env_id, _ = TASKS[task]
     kwargs = dict(obs_mode=obs_mode, tools=tools or [tool], tool=tool)
     if render:
@@ -50,9 +50,9 @@ def run_episode(task: str, tool: str, policy: str = "scripted", seed: int = 0, v
     from atla_ms.tasks.scripted import scripted_policy
 
     if policy not in ("scripted", "random"):
-        from atla_ms.tools import ToolError
+        from atla_ms.learners.methods import ConfigError
 
-        raise ToolError(f"unknown policy {policy!r}: use 'scripted' or 'random'")
+        raise ConfigError(f"unknown policy {policy!r}: use 'scripted' or 'random'")
     record = video is not None or image is not None
     env = make_env(task, tool, render=record)
     try:
