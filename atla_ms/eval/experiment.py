@@ -160,13 +160,13 @@ def write_report(report_dir: Path, exp: ExperimentConfig, curves: list[Curve], r
     timing = {d.name: json.loads((d / "timing.json").read_text()) for d in run_dirs if (d / "timing.json").exists()}
     params = {d.name: json.loads((d / "parameters.json").read_text()) for d in run_dirs if (d / "parameters.json").exists()}
     b = BUDGETS[exp.budget]
-    transitions = b["iterations"] * b["base_iterations"] * b["episodes_per_collect"]
+    episodes = b["iterations"] * b["base_iterations"] * b["episodes_per_collect"]
     total = sum(t.get("train_s", 0) + t.get("eval_s", 0) for t in timing.values())
     lines = [
         f"# {exp.task}: {', '.join(exp.methods)}{' (' + exp.ablation + ')' if exp.ablation else ''}",
         "",
         f"- budget `{exp.budget}`: {b['iterations']} meta iterations x B={b['base_iterations']} collections x {b['episodes_per_collect']} episodes "
-        f"= {transitions} training episodes per run (multi-task methods: the same number); adaptation B_nu={protocol.iterations} iterations x {protocol.episodes_per_iteration} episodes per test tool",
+        f"= {episodes} training episodes per run (multi-task methods: the same number); adaptation B_nu={protocol.iterations} iterations x {protocol.episodes_per_iteration} episodes per test tool",
         f"- seeds: {exp.seeds}; observation: {exp.obs}; rollout workers: {exp.rollout_workers}",
         f"- machine: {platform.node()}, {platform.machine()}, {os.cpu_count()} CPUs; wall time of all runs: {total / 60:.1f} min (this invocation: {session_s / 60:.1f} min)",
         "- parameters: " + ", ".join(f"{k}: {v['total']}" for k, v in params.items()),
