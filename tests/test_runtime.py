@@ -33,6 +33,63 @@ def buffer_arrays(run_dir: Path) -> dict[str, np.ndarray]:
         return {k: data[k] for k in data.files}
 
 
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_ray_job_submit_end_to_end(tmp_path):
+    """First in this module, before the shared local instance starts (seen here: with that
+    instance alive in the test process the head's job agent did not come up). A head of its own (own temp dir and process group, so that stopping it touches no
+    other Ray instance), a job submitted through the real CLI, SUCCEEDED, the run on disk."""
+    ray_bin = str(Path(sys.executable).with_name("ray"))
+    port, dashboard = _free_port(), _free_port()
+    env = dict(os.environ, RAY_API_SERVER_ADDRESS=f"http://127.0.0.1:{dashboard}")
+    import tempfile
+
+    ray_tmp = tempfile.mkdtemp(prefix="rj", dir="/tmp")  # short: Ray's socket paths must stay under 107 bytes
+    log = Path(ray_tmp) / "head.log"
+    head = subprocess.Popen(
+        [ray_bin, "start", "--head", "--block", f"--port={port}", "--node-ip-address=127.0.0.1", "--num-cpus=2", "--include-dashboard=true", "--dashboard-host=127.0.0.1", f"--dashboard-port={dashboard}", f"--temp-dir={ray_tmp}", "--disable-usage-stats"],
+        stdout=open(log, "w"), stderr=subprocess.STDOUT, env=env, start_new_session=True,
+    )
+    try:
+        import re
+
+        deadline = time.time() + 180
+        while time.time() < deadline:  # Ray may move the dashboard to another port: read where it went
+            found = re.search(r"view the dashboard at\s*\n.*?127\.0\.0\.1:(\d+)", re.sub(r"\x1b\[[0-9;]*m", "", log.read_text()))
+            if found:
+                dashboard = int(found.group(1))
+                break
+            time.sleep(1)
+        env["RAY_API_SERVER_ADDRESS"] = f"http://127.0.0.1:{dashboard}"
+        run_dir = tmp_path / "job-run"
+        entry = f"{sys.executable} -m atla_ms.cli train --task push --method at --iterations 1 --episodes-per-collect 1 --tools hammer --reptile.base-iterations 1 --rollout-workers 1 --run-dir {run_dir}"
+        command = [ray_bin, "job", "submit", "--submission-id", "atla-ms-test-job", "--working-dir", str(REPO), "--runtime-env-json", json.dumps({"excludes": [".venv", ".git", "runs", "docs", "*.mp4"]}), "--", *entry.split()]
+        deadline = time.time() + 240
+        while True:  # the head's job agent needs a moment after start
+            submit = subprocess.run(command, capture_output=True, text=True, timeout=420, env=env)
+            output = submit.stdout + submit.stderr
+            if submit.returncode == 0 or time.time() > deadline or not any(m in output for m in ("No available agent", "Connection refused", "Failed to connect")):
+                break
+            time.sleep(3)
+        assert submit.returncode == 0, output[-3000:]
+        from ray.job_submission import JobStatus, JobSubmissionClient
+
+        client = JobSubmissionClient(f"http://127.0.0.1:{dashboard}")
+        assert client.get_job_status("atla-ms-test-job") == JobStatus.SUCCEEDED
+        assert "done: 1 iterations" in client.get_job_logs("atla-ms-test-job")
+        assert (run_dir / "checkpoints" / "last.pt").is_file() and (run_dir / "metrics.csv").is_file()
+    finally:
+        os.killpg(head.pid, signal.SIGTERM)
+        head.wait(timeout=120)
+        import shutil
+
+        shutil.rmtree(ray_tmp, ignore_errors=True)
+
+
 def test_distributed_run_matches_the_in_process_driver(ray_local, tmp_path):
     local = Trainer(config(), tmp_path / "local", progress=False)
     local.run()
@@ -161,33 +218,3 @@ def test_multi_node_placement_by_custom_resources(tmp_path):
     assert result.returncode == 0, result.stderr[-3000:]
     report = json.loads(result.stdout.strip().splitlines()[-1])
     assert report == {"transitions": 50, "workers_on_head": False, "learner_on_head": True, "worker_nodes": 1}
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def test_ray_job_submit_end_to_end(tmp_path):
-    ray_bin = str(Path(sys.executable).with_name("ray"))
-    port, dashboard = _free_port(), _free_port()
-    env = dict(os.environ, RAY_API_SERVER_ADDRESS=f"http://127.0.0.1:{dashboard}")
-    start = subprocess.run([ray_bin, "start", "--head", f"--port={port}", "--node-ip-address=127.0.0.1", "--num-cpus=2", "--include-dashboard=true", "--dashboard-host=127.0.0.1", f"--dashboard-port={dashboard}", "--disable-usage-stats"], capture_output=True, text=True, timeout=180, env=env)
-    assert start.returncode == 0, start.stderr[-2000:]
-    try:
-        run_dir = tmp_path / "job-run"
-        entry = f"{sys.executable} -m atla_ms.cli train --task push --method at --iterations 1 --episodes-per-collect 1 --tools hammer --reptile.base-iterations 1 --rollout-workers 1 --run-dir {run_dir}"
-        submit = subprocess.run(
-            [ray_bin, "job", "submit", "--submission-id", "atla-ms-test-job", "--working-dir", str(REPO), "--runtime-env-json", json.dumps({"excludes": [".venv", ".git", "runs", "docs", "*.mp4"]}), "--", *entry.split()],
-            capture_output=True, text=True, timeout=420, env=env,
-        )
-        assert submit.returncode == 0, (submit.stdout + submit.stderr)[-3000:]
-        from ray.job_submission import JobStatus, JobSubmissionClient
-
-        client = JobSubmissionClient(f"http://127.0.0.1:{dashboard}")
-        assert client.get_job_status("atla-ms-test-job") == JobStatus.SUCCEEDED
-        assert "done: 1 iterations" in client.get_job_logs("atla-ms-test-job")
-        assert (run_dir / "checkpoints" / "last.pt").is_file() and (run_dir / "metrics.csv").is_file()
-    finally:
-        subprocess.run([ray_bin, "stop", "--force"], capture_output=True, timeout=120)
