@@ -11,7 +11,8 @@ and fault-tolerant collection.
   version is stale, and answers with numpy episodes, statistics and timings.
 - **Fault tolerance**: workers restart on death (``max_restarts=-1``). The collector notices
   a lost request (``RayActorError``), waits for the restart and re-issues the same request
-  (same seed, so the same episodes): transitions are neither lost nor counted twice, because
+  (same seed: the same starts and descriptions; a fresh PhysX scene may differ from a
+  long-lived one in the last bits): transitions are neither lost nor counted twice, because
   only delivered results are counted.
 """
 
