@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from atla_ms.errors import UserFacingError
+from atla_ms.learners.trainer import RewardCurve
 
 
 class EvaluationError(ValueError, UserFacingError):
@@ -38,21 +39,13 @@ def protocol_for(iterations: int, episodes: int | None, tools: list[str] | None,
 
 
 @dataclass
-class Curve:
+class Curve(RewardCurve):
     method: str
     train_seed: int
     eval_seed: int
     tool: str
     returns: list[float]
     successes: list[float] = field(default_factory=list)
-
-    @property
-    def best(self) -> float:
-        return max(self.returns)
-
-    @property
-    def final(self) -> float:
-        return self.returns[-1]
 
 
 def _open_run(run_dir: Path):

@@ -338,13 +338,10 @@ class Trainer:
         self.env.close()
 
 
-@dataclass
-class AdaptationResult:
-    tool: str
+class RewardCurve:
+    """Mixin for anything with per-iteration ``returns``: the two numbers reports use."""
+
     returns: list[float]
-    """Mean episode return at each adaptation iteration (before that iteration's update)."""
-    successes: list[float]
-    sac: SAC
 
     @property
     def best(self) -> float:
@@ -354,6 +351,15 @@ class AdaptationResult:
     @property
     def final(self) -> float:
         return self.returns[-1]
+
+
+@dataclass
+class AdaptationResult(RewardCurve):
+    tool: str
+    returns: list[float]
+    """Mean episode return at each adaptation iteration (before that iteration's update)."""
+    successes: list[float]
+    sac: SAC
 
 
 def adapt(trainer: Trainer, checkpoint: Path, tool: str, iterations: int = 10, episodes: int | None = None, seed: int = 0) -> AdaptationResult:
