@@ -158,7 +158,7 @@ def _evaluate(args) -> int:
     protocol = protocol_for(args.iterations, args.episodes, list(_split(args.tools) or []) or None, args.seeds)
     curves = []
     for run_dir in args.run_dirs:
-        run_curves = evaluate_run(run_dir, protocol)
+        run_curves = evaluate_run(run_dir, protocol, rollout_workers=args.rollout_workers)
         save_curves(run_dir / "eval.json", run_curves, protocol)
         curves += run_curves
     out = Path(args.out or args.run_dirs[0] / "eval")
@@ -384,6 +384,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--tools", help="comma-separated tools (default: the test split)")
     p.add_argument("--seeds", type=int, default=1, help="adaptation seeds per run")
     p.add_argument("--out", type=Path, help="report folder (default: RUN_DIR/eval)")
+    p.add_argument("--rollout-workers", type=int, default=2, help="Ray rollout workers (one tool each at a time); 0 adapts in-process")
     p.set_defaults(handler=_evaluate)
 
     p = groups.add_parser("experiment", help="train and evaluate methods x seeds into one report (resumable)")
@@ -394,7 +395,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--ablation", help="no-meta-buffer, crowbar-single-sentence, trowel-no-handle or random-language")
     p.add_argument("--tools", help="training tools (default: the train split)")
     p.add_argument("--test-tools", help="adaptation tools (default: the test split)")
-    p.add_argument("--rollout-workers", type=int, default=2, help="0 trains in-process")
+    p.add_argument("--rollout-workers", type=int, default=2, help="0 trains and adapts in-process")
     p.add_argument("--out", help="report folder (default: runs/experiments/TASK-BUDGET)")
     p.set_defaults(handler=_experiment)
 
@@ -421,7 +422,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--budget", default="quick", help="tiny, quick (default), small or paper")
     p.add_argument("--tools", help="training tools (default: the train split)")
     p.add_argument("--test-tools", help="adaptation tools (default: the test split)")
-    p.add_argument("--rollout-workers", type=int, default=2, help="0 trains in-process")
+    p.add_argument("--rollout-workers", type=int, default=2, help="0 trains and adapts in-process")
     p.set_defaults(handler=_quickstart)
 
     p = groups.add_parser("doctor", help="print versions and check that SAPIEN can render here")

@@ -10,6 +10,7 @@ import pytest
 import torch
 
 from atla_ms.learners import METHODS, TrainConfig, Trainer, adapt
+from atla_ms.learners.adaptation import trained_sac_state
 from atla_ms.learners.buffers import Episode, NonFiniteError, ReplayBuffer, sample_mixed
 from atla_ms.learners.checkpoint import CheckpointError, load_checkpoint
 from atla_ms.learners.networks import ObsSpec
@@ -80,6 +81,29 @@ def test_sac_learns_a_point_mass_task():
             sac.update(sample_mixed(buffer, None, 64, 0.0, rng))
     learned = [e.episode_return for e in run_point_mass(lambda o: sac.act({"state": o}, -1, deterministic=True), PointMass(1), 20)]
     assert np.mean(learned) > np.mean(random_returns) + 4.0, (np.mean(learned), np.mean(random_returns))
+
+
+def test_a_loaded_state_is_never_changed_by_later_updates():
+    """One trained state seeds many adaptations: updating a SAC loaded from it must not write
+    through into it (torch optimizers keep the very tensors they are loaded with)."""
+    rng = np.random.default_rng(0)
+    trained = SAC(ObsSpec("state", state_dim=1), 1, None, SACConfig(batch_size=16))
+    buffer = ReplayBuffer()
+    for e in run_point_mass(lambda o: rng.uniform(-1, 1, 1), PointMass(0), 2):
+        buffer.add(e)
+    trained.update(sample_mixed(buffer, None, 16, 0.0, rng))
+    state = trained.state_dict()
+    snapshot = copy.deepcopy(state)
+    adapted = SAC(ObsSpec("state", state_dim=1), 1, None, SACConfig(batch_size=16))
+    adapted.load_state_dict(state)
+    for _ in range(3):
+        adapted.update(sample_mixed(buffer, None, 16, 0.0, rng))
+    for opt in ("critic_opt", "actor_opt"):
+        for index, values in snapshot[opt]["state"].items():
+            for key, value in values.items():
+                assert torch.equal(value, state[opt]["state"][index][key]), f"{opt} {key} changed"
+    for name, value in snapshot["critic"].items():
+        assert torch.equal(value, state["critic"][name])
 
 
 # --- Reptile ---------------------------------------------------------------------------------
@@ -214,8 +238,12 @@ def test_method_trains_and_checkpoint_reproduces_actions(tmp_path, method):
         a = clone.act(obs, row)
         torch.manual_seed(7)
         assert np.array_equal(a, trainer.learner.sac.act(obs, row)), "stochastic actions too, given the same seed"
-        result = adapt(trainer, best, "crowbar", iterations=2)
-        assert len(result.returns) == 2 and result.best >= result.final
+        before = trainer.learner.sac.policy.flat_weights()
+        trained = trained_sac_state(trainer, best)
+        result = adapt(trainer, trained, "crowbar", iterations=2, keep_state=True)
+        assert len(result.returns) == 2 and result.best >= result.final and result.transitions == 2 * 25
+        assert result.sac_state["updates"] == trained["updates"] + 2 * updates_for(25, 16, 128), "the replay ratio's updates per round"
+        assert np.array_equal(before, trainer.learner.sac.policy.flat_weights()), "adaptation leaves the run's own networks alone"
     finally:
         trainer.close()
 
@@ -282,3 +310,31 @@ def test_nan_in_observations_or_rewards_is_reported_with_its_origin():
     with pytest.raises(NonFiniteError, match=r"rewards at step 2 \(tool axe\)"):
         buffer.add(bad)
     assert len(buffer) == 0
+
+
+FROZEN_HEAP = r'''
+import gc, json, psutil
+from atla_ms.learners.rollout import make_collection_env
+env = make_collection_env("push", "state", ["hammer", "wrench"])
+frozen = gc.get_freeze_count()
+process = psutil.Process()
+rss = []
+for i in range(40):
+    env.reset(seed=i, options={"tool": ["hammer", "wrench"][i % 2]})
+    rss.append(process.memory_info().rss)
+print(json.dumps({"frozen": frozen, "untracked_scene": len(gc.get_objects()), "growth_mb": (rss[-1] - rss[9]) / 2**20}))
+'''
+
+
+def test_collection_env_freezes_the_long_lived_heap_without_leaking_scenes():
+    """Tool changes rebuild the scene; with the heap frozen the old scenes must still be freed."""
+    import json
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-c", FROZEN_HEAP], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
+    report = json.loads(out.stdout.strip().splitlines()[-1])
+    assert report["frozen"] > 100_000, "the warm-up heap is frozen"
+    assert report["untracked_scene"] < report["frozen"] / 10, "only the live scene is left for the collector to scan"
+    assert report["growth_mb"] < 20, f"scenes are freed after tool changes ({report['growth_mb']:.1f} MiB growth over 30 changes)"

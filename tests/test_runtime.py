@@ -14,6 +14,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import torch
 
 from atla_ms.learners import TrainConfig, Trainer
 from atla_ms.learners.reptile import ReptileConfig
@@ -169,6 +170,66 @@ def test_killing_a_rollout_worker_mid_run_loses_and_duplicates_nothing(ray_local
     # Same seeds, so the same starts and descriptions; a restarted worker's fresh PhysX scene
     # may still differ in the last bits from a long-lived one, so trajectories are not compared.
     assert all(np.array_equal(a[k], b[k]) for k in a if k.endswith("/language"))
+
+
+def _trained(tmp_path, method: str = "atla") -> tuple[Trainer, dict]:
+    from atla_ms.learners.adaptation import trained_sac_state
+
+    trainer = Trainer(config(method, iterations=1), tmp_path / method, progress=False)
+    best = trainer.run()
+    return trainer, trained_sac_state(trainer, best)
+
+
+def test_adaptation_on_one_worker_matches_the_in_process_adaptation(ray_local, tmp_path):
+    """Two jobs in a row on one worker, each with its own learner actor: the same episodes and
+    the same adapted networks as in-process. The second job's learner starts again at
+    version 0, so a worker that went by version numbers alone would act with the first job's weights."""
+    from atla_ms.learners.adaptation import adapt
+    from atla_ms.runtime import RayAdaptation
+
+    trainer, trained = _trained(tmp_path)
+    jobs = [("crowbar", 0), ("trowel", 1)]
+    try:
+        local = [adapt(trainer, trained, tool, iterations=2, seed=seed, keep_state=True) for tool, seed in jobs]
+        adaptation = RayAdaptation(trainer, RuntimeConfig(rollout_workers=1))
+        try:
+            remote = adaptation.run(trained, jobs, iterations=2, keep_state=True)
+        finally:
+            adaptation.close()
+    finally:
+        trainer.close()
+    for a, b in zip(local, remote):
+        assert (a.tool, a.seed, a.transitions) == (b.tool, b.seed, b.transitions) == (a.tool, a.seed, 2 * 2 * 25)
+        assert a.returns == b.returns and a.successes == b.successes
+        assert a.sac_state["updates"] == b.sac_state["updates"]
+        for key in ("policy", "critic"):
+            for name, tensor in a.sac_state[key].items():
+                assert torch.equal(tensor, b.sac_state[key][name]), f"{key}.{name} differs"
+
+
+def test_adaptation_jobs_run_concurrently_on_two_workers(ray_local, tmp_path):
+    from atla_ms.eval.protocol import protocol_for
+    from atla_ms.runtime import RayAdaptation
+
+    trainer, trained = _trained(tmp_path, "at")
+    done, pids = [], set()
+    try:
+        adaptation = RayAdaptation(trainer, RuntimeConfig(rollout_workers=2))
+        import ray
+
+        pids = {ray.get(w.pid.remote()) for w in adaptation.workers}
+        protocol = protocol_for(iterations=2, episodes=1, tools=["crowbar", "trowel", "spatula"], seeds=1)
+        jobs = [(t, 0) for t in protocol.tools]
+        try:
+            results = adaptation.run(trained, jobs, protocol.iterations, protocol.episodes_per_iteration, on_done=done.append)
+        finally:
+            adaptation.close()
+    finally:
+        trainer.close()
+    assert len(pids) == 2
+    assert [r.tool for r in results] == ["crowbar", "trowel", "spatula"], "results in job order"
+    assert sorted(r.tool for r in done) == sorted(r.tool for r in results), "each job reported once"
+    assert all(r.transitions == 2 * 1 * 25 and len(r.returns) == 2 for r in results)
 
 
 def _cli(*args: str, env=None, **kw) -> subprocess.Popen:

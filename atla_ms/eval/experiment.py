@@ -48,7 +48,7 @@ class ExperimentConfig:
     test_tools: tuple[str, ...] | None = None
     """Adaptation tools (default: the test split)."""
     rollout_workers: int = 2
-    """0 trains in-process; otherwise on Ray with this many rollout actors."""
+    """0 trains and adapts in-process; otherwise on Ray with this many rollout actors."""
     obs: str = "state"
     extra: dict = field(default_factory=dict)
 
@@ -95,24 +95,25 @@ def _add_time(run_dir: Path, key: str, seconds: float) -> None:
 def train_run(config, run_dir: Path, rollout_workers: int, progress: bool = True) -> None:
     from atla_ms.learners.trainer import Trainer
 
-    runtime = None
+    from contextlib import nullcontext
+
+    runtime, session = None, nullcontext()
     if rollout_workers > 0:
         from atla_ms.runtime import RayRuntime, RuntimeConfig
+        from atla_ms.runtime.ray_runtime import ray_session
 
         runtime = RayRuntime(RuntimeConfig(rollout_workers=rollout_workers))
+        session = ray_session(runtime.config)
     start = time.perf_counter()
     resume = (run_dir / "checkpoints" / "last.pt").is_file()
-    trainer = Trainer(config, run_dir, resume=resume, progress=progress, runtime=runtime)
-    try:
-        trainer.run()
-        counts = trainer.parameter_counts()
-        (run_dir / "parameters.json").write_text(json.dumps(counts))
-    finally:
-        trainer.close()
-        if runtime is not None:
-            import ray
-
-            ray.shutdown()
+    with session:
+        trainer = Trainer(config, run_dir, resume=resume, progress=progress, runtime=runtime)
+        try:
+            trainer.run()
+            counts = trainer.parameter_counts()
+            (run_dir / "parameters.json").write_text(json.dumps(counts))
+        finally:
+            trainer.close()
     _add_time(run_dir, "train_s", time.perf_counter() - start)
 
 
@@ -136,7 +137,7 @@ def run_experiment(exp: ExperimentConfig, report_dir: str | Path, progress: bool
         if cached is None:
             print(f"[experiment] adapting {run_dir.name} to {len(protocol.tools or ()) or 'the test'} tools")
             start = time.perf_counter()
-            cached = evaluate_run(run_dir, protocol, progress)
+            cached = evaluate_run(run_dir, protocol, progress, rollout_workers=exp.rollout_workers)
             save_curves(run_dir / "eval.json", cached, protocol)
             _add_time(run_dir, "eval_s", time.perf_counter() - start)
         else:

@@ -1,6 +1,8 @@
 """The adaptation protocol (paper Sec. 5, Alg. 2) as an interface: given a run directory,
 load its best checkpoint (highest running-average training return), adapt to each test tool
-with its descriptions for B_nu iterations, and record the reward of every iteration.
+with its descriptions for B_nu iterations, and record the reward of every iteration. The
+adaptations run on Ray rollout workers and learner actors like training (one job per worker at
+a time), or in this process with ``rollout_workers=0``.
 
 The paper's metric per tool is the highest reward reached during adaptation; the final
 reward is reported beside it. Mean and std are over training seeds (and evaluation seeds).
@@ -15,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from atla_ms.errors import UserFacingError
-from atla_ms.learners.trainer import RewardCurve
+from atla_ms.learners.adaptation import RewardCurve
 
 
 class EvaluationError(ValueError, UserFacingError):
@@ -60,11 +62,12 @@ def _open_run(run_dir: Path):
     return Trainer(config, run_dir, progress=False, read_only=True), best
 
 
-def evaluate_run(run_dir: str | Path, protocol: AdaptationProtocol = AdaptationProtocol(), progress: bool = True) -> list[Curve]:
-    """Adaptation curves of one run, one per (tool, evaluation seed)."""
+def evaluate_run(run_dir: str | Path, protocol: AdaptationProtocol = AdaptationProtocol(), progress: bool = True, rollout_workers: int = 0) -> list[Curve]:
+    """Adaptation curves of one run, one per (tool, evaluation seed), in that order.
+    ``rollout_workers`` > 0 adapts on Ray with that many workers; 0 in this process."""
     from tqdm import tqdm
 
-    from atla_ms.learners.trainer import adapt
+    from atla_ms.learners.adaptation import adapt, trained_sac_state
     from atla_ms.tools import get_tool, tool_names
 
     run_dir = Path(run_dir)
@@ -72,15 +75,34 @@ def evaluate_run(run_dir: str | Path, protocol: AdaptationProtocol = AdaptationP
     for name in tools:
         get_tool(name)  # an unknown tool fails here, before any work
     trainer, best = _open_run(run_dir)
-    curves = []
+    jobs = [(t, s) for t in tools for s in protocol.eval_seeds]
+    bar = tqdm(total=len(jobs), desc=f"adapting {run_dir.name}", unit="tool", disable=not progress)
     try:
-        jobs = [(t, s) for t in tools for s in protocol.eval_seeds]
-        for tool, seed in tqdm(jobs, desc=f"adapting {run_dir.name}", unit="tool", disable=not progress):
-            result = adapt(trainer, best, tool, iterations=protocol.iterations, episodes=protocol.episodes_per_iteration, seed=seed)
-            curves.append(Curve(trainer.method.name, trainer.config.seed, seed, tool, result.returns, result.successes))
+        sac_state = trained_sac_state(trainer, best)
+        if rollout_workers > 0:
+            results = _adapt_on_ray(trainer, sac_state, jobs, protocol, rollout_workers, bar)
+        else:
+            results = []
+            for tool, seed in jobs:
+                results.append(adapt(trainer, sac_state, tool, protocol.iterations, protocol.episodes_per_iteration, seed))
+                bar.update(1)
     finally:
+        bar.close()
         trainer.close()
-    return curves
+    return [Curve(trainer.method.name, trainer.config.seed, r.seed, r.tool, r.returns, r.successes) for r in results]
+
+
+def _adapt_on_ray(trainer, sac_state: dict, jobs: list[tuple[str, int]], protocol: AdaptationProtocol, rollout_workers: int, bar) -> list:
+    from atla_ms.runtime.ray_adaptation import RayAdaptation
+    from atla_ms.runtime.ray_runtime import RuntimeConfig, ray_session
+
+    config = RuntimeConfig(rollout_workers=min(rollout_workers, len(jobs)))
+    with ray_session(config):
+        adaptation = RayAdaptation(trainer, config)
+        try:
+            return adaptation.run(sac_state, jobs, protocol.iterations, protocol.episodes_per_iteration, on_done=lambda r: (bar.update(1), bar.set_postfix(tool=r.tool, best=f"{r.best:.2f}")))
+        finally:
+            adaptation.close()
 
 
 def save_curves(path: Path, curves: list[Curve], protocol: AdaptationProtocol) -> Path:

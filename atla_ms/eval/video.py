@@ -36,25 +36,17 @@ def record_policy(trainer, sac, tool: str, path: Path, seed: int = 0) -> tuple[P
     return Path(path), total
 
 
-def _best_sac(trainer, best: Path):
-    from atla_ms.learners.checkpoint import load_checkpoint
-    from atla_ms.learners.sac import SAC, SACConfig
-
-    state = load_checkpoint(best, expect=trainer.identity)
-    sac = SAC(trainer.spec, trainer.action_dim, None if trainer.table is None else trainer.table.vectors, SACConfig(**state["learner"]["sac"]["config"]))
-    sac.load_state_dict(state["learner"]["sac"])
-    return sac
-
-
 def video(run_dir: Path, tool: str, out: Path, adapted: bool = False, iterations: int = 10, seed: int = 0) -> tuple[Path, float]:
-    from atla_ms.learners.trainer import adapt
+    from atla_ms.learners.adaptation import adapt, sac_from_state, trained_sac_state
     from atla_ms.tools import get_tool
 
     get_tool(tool)
     trainer, best = _open_run(Path(run_dir))
     try:
-        sac = adapt(trainer, best, tool, iterations=iterations, seed=seed).sac if adapted else _best_sac(trainer, best)
-        return record_policy(trainer, sac, tool, out, seed=seed)
+        state = trained_sac_state(trainer, best)
+        if adapted:
+            state = adapt(trainer, state, tool, iterations=iterations, seed=seed, keep_state=True).sac_state
+        return record_policy(trainer, sac_from_state(trainer, state), tool, out, seed=seed)
     finally:
         trainer.close()
 
@@ -76,8 +68,9 @@ def adapt_user_tool(run_dir: Path, mesh: Path, descriptions: list[str], name: st
     policy to it, and save the adapted checkpoint, its reward curve and before/after videos."""
     from atla_ms.eval.report import plot_curves
     from atla_ms.language.corpus import LanguageError, add_free_descriptions, user_corpus_dir
+    from atla_ms.learners.adaptation import adapt, sac_from_state, trained_sac_state
     from atla_ms.learners.checkpoint import save_checkpoint
-    from atla_ms.learners.trainer import adapt, build_language
+    from atla_ms.learners.trainer import build_language
     from atla_ms.tools.importer import import_mesh
 
     texts = [d.strip() for d in descriptions if d and d.strip()]
@@ -95,10 +88,11 @@ def adapt_user_tool(run_dir: Path, mesh: Path, descriptions: list[str], name: st
             trainer.table = table
         out = Path(out or Path(run_dir) / "adapted" / tool.name)
         out.mkdir(parents=True, exist_ok=True)
-        before, before_return = record_policy(trainer, _best_sac(trainer, best), tool.name, out / "before.mp4", seed=seed)
-        result = adapt(trainer, best, tool.name, iterations=iterations, seed=seed)
-        checkpoint = save_checkpoint(out / "adapted.pt", {"identity": trainer.identity, "tool": tool.name, "sac": result.sac.state_dict(), "returns": result.returns})
-        after, after_return = record_policy(trainer, result.sac, tool.name, out / "after.mp4", seed=seed)
+        trained = trained_sac_state(trainer, best)
+        before, before_return = record_policy(trainer, sac_from_state(trainer, trained), tool.name, out / "before.mp4", seed=seed)
+        result = adapt(trainer, trained, tool.name, iterations=iterations, seed=seed, keep_state=True)
+        checkpoint = save_checkpoint(out / "adapted.pt", {"identity": trainer.identity, "tool": tool.name, "sac": result.sac_state, "returns": result.returns})
+        after, after_return = record_policy(trainer, sac_from_state(trainer, result.sac_state), tool.name, out / "after.mp4", seed=seed)
         curve = Curve(trainer.method.name, trainer.config.seed, seed, tool.name, result.returns, result.successes)
         plot = plot_curves(out / "curve.png", [curve], f"adapting to {tool.name}")
         return UserToolResult(tool.name, curve, checkpoint, plot, before, after, before_return, after_return)

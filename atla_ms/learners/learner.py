@@ -1,5 +1,7 @@
 """The learning side of a run: SAC plus Reptile (meta methods) or the multi-task replay
-buffer (baselines), their state and the weights they publish.
+buffer (baselines), their state and the weights they publish. Test-time adaptation (Alg. 2)
+uses the same class: built from a checkpoint's SAC with ``adapt_from``, it updates on a
+fresh buffer of the new tool's episodes only, through :meth:`Learner.add_and_update`.
 
 Plain Python with no Ray inside: the in-process driver calls it directly, the Ray runtime
 wraps it in an actor with the same methods. What crosses a process boundary is small:
@@ -22,13 +24,20 @@ from atla_ms.learners.sac import SAC, SACConfig
 
 
 class Learner:
-    def __init__(self, spec: ObsSpec, action_dim: int, embeddings: np.ndarray | None, method: MethodSpec, sac: SACConfig, reptile: ReptileConfig, multitask_capacity: int, seed: int, torch_threads: int = 1):
+    def __init__(
+        self, spec: ObsSpec, action_dim: int, embeddings: np.ndarray | None, method: MethodSpec, sac: SACConfig, reptile: ReptileConfig,
+        multitask_capacity: int, seed: int, torch_threads: int = 1, adapt_from: dict | None = None,
+    ):
         torch.set_num_threads(torch_threads)
         torch.manual_seed(seed)  # before any network is built: same seed, same weights
         self.method = method
         self.sac = SAC(spec, action_dim, embeddings, SACConfig(**{**asdict(sac), "hidden": method.hidden}))
-        self.reptile = Reptile(self.sac, reptile, seed=seed) if method.meta else None
-        self.buffer = None if method.meta else ReplayBuffer(multitask_capacity)
+        self.adapting = adapt_from is not None
+        if self.adapting:  # Alg. 2: the trained SAC, an unbounded buffer of the new tool's episodes, no meta samples
+            self.sac.load_state_dict(adapt_from)
+        meta = method.meta and not self.adapting
+        self.reptile = Reptile(self.sac, reptile, seed=seed) if meta else None
+        self.buffer = None if meta else ReplayBuffer(None if self.adapting else multitask_capacity)
         self.replay_ratio = reptile.replay_ratio
         self.rng = np.random.default_rng(seed)
         self.version = 0

@@ -5,6 +5,7 @@ episode is conditioned on one description drawn from the tool's rows of the embe
 
 from __future__ import annotations
 
+import gc
 from collections.abc import Callable
 
 import gymnasium as gym
@@ -25,6 +26,28 @@ def make_task_env(task: str, obs_mode: str, tools: list[str] | None = None):
     if obs_mode not in ("state", "rgb"):
         raise ConfigError(f"unknown observation mode {obs_mode!r}: use 'state' or 'rgb'")
     return gym.make(f"atla_ms.tasks:{TASKS[task][0]}", obs_mode=obs_mode, tools=tools)
+
+
+_heap_frozen = False
+
+
+def make_collection_env(task: str, obs_mode: str, tools: list[str] | None = None):
+    """:func:`make_task_env` for a process that collects episodes.
+
+    Every tool change builds a new scene, and ManiSkill then runs a full ``gc.collect()``. In
+    a process that holds torch, ManiSkill and a policy, that pass scans about 300k objects:
+    150 ms here, a third of a 25-step episode. So the first call builds a throw-away env
+    (which pulls in ManiSkill's lazy imports and caches) and freezes the long-lived heap out
+    of the cyclic collector (``gc.freeze``); later passes scan only the scene being replaced
+    (about 1 ms). Memory stays flat over many tool changes (measured: 90 changes, no growth).
+    """
+    global _heap_frozen
+    if not _heap_frozen:
+        make_task_env(task, obs_mode, tools[:1] if tools else None).close()
+        gc.collect()
+        gc.freeze()
+        _heap_frozen = True
+    return make_task_env(task, obs_mode, tools)
 
 
 def obs_spec_of(env, obs_mode: str) -> ObsSpec:

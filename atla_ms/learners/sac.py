@@ -181,6 +181,9 @@ class SAC:
         }
 
     def load_state_dict(self, state: dict) -> None:
+        """Copies ``state``: torch optimizers keep the tensors they are given, and later steps
+        would change them in place (one state adapted to several tools must stay intact)."""
+        state = copy.deepcopy(state)
         self.policy.load_state_dict(state["policy"])
         self.critic.load_state_dict(state["critic"])
         self.target_encoder.load_state_dict(state["target_encoder"])

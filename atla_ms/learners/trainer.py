@@ -1,5 +1,5 @@
-"""The in-process driver: meta-training (Alg. 1), multi-task training and test-time
-adaptation (Alg. 2) on one environment, without Ray. Tests use it, and it is the reference
+"""The in-process driver: meta-training (Alg. 1) and multi-task training on one
+environment, without Ray (test-time adaptation, Alg. 2, is in :mod:`.adaptation`). Tests use it, and it is the reference
 the Ray runtime must reproduce.
 
 A run directory holds everything: ``config.json``, ``metrics.csv``, TensorBoard events under
@@ -19,13 +19,12 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from atla_ms.learners.buffers import ReplayBuffer, sample_mixed
 from atla_ms.learners.learner import Learner
 from atla_ms.learners.checkpoint import CheckpointError, load_checkpoint, restore_rng, rng_state, save_checkpoint
 from atla_ms.learners.methods import ConfigError, MethodSpec, get_method
 from atla_ms.learners.networks import ObsSpec
-from atla_ms.learners.reptile import ReptileConfig, updates_for
-from atla_ms.learners.rollout import collect, make_task_env, obs_spec_of
+from atla_ms.learners.reptile import ReptileConfig
+from atla_ms.learners.rollout import collect, make_collection_env, obs_spec_of
 from atla_ms.learners.sac import SAC, SACConfig
 
 METRICS = (
@@ -191,11 +190,11 @@ class Trainer:
         from atla_ms.tools import tool_names
 
         self.tools = list(config.tools or tool_names("train"))
-        self.env = make_task_env(config.task, config.obs, self.tools)
+        self.env = make_collection_env(config.task, config.obs, self.tools)
         self.spec: ObsSpec = obs_spec_of(self.env, config.obs)
         self.action_dim = int(self.env.action_space.shape[-1])
         self.table = build_language(config, self.method, self.tools, progress)
-        learner_args = (self.spec, self.action_dim, None if self.table is None else self.table.vectors, self.method, config.sac, config.reptile, config.multitask_capacity, config.seed, config.torch_threads)
+        learner_args = self.learner_args(config.seed)
         if runtime is None:
             self.learner = Learner(*learner_args)
             self.collector = LocalCollector(self.env, self.spec, self.learner.sac, self.table)
@@ -214,6 +213,11 @@ class Trainer:
             (self.run_dir / "config.json").write_text(json.dumps(asdict(config), indent=2, default=_to_jsonable) + "\n")
         # read_only: opened for evaluation; nothing in the run directory is written.
         self.logger = None if read_only else RunLogger(self.run_dir, keep_until=self.iteration if resume else None)
+
+    def learner_args(self, seed: int) -> tuple:
+        """Positional arguments of this run's :class:`Learner` (also those of its adaptations)."""
+        c = self.config
+        return (self.spec, self.action_dim, None if self.table is None else self.table.vectors, self.method, c.sac, c.reptile, c.multitask_capacity, seed, c.torch_threads)
 
     # --- identity and checkpoints ----------------------------------------------------------
 
@@ -336,49 +340,3 @@ class Trainer:
             self.logger.close()
         self.collector.close()
         self.env.close()
-
-
-class RewardCurve:
-    """Mixin for anything with per-iteration ``returns``: the two numbers reports use."""
-
-    returns: list[float]
-
-    @property
-    def best(self) -> float:
-        """The paper's metric: the highest reward reached during adaptation."""
-        return max(self.returns)
-
-    @property
-    def final(self) -> float:
-        return self.returns[-1]
-
-
-@dataclass
-class AdaptationResult(RewardCurve):
-    tool: str
-    returns: list[float]
-    """Mean episode return at each adaptation iteration (before that iteration's update)."""
-    successes: list[float]
-    sac: SAC
-
-
-def adapt(trainer: Trainer, checkpoint: Path, tool: str, iterations: int = 10, episodes: int | None = None, seed: int = 0) -> AdaptationResult:
-    """Paper Alg. 2: from a checkpoint, B_nu rounds of collect + update on ``tool``, with its
-    descriptions, a fresh base buffer and no meta samples. The trainer's own networks are left
-    untouched; the adapted learner is returned."""
-    state = load_checkpoint(checkpoint, expect=trainer.identity)
-    sac = SAC(trainer.spec, trainer.action_dim, None if trainer.table is None else trainer.table.vectors, SACConfig(**state["learner"]["sac"]["config"]))
-    sac.load_state_dict(state["learner"]["sac"])
-    base = ReplayBuffer(None)
-    rng = np.random.default_rng(seed)
-    episodes = episodes or trainer.config.episodes_per_collect
-    returns, successes = [], []
-    for _ in range(iterations):
-        collected = collect_with(trainer.env, trainer.spec, sac.policy, sac.embeddings, trainer.table, tool, episodes, int(rng.integers(2**31 - 1)))
-        for e in collected:
-            base.add(e)
-        returns.append(float(np.mean([e.episode_return for e in collected])))
-        successes.append(float(np.mean([e.info["success"] for e in collected])))
-        for _ in range(updates_for(sum(len(e) for e in collected), trainer.config.reptile.replay_ratio, sac.config.batch_size)):
-            sac.update(sample_mixed(base, None, sac.config.batch_size, 0.0, rng))
-    return AdaptationResult(tool, returns, successes, sac)

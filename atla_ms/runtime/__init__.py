@@ -1,6 +1,7 @@
 """Distributed runtime on Ray: rollout actors, the central learner actor, weight broadcast,
 fault-tolerant collection, and the ``atla-ms train`` entry point."""
 
-from atla_ms.runtime.ray_runtime import RayRuntime, RuntimeConfig, init_ray
+from atla_ms.runtime.ray_adaptation import RayAdaptation
+from atla_ms.runtime.ray_runtime import RayRuntime, RuntimeConfig, init_ray, ray_session
 
-__all__ = ["RayRuntime", "RuntimeConfig", "init_ray"]
+__all__ = ["RayAdaptation", "RayRuntime", "RuntimeConfig", "init_ray", "ray_session"]

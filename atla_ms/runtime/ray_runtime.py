@@ -20,6 +20,8 @@ from __future__ import annotations
 
 import os
 import time
+import uuid
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
@@ -82,10 +84,10 @@ class RolloutWorker:
         import torch
 
         from atla_ms.learners.networks import Policy
-        from atla_ms.learners.rollout import make_task_env
+        from atla_ms.learners.rollout import make_collection_env
 
         torch.set_num_threads(threads)
-        self.env = make_task_env(task, obs_mode, tools)
+        self.env = make_collection_env(task, obs_mode, tools)
         self.spec = ObsSpec.from_dict(spec)
         self.policy = Policy(self.spec, embed_dim, action_dim, hidden)
         self.table = None
@@ -98,7 +100,7 @@ class RolloutWorker:
             data = ray.get(table["ref"])
             self.table = EmbeddingTable(data["vectors"], data["ids"], data["tools"], data["encoder"], data["corpus"])
             self.embeddings = torch.as_tensor(self.table.vectors)
-        self.version = -1
+        self.version: tuple[str, int] | None = None
         self.fetches = 0
 
     def sample(self, request: dict) -> dict:
@@ -119,7 +121,7 @@ class RolloutWorker:
         episodes = collect_with(self.env, self.spec, self.policy, self.embeddings, self.table, request["tool"], request["episodes"], request["seed"])
         return {"episodes": episodes, "version": self.version, "fetched": fetched, "timings": {"fetch_s": fetch_s, "collect_s": time.perf_counter() - start}, "pid": os.getpid()}
 
-    def version_seen(self) -> int:
+    def version_seen(self) -> tuple[str, int] | None:
         return self.version
 
     def pid(self) -> int:
@@ -131,7 +133,10 @@ class LearnerHandle:
 
     def __init__(self, actor):
         self.actor = actor
-        self._published: tuple[int, object] | None = None
+        self.lineage = uuid.uuid4().hex[:12]
+        """Tags this learner's weight versions: workers serve many learners (one per
+        adaptation), and version 3 of one is not version 3 of another."""
+        self._published: tuple[tuple[str, int], object] | None = None
 
     def __getattr__(self, name):
         import ray
@@ -145,23 +150,24 @@ class LearnerHandle:
 
         return ray.get(self.actor.get_updates.remote())
 
-    def published(self) -> tuple[int, object]:
-        """The current weights' version and object ref, published at most once per version."""
+    def published(self) -> tuple[tuple[str, int], object]:
+        """The current weights' (lineage, version) and object ref, published at most once per version."""
         import ray
 
-        version = ray.get(self.actor.get_version.remote())
+        version = (self.lineage, ray.get(self.actor.get_version.remote()))
         if self._published is None or self._published[0] != version:
-            self._published = ray.get(self.actor.publish.remote())
+            number, ref = ray.get(self.actor.publish.remote())
+            self._published = ((self.lineage, number), ref)
         return self._published
 
 
 class RemoteLearner:
     """Body of the learner actor: the local Learner plus publishing."""
 
-    def __init__(self, *args):
+    def __init__(self, *args, **kwargs):
         from atla_ms.learners.learner import Learner
 
-        self.learner = Learner(*args)
+        self.learner = Learner(*args, **kwargs)
         self._ref = None
 
     # Ray exposes only methods defined on the class: forward the Learner's explicitly.
@@ -263,28 +269,55 @@ class RayCollector:
 
 
 class RayRuntime:
-    """Plugged into :class:`atla_ms.learners.trainer.Trainer` to run it on Ray."""
+    """Plugged into :class:`atla_ms.learners.trainer.Trainer` to run it on Ray. Its pieces
+    (:meth:`start_workers`, :meth:`start_learner`) also serve adaptation on Ray."""
 
     def __init__(self, config: RuntimeConfig = RuntimeConfig()):
         self.config = config
         self.collector: RayCollector | None = None
+        self._table = None
 
     def start(self, trainer, learner_args: tuple):
+        init_ray(self.config)
+        learner = self.start_learner(learner_args)
+        self.collector = RayCollector(self.start_workers(trainer), learner)
+        return learner, self.collector
+
+    def start_learner(self, learner_args: tuple, **kwargs) -> LearnerHandle:
+        """A learner actor; ``learner_args`` as for :class:`Learner`, less its torch threads."""
         import ray
 
-        init_ray(self.config)
         cfg = self.config
-        learner_actor = ray.remote(RemoteLearner).options(**_options(cfg.learner_cpus, cfg.learner_resources), max_restarts=0).remote(*learner_args[:-1], cfg.learner_threads)
-        learner = LearnerHandle(learner_actor)
-        table = None
-        if trainer.table is not None:
+        actor = ray.remote(RemoteLearner).options(**_options(cfg.learner_cpus, cfg.learner_resources), max_restarts=0)
+        return LearnerHandle(actor.remote(*learner_args[:-1], cfg.learner_threads, **kwargs))
+
+    def start_workers(self, trainer) -> list:
+        """The rollout actors of ``trainer``'s task, sharing one put of its embedding table."""
+        import ray
+
+        cfg = self.config
+        if trainer.table is not None and self._table is None:
             t = trainer.table
-            table = {"ref": ray.put({"vectors": t.vectors, "ids": t.ids, "tools": t.tools, "encoder": t.encoder_key, "corpus": t.corpus_digest})}
+            # Kept here so that the table's object outlives worker restarts.
+            self._table = {"ref": ray.put({"vectors": t.vectors, "ids": t.ids, "tools": t.tools, "encoder": t.encoder_key, "corpus": t.corpus_digest})}
         worker_cls = ray.remote(RolloutWorker).options(**_options(cfg.worker_cpus, cfg.worker_resources), max_restarts=-1, max_task_retries=0)
-        workers = [
-            worker_cls.remote(trainer.config.task, trainer.config.obs, trainer.tools, trainer.spec.to_dict(), None if trainer.table is None else trainer.table.dim, trainer.action_dim, trainer.method.hidden, table, cfg.worker_threads)
+        embed_dim = None if trainer.table is None else trainer.table.dim
+        return [
+            worker_cls.remote(trainer.config.task, trainer.config.obs, trainer.tools, trainer.spec.to_dict(), embed_dim, trainer.action_dim, trainer.method.hidden, self._table, cfg.worker_threads)
             for _ in range(cfg.rollout_workers)
         ]
-        self._table = table  # keeps the table's object alive for worker restarts
-        self.collector = RayCollector(workers, learner)
-        return learner, self.collector
+
+
+@contextmanager
+def ray_session(config: RuntimeConfig):
+    """Ray for one piece of work: connects (or starts a local instance) and shuts down
+    afterwards only what it started, so that an instance the caller owns survives."""
+    import ray
+
+    owned = not ray.is_initialized()
+    init_ray(config)
+    try:
+        yield
+    finally:
+        if owned:
+            ray.shutdown()

@@ -1,0 +1,71 @@
+"""Test-time adaptation on Ray: the adaptation protocol's jobs (one per test tool and
+evaluation seed) collect on rollout workers and update in learner actors, like training.
+
+Each job gets one rollout worker and a learner actor of its own, built from the trained SAC
+(``Learner(..., adapt_from=...)``), and runs the same loop as the in-process path
+(:func:`atla_ms.learners.adaptation.run_adaptation`). Jobs run concurrently, one per worker,
+so that one job's updates overlap another's collection. The trained SAC state is put into the
+object store once for all jobs. A job's result depends only on its tool and seed (and on the
+worker's physics, which agrees with a fresh in-process env to the last bit only when that
+worker served the same jobs before it, as with one worker).
+"""
+
+from __future__ import annotations
+
+import queue
+import threading
+from concurrent.futures import ThreadPoolExecutor
+from typing import Callable
+
+from atla_ms.learners.adaptation import AdaptationResult, run_adaptation
+from atla_ms.runtime.ray_runtime import RayCollector, RayRuntime, RuntimeConfig, init_ray
+
+
+class RayAdaptation:
+    """Rollout workers of one trained run, serving any number of adaptation jobs."""
+
+    def __init__(self, trainer, config: RuntimeConfig = RuntimeConfig()):
+        init_ray(config)
+        self.trainer = trainer
+        self.runtime = RayRuntime(config)
+        self.workers = self.runtime.start_workers(trainer)
+        self.reissued = 0
+
+    def run(
+        self, sac_state: dict, jobs: list[tuple[str, int]], iterations: int, episodes: int | None = None,
+        keep_state: bool = False, on_done: Callable[[AdaptationResult], None] | None = None,
+    ) -> list[AdaptationResult]:
+        """Adapt ``sac_state`` to each (tool, seed) in ``jobs``; results in the order of ``jobs``."""
+        import ray
+
+        episodes = episodes or self.trainer.config.episodes_per_collect
+        state_ref = ray.put(sac_state)
+        free: queue.Queue = queue.Queue()
+        for worker in self.workers:
+            free.put(worker)
+        lock = threading.Lock()
+
+        def one(job: tuple[str, int]) -> AdaptationResult:
+            tool, seed = job
+            worker = free.get()
+            learner = self.runtime.start_learner(self.trainer.learner_args(seed), adapt_from=state_ref)
+            try:
+                collector = RayCollector([worker], learner)
+                result = run_adaptation(learner, collector, tool, iterations, episodes, seed, keep_state)
+                with lock:
+                    self.reissued += collector.reissued
+                    if on_done is not None:
+                        on_done(result)
+                return result
+            finally:
+                ray.kill(learner.actor, no_restart=True)
+                free.put(worker)
+
+        with ThreadPoolExecutor(max_workers=len(self.workers), thread_name_prefix="adapt") as pool:
+            return list(pool.map(one, jobs))
+
+    def close(self) -> None:
+        import ray
+
+        for worker in self.workers:
+            ray.kill(worker, no_restart=True)
