@@ -1,6 +1,7 @@
 """Runtime benchmarks: collection throughput of a distributed run (state obs) with 1 and 2
 rollout workers against the raw single-process env loop of the same run, broadcast cost per
-weight version against one base update, learner idle fraction, object-store use over a run.
+weight version against one base update, learner idle fraction, object-store use over a run,
+and the end-to-end gain of overlapping collection with learning (multi-task baseline).
 
 Target (issue): per-worker efficiency >= 0.85 of the raw rate, with learning running.
 """
@@ -86,7 +87,33 @@ def distributed(workers: int, iterations: int, base: float) -> list[Figure]:
     ]
 
 
+def _training_rate(workers: int, iterations: int, overlap: bool) -> float:
+    """Transitions/s of a whole multi-task run after its first iteration (warm-up)."""
+    from atla_ms.runtime import RayRuntime, RuntimeConfig
+
+    runtime = RayRuntime(RuntimeConfig(rollout_workers=workers, num_cpus=2, object_store_mb=256))
+    cfg = TrainConfig(method="sac", iterations=iterations, episodes_per_collect=workers, tools=TOOLS, reptile=ReptileConfig(base_iterations=5), save_buffers=False, checkpoint_every=10**6, overlap_collection=overlap)
+    with tempfile.TemporaryDirectory() as tmp:
+        trainer = Trainer(cfg, Path(tmp) / "run", runtime=runtime, progress=False)
+        trainer.run(iterations=1)
+        start, transitions = time.perf_counter(), trainer.transitions
+        trainer.run()
+        rate = (trainer.transitions - transitions) / (time.perf_counter() - start)
+        trainer.close()
+    import ray
+
+    ray.shutdown()
+    return rate
+
+
+def overlap(workers: int, iterations: int) -> list[Figure]:
+    sequential = _training_rate(workers, iterations, overlap=False)
+    overlapped = _training_rate(workers, iterations, overlap=True)
+    return [Figure(f"{workers} worker(s): sac run transitions/s, overlapped vs sequential", overlapped, sequential, "trans/s")]
+
+
 def run(quick: bool = False) -> list[Figure]:
     base = raw_rate(150 if quick else 400)
     iterations = 4 if quick else 12
-    return distributed(1, iterations, base) + distributed(2, iterations, base)
+    figures = distributed(1, iterations, base) + distributed(2, iterations, base)
+    return figures + overlap(1, 3 if quick else 6) + overlap(2, 3 if quick else 6)

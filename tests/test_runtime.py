@@ -143,6 +143,27 @@ def test_workers_never_act_with_stale_weights_and_fetch_only_when_stale(ray_loca
         trainer.close()
 
 
+def test_overlapped_collection_uses_weights_one_round_stale_and_matches_in_process(ray_local, tmp_path):
+    """Multi-task baselines with overlap: round r+1 is in flight while the learner updates on
+    round r, so it carries the weights from before that update. Two rounds per iteration and
+    two iterations: versions 0, 0 | 2, 2 (two fetches) instead of 0, 1 | 2, 3 (four)."""
+    local = Trainer(config("sac", overlap_collection=True), tmp_path / "local", progress=False)
+    local.run()
+    local.close()
+    runtime = RayRuntime(RuntimeConfig(rollout_workers=1))
+    remote = Trainer(config("sac", overlap_collection=True), tmp_path / "ray", runtime=runtime, progress=False)
+    remote.run()
+    remote.close()
+    assert runtime.collector.weight_fetches == 2
+    a, b = buffer_arrays(tmp_path / "local"), buffer_arrays(tmp_path / "ray")
+    assert a.keys() == b.keys() and all(np.array_equal(a[k], b[k]) for k in a), "the in-process driver overlaps the same way"
+    sequential = Trainer(config("sac"), tmp_path / "sequential", progress=False)
+    sequential.run()
+    sequential.close()
+    c = buffer_arrays(tmp_path / "sequential")
+    assert any(not np.array_equal(a[k], c[k]) for k in a if k.endswith("actions")), "stale weights act differently"
+
+
 def test_killing_a_rollout_worker_mid_run_loses_and_duplicates_nothing(ray_local, tmp_path):
     import ray
 

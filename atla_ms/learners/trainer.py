@@ -68,6 +68,10 @@ class TrainConfig:
     """Save replay buffers with last.pt so that a resumed run continues exactly."""
     torch_threads: int = 1
     """torch intra-op threads of the learner."""
+    overlap_collection: bool = False
+    """Multi-task baselines: collect the next round while the learner updates on this one, with
+    the weights from before that update (one round stale; the last round of an iteration is
+    not overlapped, so checkpoints stay exact). Off: the paper's strictly sequential SAC."""
 
     @classmethod
     def from_dict(cls, d: dict) -> TrainConfig:
@@ -162,6 +166,21 @@ class LocalCollector:
     def collect(self, tool: str, episodes: int, seed: int) -> list:
         return collect_with(self.env, self.spec, self.sac.policy, self.sac.embeddings, self.table, tool, episodes, seed)
 
+    def submit(self, tool: str, episodes: int, seed: int) -> Collected:
+        """Collects now, with the weights of now: what a remote collector submitted now returns."""
+        return Collected(self.collect(tool, episodes, seed))
+
+    def close(self) -> None:
+        pass
+
+
+@dataclass
+class Collected:
+    episodes: list
+
+    def result(self) -> list:
+        return self.episodes
+
     def close(self) -> None:
         pass
 
@@ -184,6 +203,8 @@ class Trainer:
     def __init__(self, config: TrainConfig, run_dir: str | Path, resume: bool = False, progress: bool = True, runtime=None, read_only: bool = False):
         self.config = config
         self.method = get_method(config.method)
+        if config.overlap_collection and self.method.meta:
+            raise ConfigError(f"overlap_collection applies to the multi-task baselines (sac, sac-la), not {config.method}: Alg. 1 collects with the weights of the base update just made")
         self.run_dir = Path(run_dir)
         self.progress = progress
         torch.set_num_threads(config.torch_threads)
@@ -261,7 +282,15 @@ class Trainer:
     # --- collection ------------------------------------------------------------------------
 
     def collect(self, tool: str, episodes: int) -> list:
-        out = self.collector.collect(tool, episodes, int(self.rng.integers(2**31 - 1)))
+        return self.receive(self.submit(tool, episodes))
+
+    def submit(self, tool: str, episodes: int):
+        """Start a collection with the current weights (each request draws its seed here)."""
+        return self.collector.submit(tool, episodes, int(self.rng.integers(2**31 - 1)))
+
+    def receive(self, pending) -> list:
+        """Wait for a submitted collection and count what it delivered."""
+        out = pending.result()
         for e in out:
             self.recent.append(e.episode_return)
             self.episodes += 1
@@ -319,17 +348,26 @@ class Trainer:
     def _multitask_iteration(self) -> dict:
         """As many collection rounds as one meta iteration (matched transition budget)."""
         returns, successes, metrics, t_collect, t_update, tools = [], [], {}, 0.0, 0.0, []
-        for _ in range(self.config.reptile.base_iterations):
-            tool = str(self.rng.choice(self.tools))
-            tools.append(tool)
+        rounds, overlap = self.config.reptile.base_iterations, self.config.overlap_collection
+
+        def submit_round():
+            tools.append(str(self.rng.choice(self.tools)))
+            return self.submit(tools[-1], self.config.episodes_per_collect)
+
+        pending = submit_round()
+        for r in range(rounds):
             start = time.perf_counter()
-            episodes = self.collect(tool, self.config.episodes_per_collect)
+            episodes = self.receive(pending)
             t_collect += time.perf_counter() - start
             returns += [e.episode_return for e in episodes]
             successes += [e.info["success"] for e in episodes]
+            if overlap and r + 1 < rounds:
+                pending = submit_round()  # collects while the learner updates on this round
             start = time.perf_counter()
             metrics = self.learner.add_and_update(episodes)
             t_update += time.perf_counter() - start
+            if not overlap and r + 1 < rounds:
+                pending = submit_round()
         return {"tool": "+".join(tools), "train/episode_return": float(np.mean(returns)), "train/success": float(np.mean(successes)), "time/collect_s": t_collect, "time/update_s": t_update, **metrics}
 
     def parameter_counts(self) -> dict[str, int]:

@@ -235,30 +235,14 @@ class RayCollector:
         self.weight_fetches = 0
 
     def collect(self, tool: str, episodes: int, seed: int) -> list:
-        import ray
-        from ray.exceptions import RayActorError
+        return self.submit(tool, episodes, seed).result()
 
+    def submit(self, tool: str, episodes: int, seed: int) -> PendingCollection:
+        """Send a collection to the workers with the weights published now; returns at once."""
         version, weights = self.learner.published()
         chunks = [n for n in np.array_split(np.arange(episodes), min(len(self.workers), episodes)) if len(n)]
         requests = [{"tool": tool, "episodes": len(chunk), "seed": seed + 1_000_003 * i, "version": version, "weights": weights} for i, chunk in enumerate(chunks)]
-        pending = {self.workers[i].sample.remote(r): i for i, r in enumerate(requests)}
-        results: dict[int, dict] = {}
-        attempts = {i: 0 for i in pending.values()}
-        while pending:
-            done, _ = ray.wait(list(pending), num_returns=1)
-            ref = done[0]
-            i = pending.pop(ref)
-            try:
-                results[i] = ray.get(ref)
-            except RayActorError:
-                attempts[i] += 1
-                if attempts[i] > self.max_retries:
-                    raise RuntimeError(f"rollout worker {i} kept dying; {attempts[i]} attempts at one request") from None
-                self.reissued += 1
-                time.sleep(self.retry_wait_s)  # let Ray restart the actor
-                pending[self.workers[i].sample.remote(requests[i])] = i
-        self.weight_fetches += sum(r["fetched"] for r in results.values())
-        return [e for i in sorted(results) for e in results[i]["episodes"]]
+        return PendingCollection(self, requests)
 
     def close(self) -> None:
         import ray
@@ -266,6 +250,38 @@ class RayCollector:
         for w in self.workers:
             ray.kill(w, no_restart=True)
         ray.kill(self.learner.actor, no_restart=True)
+
+
+class PendingCollection:
+    """A collection in flight on the rollout workers. :meth:`result` waits for it, re-issuing
+    any request whose worker died (the same request: same seed, same weights version)."""
+
+    def __init__(self, collector: RayCollector, requests: list[dict]):
+        self.collector, self.requests = collector, requests
+        self.pending = {collector.workers[i].sample.remote(r): i for i, r in enumerate(requests)}
+
+    def result(self) -> list:
+        import ray
+        from ray.exceptions import RayActorError
+
+        c = self.collector
+        results: dict[int, dict] = {}
+        attempts = dict.fromkeys(self.pending.values(), 0)
+        while self.pending:
+            done, _ = ray.wait(list(self.pending), num_returns=1)
+            ref = done[0]
+            i = self.pending.pop(ref)
+            try:
+                results[i] = ray.get(ref)
+            except RayActorError:
+                attempts[i] += 1
+                if attempts[i] > c.max_retries:
+                    raise RuntimeError(f"rollout worker {i} kept dying; {attempts[i]} attempts at one request") from None
+                c.reissued += 1
+                time.sleep(c.retry_wait_s)  # let Ray restart the actor
+                self.pending[c.workers[i].sample.remote(self.requests[i])] = i
+        c.weight_fetches += sum(r["fetched"] for r in results.values())
+        return [e for i in sorted(results) for e in results[i]["episodes"]]
 
 
 class RayRuntime:
