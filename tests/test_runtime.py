@@ -91,6 +91,14 @@ def test_ray_job_submit_end_to_end(tmp_path):
         shutil.rmtree(ray_tmp, ignore_errors=True)
 
 
+def test_learner_actor_serves_every_public_learner_method():
+    from atla_ms.learners.learner import Learner
+    from atla_ms.runtime.ray_runtime import RemoteLearner
+
+    public = {n for n, v in vars(Learner).items() if callable(v) and not n.startswith("_")} - {"weights"}  # weights: via publish
+    assert public <= set(dir(RemoteLearner)), f"add {sorted(public - set(dir(RemoteLearner)))} to FORWARDED"
+
+
 def test_distributed_run_matches_the_in_process_driver(ray_local, tmp_path):
     local = Trainer(config(), tmp_path / "local", progress=False)
     local.run()

@@ -170,46 +170,6 @@ class RemoteLearner:
         self.learner = Learner(*args, **kwargs)
         self._ref = None
 
-    # Ray exposes only methods defined on the class: forward the Learner's explicitly.
-    def begin_tool(self, tool):
-        return self.learner.begin_tool(tool)
-
-    def begin_adaptation(self):
-        return self.learner.begin_adaptation()
-
-    def add_episodes(self, episodes):
-        return self.learner.add_episodes(episodes)
-
-    def base_update(self):
-        return self.learner.base_update()
-
-    def meta_update(self):
-        return self.learner.meta_update()
-
-    def end_tool(self):
-        return self.learner.end_tool()
-
-    def add_and_update(self, episodes):
-        return self.learner.add_and_update(episodes)
-
-    def state(self):
-        return self.learner.state()
-
-    def load_state(self, state):
-        return self.learner.load_state(state)
-
-    def save_buffer(self, path):
-        return self.learner.save_buffer(path)
-
-    def load_buffer(self, path):
-        return self.learner.load_buffer(path)
-
-    def buffer_sizes(self):
-        return self.learner.buffer_sizes()
-
-    def parameter_counts(self):
-        return self.learner.parameter_counts()
-
     def get_updates(self):
         return self.learner.updates
 
@@ -223,6 +183,26 @@ class RemoteLearner:
         version, flat = self.learner.weights()
         self._ref = ray.put(flat)
         return version, [self._ref]
+
+
+#: Learner methods the driver calls on the actor. Ray serves only methods defined on the actor
+#: class, so each is added to RemoteLearner as a forwarding method.
+FORWARDED = (
+    "begin_tool", "begin_adaptation", "add_episodes", "base_update", "meta_update", "end_tool", "add_and_update",
+    "state", "load_state", "save_buffer", "load_buffer", "buffer_sizes", "parameter_counts",
+)
+
+
+def _forward(name: str):
+    def method(self, *args, **kwargs):
+        return getattr(self.learner, name)(*args, **kwargs)
+
+    method.__name__ = method.__qualname__ = name
+    return method
+
+
+for _name in FORWARDED:
+    setattr(RemoteLearner, _name, _forward(_name))
 
 
 class RayCollector:
