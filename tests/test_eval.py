@@ -131,5 +131,7 @@ def test_bad_input_gives_one_clear_error(tmp_path, tiny_experiment):
     assert method.returncode == 2 and "unknown method 'magic'" in method.stderr
     tool = cli("evaluate", str(out / "runs" / "at-seed0"), "--tools", "lightsaber")
     assert tool.returncode == 2 and "unknown tool 'lightsaber'" in tool.stderr
+    workers = cli("evaluate", str(out / "runs" / "at-seed0"), "--rollout-workers", "-1")
+    assert workers.returncode == 2 and "rollout workers must be 0" in workers.stderr
     with pytest.raises(EvaluationError):
         evaluate_run(tmp_path / "empty")

@@ -71,6 +71,8 @@ def evaluate_run(run_dir: str | Path, protocol: AdaptationProtocol = AdaptationP
     from atla_ms.tools import get_tool, tool_names
 
     run_dir = Path(run_dir)
+    if rollout_workers < 0:
+        raise EvaluationError(f"rollout workers must be 0 (in-process) or more, not {rollout_workers}")
     tools = list(protocol.tools or tool_names("test"))
     for name in tools:
         get_tool(name)  # an unknown tool fails here, before any work
