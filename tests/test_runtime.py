@@ -261,6 +261,28 @@ def test_adaptation_jobs_run_concurrently_on_two_workers(ray_local, tmp_path):
     assert all(r.transitions == 2 * 1 * 25 and len(r.returns) == 2 for r in results)
 
 
+def test_adaptation_survives_a_killed_rollout_worker(ray_local, tmp_path):
+    import ray
+
+    from atla_ms.runtime import RayAdaptation
+
+    trainer, trained = _trained(tmp_path, "at")
+    try:
+        adaptation = RayAdaptation(trainer, RuntimeConfig(rollout_workers=1))
+        pid = ray.get(adaptation.workers[0].pid.remote())
+        killer = threading.Timer(3.0, os.kill, (pid, signal.SIGKILL))
+        killer.start()
+        try:
+            (result,) = adaptation.run(trained, [("crowbar", 0)], iterations=8)
+        finally:
+            killer.join()
+            adaptation.close()
+    finally:
+        trainer.close()
+    assert adaptation.reissued >= 1, "the kill must have cost a request"
+    assert len(result.returns) == 8 and result.transitions == 8 * 2 * 25, "every iteration's episodes, once"
+
+
 def _cli(*args: str, env=None, **kw) -> subprocess.Popen:
     return subprocess.Popen([sys.executable, "-m", "atla_ms.cli", *args], env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True, **kw)
 
