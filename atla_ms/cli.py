@@ -168,6 +168,16 @@ def _evaluate(args) -> int:
     return 0
 
 
+def _report(args) -> int:
+    from atla_ms.eval.report import combine_reports
+
+    paths = combine_reports(args.dirs, args.out, args.title or "")
+    print(Path(paths["table"]).read_text())
+    for key in ("final", "results", "curves"):
+        print(f"{key}: {paths[key]}")
+    return 0
+
+
 def _video(args) -> int:
     from atla_ms.eval.video import video
 
@@ -398,6 +408,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--rollout-workers", type=int, default=2, help="0 trains and adapts in-process")
     p.add_argument("--out", help="report folder (default: runs/experiments/TASK-BUDGET)")
     p.set_defaults(handler=_experiment)
+
+    p = groups.add_parser("report", help="one table and plot from several experiments' or evaluations' results.csv")
+    p.add_argument("dirs", nargs="+", type=Path, help="folders holding a results.csv (experiment reports, RUN_DIR/eval)")
+    p.add_argument("--out", type=Path, required=True, help="folder for table.md, table_final.md, results.csv, curves.png")
+    p.add_argument("--title", help="title of the curves plot")
+    p.set_defaults(handler=_report)
 
     p = groups.add_parser("video", help="record an episode of a run's policy, before or after adaptation")
     p.add_argument("run_dir", type=Path)

@@ -40,15 +40,29 @@ def test_table_is_methods_by_test_tools(tiny_experiment):
     _, _, paths = tiny_experiment
     lines = Path(paths["table"]).read_text().strip().splitlines()
     header = [c.strip() for c in lines[0].strip("|").split("|")]
-    assert header == ["Method", *tool_names("test")] or sorted(header[1:]) == sorted(tool_names("test"))
+    assert header[-1] == "mean" and sorted(header[1:-1]) == sorted(tool_names("test"))
     rows = {line.strip("|").split("|")[0].strip(): line for line in lines[2:]}
     assert set(rows) == {"at", "sac"}
     for line in rows.values():
         cells = [c.strip().strip("*") for c in line.strip("|").split("|")[1:]]
-        assert len(cells) == 9 and all("±" in c for c in cells)
+        assert len(cells) == 10 and all("±" in c for c in cells)
         assert all(float(c.split("±")[0]) == float(c.split("±")[0]) for c in cells)
     report = Path(paths["report"]).read_text()
     assert "budget `tiny`" in report and "wall time" in report and "curves.png" in report
+
+
+def test_report_combines_results_and_refuses_a_result_given_twice(tiny_experiment, tmp_path):
+    from atla_ms.eval.report import combine_reports
+
+    _, out, paths = tiny_experiment
+    combined = subprocess.run([sys.executable, "-m", "atla_ms.cli", "report", str(out), "--out", str(tmp_path / "combined")], capture_output=True, text=True, timeout=300)
+    assert combined.returncode == 0, combined.stderr[-2000:]
+    assert (tmp_path / "combined" / "table.md").read_text() == Path(paths["table"]).read_text(), "results.csv round-trips to the same table"
+    assert (tmp_path / "combined" / "curves.png").stat().st_size > 20_000
+    with pytest.raises(EvaluationError, match="give each result once"):
+        combine_reports([out, out], tmp_path / "twice")
+    with pytest.raises(EvaluationError, match="no results.csv"):
+        combine_reports([tmp_path], tmp_path / "none")
 
 
 def test_restarted_experiment_skips_finished_runs_and_gives_the_same_report(tiny_experiment, capsys):

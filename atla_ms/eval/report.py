@@ -22,22 +22,48 @@ def write_results_csv(path: Path, curves: list[Curve]) -> Path:
     return path
 
 
+def read_results_csv(path: Path) -> list[Curve]:
+    """The curves a ``results.csv`` holds (written by :func:`write_results_csv`)."""
+    curves: dict[tuple, Curve] = {}
+    with open(path, newline="") as f:
+        for row in csv.DictReader(f):
+            key = (row["method"], int(row["train_seed"]), int(row["eval_seed"]), row["tool"])
+            curve = curves.setdefault(key, Curve(*key, returns=[], successes=[]))
+            curve.returns.append(float(row["return"]))
+            if row["success"]:
+                curve.successes.append(float(row["success"]))
+    return list(curves.values())
+
+
+def _mean_over_tools(curves: list[Curve], method: str, metric: str) -> tuple[float, float]:
+    """Mean over tools of ``metric``, per (train, eval) seed; then mean and std over seeds."""
+    per_seed: dict[tuple[int, int], list[float]] = {}
+    for c in curves:
+        if c.method == method:
+            per_seed.setdefault((c.train_seed, c.eval_seed), []).append(getattr(c, metric))
+    values = np.array([np.mean(v) for v in per_seed.values()])
+    return float(values.mean()), float(values.std())
+
+
 def markdown_table(curves: list[Curve], metric: str = "best") -> str:
-    """Rows: methods; columns: tools; cells: mean ± std of the metric over seeds."""
+    """Rows: methods; columns: tools, then the mean over tools; cells: mean ± std over seeds.
+    The best mean of each column is in bold."""
     stats = summarize(curves)
     methods = list(dict.fromkeys(c.method for c in curves))
     tools = list(dict.fromkeys(c.tool for c in curves))
-    lines = ["| Method | " + " | ".join(tools) + " |", "|---|" + "---|" * len(tools)]
+    columns = {t: {m: (stats[(m, t)][f"{metric}_mean"], stats[(m, t)][f"{metric}_std"]) for m in methods if (m, t) in stats} for t in tools}
+    columns["mean"] = {m: _mean_over_tools(curves, m, metric) for m in methods}
+    lines = ["| Method | " + " | ".join(columns) + " |", "|---|" + "---|" * len(columns)]
     for method in methods:
         cells = []
-        best_in_column = {t: max(stats[(m, t)][f"{metric}_mean"] for m in methods if (m, t) in stats) for t in tools}
-        for tool in tools:
-            s = stats.get((method, tool))
-            if s is None:
+        for column in columns.values():
+            if method not in column:
                 cells.append("-")
                 continue
-            text = f"{s[f'{metric}_mean']:.1f} ± {s[f'{metric}_std']:.1f}"
-            cells.append(f"**{text}**" if len(methods) > 1 and s[f"{metric}_mean"] == best_in_column[tool] else text)
+            mean, std = column[method]
+            text = f"{mean:.1f} ± {std:.1f}"
+            best = max(v[0] for v in column.values())
+            cells.append(f"**{text}**" if len(methods) > 1 and mean == best else text)
         lines.append(f"| {method} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
@@ -106,3 +132,31 @@ def plot_training(path: Path, run_dirs: list[Path]) -> Path:
     fig.savefig(path, bbox_inches="tight")
     plt.close(fig)
     return path
+
+
+def combine_reports(dirs: list[Path], out: Path, title: str = "") -> dict[str, Path]:
+    """One table, curves plot and results.csv from the ``results.csv`` of several experiments or
+    evaluations (say, an experiment and its ablations). A curve found twice is an error."""
+    from atla_ms.eval.protocol import EvaluationError
+
+    curves: list[Curve] = []
+    seen: dict[tuple, Path] = {}
+    for directory in dirs:
+        path = Path(directory) / "results.csv"
+        if not path.is_file():
+            raise EvaluationError(f"{directory} has no results.csv: run 'atla-ms experiment' or 'atla-ms evaluate' there first")
+        for c in read_results_csv(path):
+            key = (c.method, c.train_seed, c.eval_seed, c.tool)
+            if key in seen:
+                raise EvaluationError(f"{seen[key]} and {directory} both hold {c.method} (train seed {c.train_seed}, eval seed {c.eval_seed}) on {c.tool}: give each result once")
+            seen[key] = Path(directory)
+            curves.append(c)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "table.md").write_text(markdown_table(curves, "best"))
+    (out / "table_final.md").write_text(markdown_table(curves, "final"))
+    return {
+        "table": out / "table.md",
+        "final": out / "table_final.md",
+        "results": write_results_csv(out / "results.csv", curves),
+        "curves": plot_curves(out / "curves.png", curves, title),
+    }
