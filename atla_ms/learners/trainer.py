@@ -1,6 +1,6 @@
-"""The in-process driver: meta-training (Alg. 1) and multi-task training on one
-environment, without Ray (test-time adaptation, Alg. 2, is in :mod:`.adaptation`). Tests use it, and it is the reference
-the Ray runtime must reproduce.
+"""The in-process driver: meta-training (Alg. 1) and multi-task training on one environment,
+without Ray (test-time adaptation, Alg. 2, is in :mod:`.adaptation`). Tests use it, and it is
+the reference the Ray runtime must reproduce.
 
 A run directory holds everything: ``config.json``, ``metrics.csv``, TensorBoard events under
 ``tb/``, ``checkpoints/last.pt`` (+ buffers) and ``checkpoints/best.pt`` (the highest
@@ -176,13 +176,12 @@ class LocalCollector:
 
 @dataclass
 class Collected:
+    """A collection already made (the in-process counterpart of a pending Ray collection)."""
+
     episodes: list
 
     def result(self) -> list:
         return self.episodes
-
-    def close(self) -> None:
-        pass
 
 
 def collect_with(env, spec: ObsSpec, policy, embeddings, table, tool: str, episodes: int, seed: int) -> list:
