@@ -262,11 +262,12 @@ def test_adaptation_jobs_run_concurrently_on_two_workers(ray_local, tmp_path):
 
 
 def test_adaptation_survives_a_killed_rollout_worker(ray_local, tmp_path):
+    """With language: the restarted worker gets the embedding table again from the re-issued request."""
     import ray
 
     from atla_ms.runtime import RayAdaptation
 
-    trainer, trained = _trained(tmp_path, "at")
+    trainer, trained = _trained(tmp_path, "atla")
     try:
         adaptation = RayAdaptation(trainer, RuntimeConfig(rollout_workers=1))
         pid = ray.get(adaptation.workers[0].pid.remote())

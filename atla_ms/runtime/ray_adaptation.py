@@ -50,7 +50,7 @@ class RayAdaptation:
             worker = free.get()
             learner = self.runtime.start_learner(self.trainer.learner_args(seed), adapt_from=state_ref)
             try:
-                collector = RayCollector([worker], learner)
+                collector = RayCollector([worker], learner, self.runtime.table_ref)
                 result = run_adaptation(learner, collector, tool, iterations, episodes, seed, keep_state)
                 with lock:
                     self.reissued += collector.reissued

@@ -6,9 +6,10 @@ and fault-tolerant collection.
   with a single ``ray.put`` per version.
 - **Rollout workers** each own one ManiSkill env of the task and the policy network only
   (encoder, language head, actor head). The embedding table is put into the object store
-  once and handed to every worker by reference. A request is small (tool, number of
-  episodes, seed, weights version and reference); a worker fetches weights only when its
-  version is stale, and answers with numpy episodes, statistics and timings.
+  once; requests carry its reference and each worker fetches it once. A request is small
+  (tool, number of episodes, seed, weights version and reference, table reference); a worker
+  fetches weights only when its version is stale, and answers with numpy episodes,
+  statistics and timings.
 - **Fault tolerance**: workers restart on death (``max_restarts=-1``). The collector notices
   a lost request (``RayActorError``), waits for the restart and re-issues the same request
   (same seed: the same starts and descriptions; a fresh PhysX scene may differ from a
@@ -80,7 +81,7 @@ def _options(cpus: float, resources: dict | None) -> dict:
 class RolloutWorker:
     """Body of the rollout actor (decorated with ``ray.remote`` in :meth:`RayRuntime.start`)."""
 
-    def __init__(self, task: str, obs_mode: str, tools: list[str], spec: dict, embed_dim: int | None, action_dim: int, hidden: int, table: dict | None, threads: int = 1):
+    def __init__(self, task: str, obs_mode: str, tools: list[str], spec: dict, embed_dim: int | None, action_dim: int, hidden: int, threads: int = 1):
         import torch
 
         from atla_ms.learners.networks import Policy
@@ -92,22 +93,28 @@ class RolloutWorker:
         self.policy = Policy(self.spec, embed_dim, action_dim, hidden)
         self.table = None
         self.embeddings = None
-        if table is not None:  # {"ref": ObjectRef} -- resolved once, here
-            import ray
-
-            from atla_ms.language.embeddings import EmbeddingTable
-
-            data = ray.get(table["ref"])
-            self.table = EmbeddingTable(data["vectors"], data["ids"], data["tools"], data["encoder"], data["corpus"])
-            self.embeddings = torch.as_tensor(self.table.vectors)
         self.version: tuple[str, int] | None = None
         self.fetches = 0
+
+    def _load_table(self, ref) -> None:
+        """The embedding table, fetched once per process from the ref its first request brings
+        (not a constructor argument: a restarted actor would need that object still alive)."""
+        import ray
+        import torch
+
+        from atla_ms.language.embeddings import EmbeddingTable
+
+        data = ray.get(ref)
+        self.table = EmbeddingTable(data["vectors"], data["ids"], data["tools"], data["encoder"], data["corpus"])
+        self.embeddings = torch.as_tensor(self.table.vectors)
 
     def sample(self, request: dict) -> dict:
         import ray
 
         from atla_ms.learners.trainer import collect_with
 
+        if request["table"] is not None and self.table is None:
+            self._load_table(request["table"][0])
         fetched = False
         if request["version"] != self.version:
             start = time.perf_counter()
@@ -208,8 +215,8 @@ for _name in FORWARDED:
 class RayCollector:
     """Splits each collection over the rollout workers; re-issues requests lost to a dead worker."""
 
-    def __init__(self, workers: list, learner: LearnerHandle, retry_wait_s: float = 0.5, max_retries: int = 20):
-        self.workers, self.learner = workers, learner
+    def __init__(self, workers: list, learner: LearnerHandle, table: list | None = None, retry_wait_s: float = 0.5, max_retries: int = 20):
+        self.workers, self.learner, self.table = workers, learner, table
         self.retry_wait_s, self.max_retries = retry_wait_s, max_retries
         self.reissued = 0
         self.weight_fetches = 0
@@ -221,7 +228,7 @@ class RayCollector:
         """Send a collection to the workers with the weights published now; returns at once."""
         version, weights = self.learner.published()
         chunks = [n for n in np.array_split(np.arange(episodes), min(len(self.workers), episodes)) if len(n)]
-        requests = [{"tool": tool, "episodes": len(chunk), "seed": seed + 1_000_003 * i, "version": version, "weights": weights} for i, chunk in enumerate(chunks)]
+        requests = [{"tool": tool, "episodes": len(chunk), "seed": seed + 1_000_003 * i, "version": version, "weights": weights, "table": self.table} for i, chunk in enumerate(chunks)]
         return PendingCollection(self, requests)
 
     def close(self) -> None:
@@ -271,12 +278,13 @@ class RayRuntime:
     def __init__(self, config: RuntimeConfig = RuntimeConfig()):
         self.config = config
         self.collector: RayCollector | None = None
-        self._table = None
+        self.table_ref: list | None = None
 
     def start(self, trainer, learner_args: tuple):
         init_ray(self.config)
         learner = self.start_learner(learner_args)
-        self.collector = RayCollector(self.start_workers(trainer), learner)
+        workers = self.start_workers(trainer)
+        self.collector = RayCollector(workers, learner, self.table_ref)
         return learner, self.collector
 
     def start_learner(self, learner_args: tuple, **kwargs) -> LearnerHandle:
@@ -288,18 +296,19 @@ class RayRuntime:
         return LearnerHandle(actor.remote(*learner_args[:-1], cfg.learner_threads, **kwargs))
 
     def start_workers(self, trainer) -> list:
-        """The rollout actors of ``trainer``'s task, sharing one put of its embedding table."""
+        """The rollout actors of ``trainer``'s task. Its embedding table is put into the object
+        store once (:attr:`table_ref`); requests carry the ref and each worker fetches it once."""
         import ray
 
         cfg = self.config
-        if trainer.table is not None and self._table is None:
+        if trainer.table is not None and self.table_ref is None:
             t = trainer.table
-            # Kept here so that the table's object outlives worker restarts.
-            self._table = {"ref": ray.put({"vectors": t.vectors, "ids": t.ids, "tools": t.tools, "encoder": t.encoder_key, "corpus": t.corpus_digest})}
+            # In a list, so that Ray passes the ref on instead of resolving it.
+            self.table_ref = [ray.put({"vectors": t.vectors, "ids": t.ids, "tools": t.tools, "encoder": t.encoder_key, "corpus": t.corpus_digest})]
         worker_cls = ray.remote(RolloutWorker).options(**_options(cfg.worker_cpus, cfg.worker_resources), max_restarts=-1, max_task_retries=0)
         embed_dim = None if trainer.table is None else trainer.table.dim
         return [
-            worker_cls.remote(trainer.config.task, trainer.config.obs, trainer.tools, trainer.spec.to_dict(), embed_dim, trainer.action_dim, trainer.method.hidden, self._table, cfg.worker_threads)
+            worker_cls.remote(trainer.config.task, trainer.config.obs, trainer.tools, trainer.spec.to_dict(), embed_dim, trainer.action_dim, trainer.method.hidden, cfg.worker_threads)
             for _ in range(cfg.rollout_workers)
         ]
 
