@@ -284,6 +284,25 @@ def test_adaptation_survives_a_killed_rollout_worker(ray_local, tmp_path):
     assert len(result.returns) == 8 and result.transitions == 8 * 2 * 25, "every iteration's episodes, once"
 
 
+def test_a_worker_that_cannot_start_fails_the_collection_with_its_reason(ray_local, tmp_path):
+    import pytest
+    import ray
+
+    from atla_ms.runtime.ray_runtime import RayCollector, RolloutWorker
+
+    trainer = Trainer(config("at"), tmp_path / "run", progress=False)
+    runtime = RayRuntime(RuntimeConfig(rollout_workers=1))
+    learner = runtime.start_learner(trainer.learner_args(0))
+    broken = ray.remote(RolloutWorker).options(num_cpus=0, max_restarts=-1).remote("nope", "state", TOOLS, trainer.spec.to_dict(), None, trainer.action_dim, 128)
+    try:
+        with pytest.raises(RuntimeError, match="kept dying.*unknown task 'nope'"):
+            RayCollector([broken], learner, None, retry_wait_s=0.1, max_retries=2).collect("hammer", 1, seed=0)
+    finally:
+        ray.kill(broken, no_restart=True)
+        ray.kill(learner.actor, no_restart=True)
+        trainer.close()
+
+
 def _cli(*args: str, env=None, **kw) -> subprocess.Popen:
     return subprocess.Popen([sys.executable, "-m", "atla_ms.cli", *args], env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True, **kw)
 

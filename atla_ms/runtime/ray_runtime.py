@@ -260,10 +260,12 @@ class PendingCollection:
             i = self.pending.pop(ref)
             try:
                 results[i] = ray.get(ref)
-            except RayActorError:
+            except RayActorError as error:
                 attempts[i] += 1
                 if attempts[i] > c.max_retries:
-                    raise RuntimeError(f"rollout worker {i} kept dying; {attempts[i]} attempts at one request") from None
+                    lines = [line.strip() for line in str(error).splitlines() if line.strip()]
+                    reason = lines[-1] if lines else type(error).__name__
+                    raise RuntimeError(f"rollout worker {i} kept dying ({attempts[i]} attempts at one request); Ray's last word: {reason}") from error
                 c.reissued += 1
                 time.sleep(c.retry_wait_s)  # let Ray restart the actor
                 self.pending[c.workers[i].sample.remote(self.requests[i])] = i
