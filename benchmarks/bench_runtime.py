@@ -1,7 +1,8 @@
 """Runtime benchmarks: collection throughput of a distributed run (state obs) with 1 and 2
 rollout workers against the raw single-process env loop of the same run, broadcast cost per
 weight version against one base update, learner idle fraction, object-store use over a run,
-and the end-to-end gain of overlapping collection with learning (multi-task baseline).
+the end-to-end gain of overlapping collection with learning (multi-task baseline), and
+adaptation to test tools on Ray workers against in-process adaptation.
 
 Target (issue): per-worker efficiency >= 0.85 of the raw rate, with learning running.
 """
@@ -112,8 +113,35 @@ def overlap(workers: int, iterations: int) -> list[Figure]:
     return [Figure(f"{workers} worker(s): sac run transitions/s, overlapped vs sequential", overlapped, sequential, "trans/s")]
 
 
+def adaptation(workers: int, tools: list[str], iterations: int) -> list[Figure]:
+    """Adaptation jobs per second: on ``workers`` Ray workers (one job each at a time) vs in-process."""
+    from atla_ms.learners.adaptation import adapt, trained_sac_state
+    from atla_ms.runtime import RayAdaptation, RuntimeConfig, ray_session
+
+    cfg = TrainConfig(method="atla", iterations=1, episodes_per_collect=2, tools=TOOLS, descriptions_per_tool=8, reptile=ReptileConfig(base_iterations=1), save_buffers=False)
+    with tempfile.TemporaryDirectory() as tmp:
+        trainer = Trainer(cfg, Path(tmp) / "run", progress=False)
+        state = trained_sac_state(trainer, trainer.run())
+        start = time.perf_counter()
+        for tool in tools:
+            adapt(trainer, state, tool, iterations=iterations)
+        local = len(tools) / (time.perf_counter() - start)
+        config = RuntimeConfig(rollout_workers=workers, num_cpus=2, object_store_mb=256)
+        with ray_session(config):
+            ray_adaptation = RayAdaptation(trainer, config)
+            ray_adaptation.run(state, [(tools[0], 0)], iterations=1)  # warm up: workers built
+            start = time.perf_counter()
+            ray_adaptation.run(state, [(t, 0) for t in tools], iterations=iterations)
+            remote = len(tools) / (time.perf_counter() - start)
+            ray_adaptation.close()
+        trainer.close()
+    return [Figure(f"{workers} worker(s): adaptation jobs/s on Ray vs in-process", remote, local, "jobs/s")]
+
+
 def run(quick: bool = False) -> list[Figure]:
     base = raw_rate(150 if quick else 400)
     iterations = 4 if quick else 12
     figures = distributed(1, iterations, base) + distributed(2, iterations, base)
-    return figures + overlap(1, 3 if quick else 6) + overlap(2, 3 if quick else 6)
+    figures += overlap(1, 3 if quick else 6) + overlap(2, 3 if quick else 6)
+    tools = ["crowbar", "trowel"] if quick else ["crowbar", "trowel", "spoon", "plier"]
+    return figures + adaptation(1, tools, 2 if quick else 4) + adaptation(2, tools, 2 if quick else 4)

@@ -304,6 +304,7 @@ class Trainer:
 
         total = iterations or self.config.iterations
         bar = tqdm(total=total, initial=self.iteration, desc=f"{self.method.name} {self.config.task}", unit="iter", disable=not self.progress)
+        started, updates_at_start = time.perf_counter(), self.learner.updates
         try:
             while self.iteration < total:
                 row = self._meta_iteration() if self.method.meta else self._multitask_iteration()
@@ -317,7 +318,8 @@ class Trainer:
                 if self.iteration % self.config.checkpoint_every == 0 or self.iteration == total:
                     self.save("last.pt")
                 bar.update(1)
-                bar.set_postfix(tool=row["tool"], ret=f"{row['train/episode_return']:.2f}", avg=f"{running:.2f}", transitions=self.transitions)
+                rate = (row["updates"] - updates_at_start) / (time.perf_counter() - started)
+                bar.set_postfix(tool=row["tool"], ret=f"{row['train/episode_return']:.2f}", avg=f"{running:.2f}", episodes=self.episodes, transitions=self.transitions, upd_s=f"{rate:.1f}")
         finally:
             bar.close()
         return self.run_dir / "checkpoints" / "best.pt"
