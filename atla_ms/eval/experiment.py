@@ -85,10 +85,11 @@ def _finished(run_dir: Path, iterations: int) -> bool:
     return len(lines) > 1 and int(lines[-1].split(",")[0]) >= iterations
 
 
-def _add_time(run_dir: Path, key: str, seconds: float) -> None:
+def _add_time(run_dir: Path, key: str, seconds: float, replace: bool = False) -> None:
+    """Training time adds up over resumes; an evaluation made again replaces the last one's."""
     path = run_dir / "timing.json"
     timing = json.loads(path.read_text()) if path.exists() else {}
-    timing[key] = timing.get(key, 0.0) + seconds
+    timing[key] = seconds if replace else timing.get(key, 0.0) + seconds
     path.write_text(json.dumps(timing))
 
 
@@ -139,7 +140,7 @@ def run_experiment(exp: ExperimentConfig, report_dir: str | Path, progress: bool
             start = time.perf_counter()
             cached = evaluate_run(run_dir, protocol, progress, rollout_workers=exp.rollout_workers)
             save_curves(run_dir / "eval.json", cached, protocol)
-            _add_time(run_dir, "eval_s", time.perf_counter() - start)
+            _add_time(run_dir, "eval_s", time.perf_counter() - start, replace=True)
         else:
             print(f"[experiment] {run_dir.name}: evaluated already, skipping")
         curves.extend(cached)
