@@ -37,6 +37,31 @@ def raw_rate(steps: int = 300) -> float:
     return rate
 
 
+def tool_change(resets: int = 10) -> list[Figure]:
+    """A reset that changes the tool, with the long-lived heap frozen out of the garbage
+    collector (what rollout processes do) against the same reset without."""
+    import gc
+
+    env = make_task_env("push", "state", TOOLS)
+    env.reset(seed=0, options={"tool": TOOLS[0]})
+
+    def mean_reset_ms() -> float:
+        start = time.perf_counter()
+        for i in range(resets):
+            env.reset(seed=i, options={"tool": TOOLS[(i + 1) % 2]})
+        return (time.perf_counter() - start) / resets * 1e3
+
+    plain = mean_reset_ms()
+    gc.collect()
+    gc.freeze()
+    try:
+        frozen = mean_reset_ms()
+    finally:
+        gc.unfreeze()
+        env.close()
+    return [Figure("reset with a tool change: heap frozen vs not", frozen, plain, "ms", higher_is_better=False)]
+
+
 def _store_used() -> float:
     import ray
 
@@ -141,7 +166,7 @@ def adaptation(workers: int, tools: list[str], iterations: int) -> list[Figure]:
 def run(quick: bool = False) -> list[Figure]:
     base = raw_rate(150 if quick else 400)
     iterations = 4 if quick else 12
-    figures = distributed(1, iterations, base) + distributed(2, iterations, base)
+    figures = tool_change(4 if quick else 10) + distributed(1, iterations, base) + distributed(2, iterations, base)
     figures += overlap(1, 3 if quick else 6) + overlap(2, 3 if quick else 6)
     tools = ["crowbar", "trowel"] if quick else ["crowbar", "trowel", "spoon", "plier"]
     return figures + adaptation(1, tools, 2 if quick else 4) + adaptation(2, tools, 2 if quick else 4)
