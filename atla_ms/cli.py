@@ -152,7 +152,7 @@ def _experiment(args) -> int:
 
 
 def _evaluate(args) -> int:
-    from atla_ms.eval.protocol import evaluate_run, protocol_for, save_curves
+    from atla_ms.eval.protocol import evaluate_run, log_curves, protocol_for, save_curves
     from atla_ms.eval.report import markdown_table, plot_curves, write_results_csv
 
     protocol = protocol_for(args.iterations, args.episodes, list(_split(args.tools) or []) or None, args.seeds)
@@ -160,6 +160,7 @@ def _evaluate(args) -> int:
     for run_dir in args.run_dirs:
         run_curves = evaluate_run(run_dir, protocol, rollout_workers=args.rollout_workers)
         save_curves(run_dir / "eval.json", run_curves, protocol)
+        log_curves(run_dir, run_curves)
         curves += run_curves
     out = Path(args.out or args.run_dirs[0] / "eval")
     out.mkdir(parents=True, exist_ok=True)

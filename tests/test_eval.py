@@ -34,6 +34,13 @@ def test_protocol_gives_numbers_for_all_nine_test_tools(tiny_experiment):
     for key in ("results", "curves", "training", "table", "report"):
         assert Path(paths[key]).stat().st_size > 0, key
     assert Path(paths["curves"]).stat().st_size > 20_000, "the curves PNG has content"
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    events = EventAccumulator(str(out / "runs" / "at-seed0" / "tb" / "eval"))
+    events.Reload()
+    tags = set(events.Tags()["scalars"])
+    assert {"eval/mean_best", "eval/mean_final", "eval/crowbar/return"} <= tags
+    assert [e.step for e in events.Scalars("eval/crowbar/return")] == [1, 2], "one point per adaptation iteration"
 
 
 def test_table_is_methods_by_test_tools(tiny_experiment):

@@ -16,7 +16,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from atla_ms.eval.protocol import AdaptationProtocol, Curve, evaluate_run, load_curves, save_curves
+from atla_ms.eval.protocol import AdaptationProtocol, Curve, evaluate_run, load_curves, log_curves, save_curves
 from atla_ms.eval.report import markdown_table, plot_curves, plot_training, write_results_csv
 
 #: Budgets: meta iterations, episodes per collection, base iterations B, adaptation iterations B_nu, episodes per adaptation iteration.
@@ -140,6 +140,7 @@ def run_experiment(exp: ExperimentConfig, report_dir: str | Path, progress: bool
             start = time.perf_counter()
             cached = evaluate_run(run_dir, protocol, progress, rollout_workers=exp.rollout_workers)
             save_curves(run_dir / "eval.json", cached, protocol)
+            log_curves(run_dir, cached)
             _add_time(run_dir, "eval_s", time.perf_counter() - start, replace=True)
         else:
             print(f"[experiment] {run_dir.name}: evaluated already, skipping")

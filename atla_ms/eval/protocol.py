@@ -107,6 +107,30 @@ def _adapt_on_ray(trainer, sac_state: dict, jobs: list[tuple[str, int]], protoco
             adaptation.close()
 
 
+def log_curves(run_dir: Path, curves: list[Curve]) -> Path:
+    """The adaptation curves as TensorBoard scalars beside the run's training logs
+    (``tb/eval``): ``eval/<tool>/return`` per adaptation iteration (mean over evaluation
+    seeds), and the mean over tools of the best and final rewards. A new evaluation replaces
+    the last one's events."""
+    import shutil
+
+    from torch.utils.tensorboard import SummaryWriter
+
+    directory = Path(run_dir) / "tb" / "eval"
+    shutil.rmtree(directory, ignore_errors=True)
+    writer = SummaryWriter(str(directory))
+    try:
+        for tool in dict.fromkeys(c.tool for c in curves):
+            returns = np.mean([c.returns for c in curves if c.tool == tool], axis=0)
+            for i, value in enumerate(returns):
+                writer.add_scalar(f"eval/{tool}/return", float(value), i + 1)
+        writer.add_scalar("eval/mean_best", float(np.mean([c.best for c in curves])), 0)
+        writer.add_scalar("eval/mean_final", float(np.mean([c.final for c in curves])), 0)
+    finally:
+        writer.close()
+    return directory
+
+
 def save_curves(path: Path, curves: list[Curve], protocol: AdaptationProtocol) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.partial")
