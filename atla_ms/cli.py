@@ -145,7 +145,7 @@ def _print_report(paths: dict) -> None:
 def _experiment(args) -> int:
     from atla_ms.eval.experiment import ExperimentConfig, run_experiment
 
-    exp = ExperimentConfig(task=args.task, methods=_split(args.methods), seeds=args.seeds, budget=args.budget, ablation=args.ablation, tools=_split(args.tools), test_tools=_split(args.test_tools), rollout_workers=args.rollout_workers)
+    exp = ExperimentConfig(task=args.task, methods=_split(args.methods), seeds=args.seeds, budget=args.budget, ablation=args.ablation, tools=_split(args.tools), test_tools=_split(args.test_tools), rollout_workers=args.rollout_workers, eval_seeds=args.eval_seeds)
     out = Path(args.out or f"runs/experiments/{args.task}-{args.budget}{'-' + args.ablation if args.ablation else ''}")
     _print_report(run_experiment(exp, out))
     return 0
@@ -407,6 +407,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--tools", help="training tools (default: the train split)")
     p.add_argument("--test-tools", help="adaptation tools (default: the test split)")
     p.add_argument("--rollout-workers", type=int, default=2, help="0 trains and adapts in-process")
+    p.add_argument("--eval-seeds", type=int, default=1, help="adaptation runs per trained run and test tool")
     p.add_argument("--out", help="report folder (default: runs/experiments/TASK-BUDGET)")
     p.set_defaults(handler=_experiment)
 

@@ -49,6 +49,9 @@ class ExperimentConfig:
     """Adaptation tools (default: the test split)."""
     rollout_workers: int = 2
     """0 trains and adapts in-process; otherwise on Ray with this many rollout actors."""
+    eval_seeds: int = 1
+    """Adaptation runs per trained run and test tool (each with its own seed): more of them
+    average out the adaptation's own noise."""
     obs: str = "state"
     extra: dict = field(default_factory=dict)
 
@@ -122,7 +125,11 @@ def run_experiment(exp: ExperimentConfig, report_dir: str | Path, progress: bool
     report_dir = Path(report_dir)
     b = BUDGETS.get(exp.budget)
     configs = [(m, s, _train_config(exp, m, s)) for m in exp.methods for s in range(exp.seeds)]  # validates first
-    protocol = AdaptationProtocol(iterations=b["adapt_iterations"], episodes_per_iteration=b["adapt_episodes"], tools=tuple(exp.test_tools) if exp.test_tools else None)
+    if exp.eval_seeds < 1:
+        from atla_ms.learners.methods import ConfigError
+
+        raise ConfigError(f"eval seeds must be 1 or more, not {exp.eval_seeds}")
+    protocol = AdaptationProtocol(iterations=b["adapt_iterations"], episodes_per_iteration=b["adapt_episodes"], tools=tuple(exp.test_tools) if exp.test_tools else None, eval_seeds=tuple(range(exp.eval_seeds)))
     started = time.perf_counter()
     curves: list[Curve] = []
     run_dirs = []
@@ -170,7 +177,7 @@ def write_report(report_dir: Path, exp: ExperimentConfig, curves: list[Curve], r
         "",
         f"- budget `{exp.budget}`: {b['iterations']} meta iterations x B={b['base_iterations']} collections x {b['episodes_per_collect']} episodes "
         f"= {episodes} training episodes per run (multi-task methods: the same number); adaptation B_nu={protocol.iterations} iterations x {protocol.episodes_per_iteration} episodes per test tool",
-        f"- seeds: {exp.seeds}; observation: {exp.obs}; rollout workers: {exp.rollout_workers}",
+        f"- seeds: {exp.seeds} training x {len(protocol.eval_seeds)} adaptation; observation: {exp.obs}; rollout workers: {exp.rollout_workers}",
         f"- machine: {platform.node()}, {platform.machine()}, {os.cpu_count()} CPUs; wall time of all runs: {total / 60:.1f} min (this invocation: {session_s / 60:.1f} min)",
         "- parameters: " + ", ".join(f"{k}: {v['total']}" for k, v in params.items()),
         "",
