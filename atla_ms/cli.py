@@ -174,7 +174,7 @@ def _report(args) -> int:
 
     paths = combine_reports(args.dirs, args.out, args.title or "")
     print(Path(paths["table"]).read_text())
-    for key in ("final", "results", "curves"):
+    for key in ("final", "first", "results", "curves"):
         print(f"{key}: {paths[key]}")
     return 0
 
@@ -413,7 +413,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = groups.add_parser("report", help="one table and plot from several experiments' or evaluations' results.csv")
     p.add_argument("dirs", nargs="+", type=Path, help="folders holding a results.csv (experiment reports, RUN_DIR/eval)")
-    p.add_argument("--out", type=Path, required=True, help="folder for table.md, table_final.md, results.csv, curves.png")
+    p.add_argument("--out", type=Path, required=True, help="folder for table.md (best), table_final.md, table_first.md, results.csv, curves.png")
     p.add_argument("--title", help="title of the curves plot")
     p.set_defaults(handler=_report)
 

@@ -164,7 +164,7 @@ def write_report(report_dir: Path, exp: ExperimentConfig, curves: list[Curve], r
         "curves": plot_curves(report_dir / "curves.png", curves, f"{exp.task}: adaptation to test tools"),
         "training": plot_training(report_dir / "training.png", run_dirs),
     }
-    best, final = markdown_table(curves, "best"), markdown_table(curves, "final")
+    best, final, first = (markdown_table(curves, metric) for metric in ("best", "final", "first"))
     (report_dir / "table.md").write_text(best)
     paths["table"] = report_dir / "table.md"
     timing = {d.name: json.loads((d / "timing.json").read_text()) for d in run_dirs if (d / "timing.json").exists()}
@@ -187,6 +187,9 @@ def write_report(report_dir: Path, exp: ExperimentConfig, curves: list[Curve], r
         "## Reward at the last adaptation iteration",
         "",
         final,
+        "## Reward before any adaptation update (zero-shot: the trained policy, given the new tool's descriptions if it reads them)",
+        "",
+        first,
         "## Adaptation curves",
         "",
         "![adaptation curves](curves.png)",

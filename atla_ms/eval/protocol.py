@@ -150,12 +150,14 @@ def load_curves(path: Path, protocol: AdaptationProtocol | None = None) -> list[
 
 
 def summarize(curves: list[Curve]) -> dict[tuple[str, str], dict[str, float]]:
-    """(method, tool) -> mean/std of the best and of the final reward over seeds."""
+    """(method, tool) -> mean/std over seeds of the best, final and first reward."""
     groups: dict[tuple[str, str], list[Curve]] = {}
     for c in curves:
         groups.setdefault((c.method, c.tool), []).append(c)
     out = {}
     for key, cs in groups.items():
-        best, final = np.array([c.best for c in cs]), np.array([c.final for c in cs])
-        out[key] = {"best_mean": float(best.mean()), "best_std": float(best.std()), "final_mean": float(final.mean()), "final_std": float(final.std()), "n": len(cs)}
+        out[key] = {"n": len(cs)}
+        for metric in ("best", "final", "first"):
+            values = np.array([getattr(c, metric) for c in cs])
+            out[key].update({f"{metric}_mean": float(values.mean()), f"{metric}_std": float(values.std())})
     return out

@@ -154,9 +154,11 @@ def combine_reports(dirs: list[Path], out: Path, title: str = "") -> dict[str, P
     out.mkdir(parents=True, exist_ok=True)
     (out / "table.md").write_text(markdown_table(curves, "best"))
     (out / "table_final.md").write_text(markdown_table(curves, "final"))
+    (out / "table_first.md").write_text(markdown_table(curves, "first"))
     return {
         "table": out / "table.md",
         "final": out / "table_final.md",
+        "first": out / "table_first.md",
         "results": write_results_csv(out / "results.csv", curves),
         "curves": plot_curves(out / "curves.png", curves, title),
     }

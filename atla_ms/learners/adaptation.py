@@ -29,6 +29,11 @@ class RewardCurve:
     def final(self) -> float:
         return self.returns[-1]
 
+    @property
+    def first(self) -> float:
+        """Before any adaptation update: the trained policy given the new tool's descriptions."""
+        return self.returns[0]
+
 
 @dataclass
 class AdaptationResult(RewardCurve):
