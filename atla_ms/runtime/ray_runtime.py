@@ -15,6 +15,9 @@ and fault-tolerant collection.
   (same seed: the same starts and descriptions; a fresh PhysX scene may differ from a
   long-lived one in the last bits): transitions are neither lost nor counted twice, because
   only delivered results are counted.
+- A collection is **submitted** (:class:`PendingCollection`) and waited for separately, so
+  the driver can let the learner update while the next round is collected (the multi-task
+  baselines' ``overlap_collection``).
 """
 
 from __future__ import annotations
