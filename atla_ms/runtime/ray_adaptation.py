@@ -1,8 +1,9 @@
 """Test-time adaptation on Ray: the adaptation protocol's jobs (one per test tool and
 evaluation seed) collect on rollout workers and update in learner actors, like training.
 
-Each job gets one rollout worker and a learner actor of its own, built from the trained SAC
-(``Learner(..., adapt_from=...)``), and runs the same loop as the in-process path
+Each job gets one rollout worker and a fresh learner built from the trained SAC
+(``Learner(..., adapt_from=...)``) in the learner actor paired with that worker (the actor
+process is reused from job to job), and runs the same loop as the in-process path
 (:func:`atla_ms.learners.adaptation.run_adaptation`). Jobs run concurrently, one per worker,
 so that one job's updates overlap another's collection. The trained SAC state is put into the
 object store once for all jobs. A job's result depends only on its tool and seed (and on the
@@ -18,7 +19,7 @@ from concurrent.futures import ThreadPoolExecutor
 from typing import Callable
 
 from atla_ms.learners.adaptation import AdaptationResult, run_adaptation
-from atla_ms.runtime.ray_runtime import RayCollector, RayRuntime, RuntimeConfig, init_ray
+from atla_ms.runtime.ray_runtime import LearnerHandle, RayCollector, RayRuntime, RuntimeConfig, init_ray
 
 
 class RayAdaptation:
@@ -29,6 +30,8 @@ class RayAdaptation:
         self.trainer = trainer
         self.runtime = RayRuntime(config)
         self.workers = self.runtime.start_workers(trainer)
+        self.slots: list[tuple] = [(w, None) for w in self.workers]
+        """Each worker with the learner actor its jobs reuse (started with the first job)."""
         self.reissued = 0
 
     def run(
@@ -40,16 +43,22 @@ class RayAdaptation:
 
         episodes = episodes or self.trainer.config.episodes_per_collect
         state_ref = ray.put(sac_state)
-        free: queue.Queue = queue.Queue()
-        for worker in self.workers:
-            free.put(worker)
+        free: queue.Queue = queue.Queue()  # (worker, its learner actor once it has one)
+        for pair in self.slots:
+            free.put(pair)
         lock = threading.Lock()
 
         def one(job: tuple[str, int]) -> AdaptationResult:
             tool, seed = job
-            worker = free.get()
-            learner = self.runtime.start_learner(self.trainer.learner_args(seed), adapt_from=state_ref)
+            worker, actor = free.get()
+            args = self.trainer.learner_args(seed)
             try:
+                if actor is None:
+                    learner = self.runtime.start_learner(args, adapt_from=state_ref)
+                    actor = learner.actor
+                else:  # the same process, a fresh learner; a new handle tags its weights anew
+                    ray.get(actor.rebuild.remote(*args[:-1], self.runtime.config.learner_threads, adapt_from=state_ref))
+                    learner = LearnerHandle(actor)
                 collector = RayCollector([worker], learner, self.runtime.table_ref)
                 result = run_adaptation(learner, collector, tool, iterations, episodes, seed, keep_state)
                 with lock:
@@ -58,14 +67,18 @@ class RayAdaptation:
                         on_done(result)
                 return result
             finally:
-                ray.kill(learner.actor, no_restart=True)
-                free.put(worker)
+                free.put((worker, actor))
 
-        with ThreadPoolExecutor(max_workers=len(self.workers), thread_name_prefix="adapt") as pool:
-            return list(pool.map(one, jobs))
+        try:
+            with ThreadPoolExecutor(max_workers=len(self.workers), thread_name_prefix="adapt") as pool:
+                return list(pool.map(one, jobs))
+        finally:
+            self.slots = [free.get() for _ in self.workers]
 
     def close(self) -> None:
         import ray
 
-        for worker in self.workers:
+        for worker, actor in self.slots:
             ray.kill(worker, no_restart=True)
+            if actor is not None:
+                ray.kill(actor, no_restart=True)

@@ -180,6 +180,13 @@ class RemoteLearner:
         self.learner = Learner(*args, **kwargs)
         self._ref = None
 
+    def rebuild(self, *args, **kwargs) -> None:
+        """A fresh Learner in this same process (adaptation jobs reuse their actor: a new
+        process per job would cost its start-up, about as long as a short job)."""
+        from atla_ms.learners.learner import Learner
+
+        self.learner = Learner(*args, **kwargs)
+
     def get_updates(self):
         return self.learner.updates
 
