@@ -180,17 +180,23 @@ def test_killing_a_rollout_worker_mid_run_loses_and_duplicates_nothing(ray_local
     reference.close()
     runtime = RayRuntime(RuntimeConfig(rollout_workers=1))
     trainer = Trainer(config("at", iterations=3), tmp_path / "killed", runtime=runtime, progress=False)
-    worker = runtime.collector.workers[0]
-    pid = ray.get(worker.pid.remote())
+    collector = runtime.collector
+    pid = ray.get(collector.workers[0].pid.remote())
+    submit, submitted, killers = collector.submit, [], []
 
-    def kill_soon():
-        time.sleep(4.0)
-        os.kill(pid, signal.SIGKILL)
+    def submit_then_kill(*args, **kwargs):
+        """The third request is killed while in flight (a 2-episode request takes over 0.5 s
+        here), so the kill lands on a request, not between two."""
+        pending = submit(*args, **kwargs)
+        submitted.append(pending)
+        if len(submitted) == 3:
+            killers.append(threading.Timer(0.2, os.kill, (pid, signal.SIGKILL)))
+            killers[0].start()
+        return pending
 
-    killer = threading.Thread(target=kill_soon)
-    killer.start()
+    collector.submit = submit_then_kill
     trainer.run()
-    killer.join()
+    killers[0].join()
     trainer.close()
     assert runtime.collector.reissued >= 1, "the kill must have cost a request"
     assert trainer.episodes == reference.episodes == 3 * 2 * 2
@@ -261,22 +267,34 @@ def test_adaptation_jobs_run_concurrently_on_two_workers(ray_local, tmp_path):
     assert all(r.transitions == 2 * 1 * 25 and len(r.returns) == 2 for r in results)
 
 
-def test_adaptation_survives_a_killed_rollout_worker(ray_local, tmp_path):
-    """With language: the restarted worker gets the embedding table again from the re-issued request."""
+def test_adaptation_survives_a_killed_rollout_worker(ray_local, tmp_path, monkeypatch):
+    """With language: the restarted worker gets the embedding table again from the re-issued
+    request. The kill lands on the third request while it is in flight."""
     import ray
 
     from atla_ms.runtime import RayAdaptation
+    from atla_ms.runtime.ray_runtime import RayCollector
 
     trainer, trained = _trained(tmp_path, "atla")
     try:
         adaptation = RayAdaptation(trainer, RuntimeConfig(rollout_workers=1))
         pid = ray.get(adaptation.workers[0].pid.remote())
-        killer = threading.Timer(3.0, os.kill, (pid, signal.SIGKILL))
-        killer.start()
+        submit, submitted, killers = RayCollector.submit, [], []
+
+        def submit_then_kill(self, *args, **kwargs):
+            pending = submit(self, *args, **kwargs)
+            submitted.append(pending)
+            if len(submitted) == 3:
+                killers.append(threading.Timer(0.2, os.kill, (pid, signal.SIGKILL)))
+                killers[0].start()
+            return pending
+
+        monkeypatch.setattr(RayCollector, "submit", submit_then_kill)
         try:
             (result,) = adaptation.run(trained, [("crowbar", 0)], iterations=8)
         finally:
-            killer.join()
+            for killer in killers:
+                killer.join()
             adaptation.close()
     finally:
         trainer.close()
