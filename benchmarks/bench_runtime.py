@@ -154,7 +154,7 @@ def adaptation(workers: int, tools: list[str], iterations: int) -> list[Figure]:
         config = RuntimeConfig(rollout_workers=workers, num_cpus=2, object_store_mb=256)
         with ray_session(config):
             ray_adaptation = RayAdaptation(trainer, config)
-            ray_adaptation.run(state, [(tools[0], 0)], iterations=1)  # warm up: workers built
+            ray_adaptation.run(state, [(tools[0], 0)] * workers, iterations=1)  # warm up: every worker and its learner actor started
             start = time.perf_counter()
             ray_adaptation.run(state, [(t, 0) for t in tools], iterations=iterations)
             remote = len(tools) / (time.perf_counter() - start)

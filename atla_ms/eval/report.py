@@ -53,17 +53,17 @@ def markdown_table(curves: list[Curve], metric: str = "best") -> str:
     tools = list(dict.fromkeys(c.tool for c in curves))
     columns = {t: {m: (stats[(m, t)][f"{metric}_mean"], stats[(m, t)][f"{metric}_std"]) for m in methods if (m, t) in stats} for t in tools}
     columns["mean"] = {m: _mean_over_tools(curves, m, metric) for m in methods}
+    best = {name: max(mean for mean, _ in column.values()) for name, column in columns.items()}
     lines = ["| Method | " + " | ".join(columns) + " |", "|---|" + "---|" * len(columns)]
     for method in methods:
         cells = []
-        for column in columns.values():
+        for name, column in columns.items():
             if method not in column:
                 cells.append("-")
                 continue
             mean, std = column[method]
             text = f"{mean:.1f} ± {std:.1f}"
-            best = max(v[0] for v in column.values())
-            cells.append(f"**{text}**" if len(methods) > 1 and mean == best else text)
+            cells.append(f"**{text}**" if len(methods) > 1 and mean == best[name] else text)
         lines.append(f"| {method} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 

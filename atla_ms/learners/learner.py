@@ -32,12 +32,12 @@ class Learner:
         torch.manual_seed(seed)  # before any network is built: same seed, same weights
         self.method = method
         self.sac = SAC(spec, action_dim, embeddings, SACConfig(**{**asdict(sac), "hidden": method.hidden}))
-        self.adapting = adapt_from is not None
-        if self.adapting:  # Alg. 2: the trained SAC, an unbounded buffer of the new tool's episodes, no meta samples
+        adapting = adapt_from is not None
+        if adapting:  # Alg. 2: the trained SAC, an unbounded buffer of the new tool's episodes, no meta samples
             self.sac.load_state_dict(adapt_from)
-        meta = method.meta and not self.adapting
+        meta = method.meta and not adapting
         self.reptile = Reptile(self.sac, reptile, seed=seed) if meta else None
-        self.buffer = None if meta else ReplayBuffer(None if self.adapting else multitask_capacity)
+        self.buffer = None if meta else ReplayBuffer(None if adapting else multitask_capacity)
         self.replay_ratio = reptile.replay_ratio
         self.rng = np.random.default_rng(seed)
         self.version = 0

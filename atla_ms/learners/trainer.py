@@ -24,7 +24,7 @@ from atla_ms.learners.checkpoint import CheckpointError, load_checkpoint, restor
 from atla_ms.learners.methods import ConfigError, MethodSpec, get_method
 from atla_ms.learners.networks import ObsSpec
 from atla_ms.learners.reptile import ReptileConfig
-from atla_ms.learners.rollout import collect, make_collection_env, obs_spec_of
+from atla_ms.learners.rollout import collect, make_collection_env, make_task_env, obs_spec_of
 from atla_ms.learners.sac import SAC, SACConfig
 
 METRICS = (
@@ -210,7 +210,8 @@ class Trainer:
         from atla_ms.tools import tool_names
 
         self.tools = list(config.tools or tool_names("train"))
-        self.env = make_collection_env(config.task, config.obs, self.tools)
+        # On Ray the driver's env only gives shapes; in-process it collects (and changes tools).
+        self.env = (make_collection_env if runtime is None else make_task_env)(config.task, config.obs, self.tools)
         self.spec: ObsSpec = obs_spec_of(self.env, config.obs)
         self.action_dim = int(self.env.action_space.shape[-1])
         self.table = build_language(config, self.method, self.tools, progress)

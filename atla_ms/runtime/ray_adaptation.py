@@ -19,7 +19,7 @@ from concurrent.futures import ThreadPoolExecutor
 from typing import Callable
 
 from atla_ms.learners.adaptation import AdaptationResult, run_adaptation
-from atla_ms.runtime.ray_runtime import LearnerHandle, RayCollector, RayRuntime, RuntimeConfig, init_ray
+from atla_ms.runtime.ray_runtime import RayCollector, RayRuntime, RuntimeConfig, init_ray
 
 
 class RayAdaptation:
@@ -51,14 +51,9 @@ class RayAdaptation:
         def one(job: tuple[str, int]) -> AdaptationResult:
             tool, seed = job
             worker, actor = free.get()
-            args = self.trainer.learner_args(seed)
             try:
-                if actor is None:
-                    learner = self.runtime.start_learner(args, adapt_from=state_ref)
-                    actor = learner.actor
-                else:  # the same process, a fresh learner; a new handle tags its weights anew
-                    ray.get(actor.rebuild.remote(*args[:-1], self.runtime.config.learner_threads, adapt_from=state_ref))
-                    learner = LearnerHandle(actor)
+                learner = self.runtime.start_learner(self.trainer.learner_args(seed), actor=actor, adapt_from=state_ref)
+                actor = learner.actor
                 collector = RayCollector([worker], learner, self.runtime.table_ref)
                 result = run_adaptation(learner, collector, tool, iterations, episodes, seed, keep_state)
                 with lock:

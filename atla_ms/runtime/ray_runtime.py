@@ -175,10 +175,8 @@ class RemoteLearner:
     """Body of the learner actor: the local Learner plus publishing."""
 
     def __init__(self, *args, **kwargs):
-        from atla_ms.learners.learner import Learner
-
-        self.learner = Learner(*args, **kwargs)
         self._ref = None
+        self.rebuild(*args, **kwargs)
 
     def rebuild(self, *args, **kwargs) -> None:
         """A fresh Learner in this same process (adaptation jobs reuse their actor: a new
@@ -299,13 +297,18 @@ class RayRuntime:
         self.collector = RayCollector(workers, learner, self.table_ref)
         return learner, self.collector
 
-    def start_learner(self, learner_args: tuple, **kwargs) -> LearnerHandle:
-        """A learner actor; ``learner_args`` as for :class:`Learner`, less its torch threads."""
+    def start_learner(self, learner_args: tuple, actor=None, **kwargs) -> LearnerHandle:
+        """A learner actor; ``learner_args`` as for :class:`Learner`, with the runtime's torch
+        threads. Given an ``actor``, a fresh Learner is built in that actor's process instead."""
         import ray
 
         cfg = self.config
-        actor = ray.remote(RemoteLearner).options(**_options(cfg.learner_cpus, cfg.learner_resources), max_restarts=0)
-        return LearnerHandle(actor.remote(*learner_args[:-1], cfg.learner_threads, **kwargs))
+        args = (*learner_args[:-1], cfg.learner_threads)
+        if actor is None:
+            actor = ray.remote(RemoteLearner).options(**_options(cfg.learner_cpus, cfg.learner_resources), max_restarts=0).remote(*args, **kwargs)
+        else:
+            ray.get(actor.rebuild.remote(*args, **kwargs))
+        return LearnerHandle(actor)  # a new handle: a new lineage for the new learner's weights
 
     def start_workers(self, trainer) -> list:
         """The rollout actors of ``trainer``'s task. Its embedding table is put into the object
