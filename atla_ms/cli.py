@@ -11,7 +11,6 @@ import argparse
 import sys
 from pathlib import Path
 
-
 from atla_ms.errors import UserFacingError
 
 
@@ -41,7 +40,9 @@ def _tools_show(args) -> int:
 
     tool = get_tool(args.name, tools_dir=args.tools_dir)
     out = render_preview(tool, Path(args.out or f"{tool.name}.png"))
-    print(f"{tool.name}: {tool.split}, {tool.source}, {tool.num_convex_parts} convex parts, {tool.mass:g} kg, in {tool.directory}")
+    print(
+        f"{tool.name}: {tool.split}, {tool.source}, {tool.num_convex_parts} convex parts, {tool.mass:g} kg, in {tool.directory}"
+    )
     print(f"wrote {out}")
     return 0
 
@@ -58,14 +59,24 @@ def _tools_import(args) -> int:
             raise UserError(f"cannot read --describe-file {args.describe_file}: {exc.strerror}") from exc
     if (args.describe is not None or args.describe_file) and not any(t.strip() for t in texts):
         raise UserError("a --describe text is empty: give a sentence or two about the tool's shape and use")
-    tool = import_mesh(args.path, args.name, scale=args.scale, mass=args.mass, split=args.split, tools_dir=args.tools_dir, keep_orientation=args.keep_orientation)
+    tool = import_mesh(
+        args.path,
+        args.name,
+        scale=args.scale,
+        mass=args.mass,
+        split=args.split,
+        tools_dir=args.tools_dir,
+        keep_orientation=args.keep_orientation,
+    )
     dims = " x ".join(f"{d * 100:.1f}" for d in tool.dimensions)
-    print(f"imported {tool.name} ({dims} cm, {tool.num_convex_parts} convex parts, {tool.mass:g} kg) into {tool.directory}")
+    print(
+        f"imported {tool.name} ({dims} cm, {tool.num_convex_parts} convex parts, {tool.mass:g} kg) into {tool.directory}"
+    )
     if texts:
         path = add_free_descriptions(tool.name, texts, args.corpus_dir or user_corpus_dir())
         print(f"added {len(texts)} description(s) to {path}")
     else:
-        print(f"note: {tool.name} has no descriptions yet; language-conditioned methods need some (--describe \"TEXT\")")
+        print(f'note: {tool.name} has no descriptions yet; language-conditioned methods need some (--describe "TEXT")')
     return 0
 
 
@@ -120,13 +131,18 @@ def _tasks_scripted(args) -> int:
     for r in results:
         print(f"{r.tool:<13}{r.normalized_return:>13.3f}{r.final_normalized_reward:>20.3f}{str(r.success):>9}")
     mean = lambda key: sum(getattr(r, key) for r in results) / len(results)  # noqa: E731
-    print(f"{'mean':<13}{mean('normalized_return'):>13.3f}{mean('final_normalized_reward'):>20.3f}{mean('success'):>9.2f}")
+    print(
+        f"{'mean':<13}{mean('normalized_return'):>13.3f}{mean('final_normalized_reward'):>20.3f}{mean('success'):>9.2f}"
+    )
     if args.csv:
         args.csv.parent.mkdir(parents=True, exist_ok=True)
         with open(args.csv, "w", newline="") as f:
             writer = csv.writer(f)
             writer.writerow(["task", "tool", "normalized_return", "final_normalized_reward", "success"])
-            writer.writerows([r.task, r.tool, f"{r.normalized_return:.4f}", f"{r.final_normalized_reward:.4f}", int(r.success)] for r in results)
+            writer.writerows(
+                [r.task, r.tool, f"{r.normalized_return:.4f}", f"{r.final_normalized_reward:.4f}", int(r.success)]
+                for r in results
+            )
         print(f"wrote {args.csv}")
     return 0
 
@@ -145,7 +161,17 @@ def _print_report(paths: dict) -> None:
 def _experiment(args) -> int:
     from atla_ms.eval.experiment import ExperimentConfig, run_experiment
 
-    exp = ExperimentConfig(task=args.task, methods=_split(args.methods), seeds=args.seeds, budget=args.budget, ablation=args.ablation, tools=_split(args.tools), test_tools=_split(args.test_tools), rollout_workers=args.rollout_workers, eval_seeds=args.eval_seeds)
+    exp = ExperimentConfig(
+        task=args.task,
+        methods=_split(args.methods),
+        seeds=args.seeds,
+        budget=args.budget,
+        ablation=args.ablation,
+        tools=_split(args.tools),
+        test_tools=_split(args.test_tools),
+        rollout_workers=args.rollout_workers,
+        eval_seeds=args.eval_seeds,
+    )
     out = Path(args.out or f"runs/experiments/{args.task}-{args.budget}{'-' + args.ablation if args.ablation else ''}")
     _print_report(run_experiment(exp, out))
     return 0
@@ -165,7 +191,15 @@ def _evaluate(args) -> int:
     out = Path(args.out or args.run_dirs[0] / "eval")
     out.mkdir(parents=True, exist_ok=True)
     (out / "table.md").write_text(markdown_table(curves))
-    _print_report({"table": out / "table.md", "report": out / "table.md", "results": write_results_csv(out / "results.csv", curves), "curves": plot_curves(out / "curves.png", curves), "training": args.run_dirs[0] / "metrics.csv"})
+    _print_report(
+        {
+            "table": out / "table.md",
+            "report": out / "table.md",
+            "results": write_results_csv(out / "results.csv", curves),
+            "curves": plot_curves(out / "curves.png", curves),
+            "training": args.run_dirs[0] / "metrics.csv",
+        }
+    )
     return 0
 
 
@@ -191,10 +225,23 @@ def _video(args) -> int:
 def _adapt(args) -> int:
     from atla_ms.eval.video import adapt_user_tool
 
-    r = adapt_user_tool(args.run_dir, args.mesh, args.describe or [], name=args.name, scale=args.scale, mass=args.mass, iterations=args.iterations)
+    r = adapt_user_tool(
+        args.run_dir,
+        args.mesh,
+        args.describe or [],
+        name=args.name,
+        scale=args.scale,
+        mass=args.mass,
+        iterations=args.iterations,
+    )
     print(f"adapted to {r.tool}: returns per iteration " + ", ".join(f"{x:.2f}" for x in r.curve.returns))
     print(f"episode return before {r.before_return:.3f}, after {r.after_return:.3f}")
-    for label, path in (("checkpoint", r.checkpoint), ("curve", r.plot), ("video before", r.before), ("video after", r.after)):
+    for label, path in (
+        ("checkpoint", r.checkpoint),
+        ("curve", r.plot),
+        ("video before", r.before),
+        ("video after", r.after),
+    ):
         print(f"{label}: {path}")
     return 0
 
@@ -203,8 +250,18 @@ def _quickstart(args) -> int:
     """The main job: a short ATLA meta-training on pushing, then adaptation to the test tools."""
     from atla_ms.eval.experiment import ExperimentConfig, run_experiment
 
-    print(f"quickstart: ATLA meta-training on the pushing task (budget '{args.budget}'), then adaptation to each test tool; everything goes to {args.run_dir}/")
-    exp = ExperimentConfig(task="push", methods=("atla",), seeds=1, budget=args.budget, tools=_split(args.tools), test_tools=_split(args.test_tools), rollout_workers=args.rollout_workers)
+    print(
+        f"quickstart: ATLA meta-training on the pushing task (budget '{args.budget}'), then adaptation to each test tool; everything goes to {args.run_dir}/"
+    )
+    exp = ExperimentConfig(
+        task="push",
+        methods=("atla",),
+        seeds=1,
+        budget=args.budget,
+        tools=_split(args.tools),
+        test_tools=_split(args.test_tools),
+        rollout_workers=args.rollout_workers,
+    )
     _print_report(run_experiment(exp, Path(args.run_dir)))
     return 0
 
@@ -227,7 +284,9 @@ def _language_embed(args):
     path = cache_path(corpus, encoder.key, args.cache_dir)
     hit = path.exists()
     table = embed_corpus(corpus, encoder, cache_dir=args.cache_dir, batch_size=args.batch_size)
-    print(f"{'cache hit' if hit else 'embedded'}: {len(table.ids)} descriptions of {len(set(table.tools))} tools, {table.dim}-d ({encoder.key}) in {path}")
+    print(
+        f"{'cache hit' if hit else 'embedded'}: {len(table.ids)} descriptions of {len(set(table.tools))} tools, {table.dim}-d ({encoder.key}) in {path}"
+    )
     return table
 
 
@@ -245,8 +304,12 @@ def _language_stats(args) -> int:
     counts = {t: len(corpus.descriptions(t)) for t in corpus.tools()}
     path = cache_path(corpus, spec.key, args.cache_dir)
     print(f"tools: {len(counts)}")
-    print(f"descriptions per tool: min {min(counts.values())}, max {max(counts.values())}, total {sum(counts.values())}")
-    print(f"encoder: {spec.model} ({spec.pooling} pooling{', %d layers' % spec.layers if spec.layers else ''}{', projected to %d-d' % spec.project_to if spec.project_to else ''})")
+    print(
+        f"descriptions per tool: min {min(counts.values())}, max {max(counts.values())}, total {sum(counts.values())}"
+    )
+    print(
+        f"encoder: {spec.model} ({spec.pooling} pooling{', %d layers' % spec.layers if spec.layers else ''}{', projected to %d-d' % spec.project_to if spec.project_to else ''})"
+    )
     print(f"corpus digest: {corpus.digest()}")
     print(f"cache: {path} ({'present' if path.exists() else 'not built yet: run atla-ms language embed'})")
     return 0
@@ -266,7 +329,9 @@ def _language_describe(args) -> int:
     from atla_ms.language.corpus import Corpus, add_paragraphs, user_corpus_dir
     from atla_ms.language.describe import EndpointConfig, generate_paragraphs
 
-    config = EndpointConfig.from_env(args.base_url, args.model, args.api_key, timeout=args.timeout, retries=args.retries)
+    config = EndpointConfig.from_env(
+        args.base_url, args.model, args.api_key, timeout=args.timeout, retries=args.retries
+    )
     corpus = Corpus.load(user_dir=args.corpus_dir)
     name = corpus.text(args.tool).name if args.tool in corpus.tools() else (args.name or f"a {args.tool}")
     features = [f.strip() for f in args.features.split(",") if f.strip()]
@@ -294,7 +359,10 @@ def _doctor(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="atla-ms", description="Language-conditioned meta-learning of robot tool manipulation (ATLA) on ManiSkill3 and Ray.")
+    parser = argparse.ArgumentParser(
+        prog="atla-ms",
+        description="Language-conditioned meta-learning of robot tool manipulation (ATLA) on ManiSkill3 and Ray.",
+    )
     groups = parser.add_subparsers(dest="group", required=True, metavar="COMMAND")
 
     tools = groups.add_parser("tools", help="the tool library: list, preview, import meshes")
@@ -318,10 +386,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--scale", type=float, default=1.0, help="metres per file unit (0.001 for a file in mm)")
     p.add_argument("--mass", type=float, default=0.3, help="real-world mass in kg (tasks may override)")
     p.add_argument("--split", choices=("train", "test"), default="train")
-    p.add_argument("--keep-orientation", action="store_true", help="use the file's orientation (z up) instead of its most stable resting pose")
+    p.add_argument(
+        "--keep-orientation",
+        action="store_true",
+        help="use the file's orientation (z up) instead of its most stable resting pose",
+    )
     p.add_argument("--describe", action="append", metavar="TEXT", help="a description of the tool (repeatable)")
     p.add_argument("--describe-file", type=Path, help="a text file with one description per line")
-    p.add_argument("--corpus-dir", type=Path, help="user corpus directory (default: $ATLA_MS_CORPUS_DIR or the user data dir)")
+    p.add_argument(
+        "--corpus-dir", type=Path, help="user corpus directory (default: $ATLA_MS_CORPUS_DIR or the user data dir)"
+    )
     p.add_argument("--tools-dir", type=Path, help=tools_dir_help)
     p.set_defaults(handler=_tools_import)
 
@@ -354,11 +428,21 @@ def build_parser() -> argparse.ArgumentParser:
     lang_cmds = language.add_subparsers(dest="command", required=True, metavar="ACTION")
 
     def corpus_options(p, encoder: bool = True):
-        p.add_argument("--corpus-dir", type=Path, help="user corpus directory (default: $ATLA_MS_CORPUS_DIR or the user data dir)")
+        p.add_argument(
+            "--corpus-dir", type=Path, help="user corpus directory (default: $ATLA_MS_CORPUS_DIR or the user data dir)"
+        )
         if encoder:
-            p.add_argument("--encoder", default="minilm", help="minilm (default, offline), minilm-tiny (offline BERT-Tiny stand-in), bert-base, bert-tiny, or a Hugging Face id / local folder")
+            p.add_argument(
+                "--encoder",
+                default="minilm",
+                help="minilm (default, offline), minilm-tiny (offline BERT-Tiny stand-in), bert-base, bert-tiny, or a Hugging Face id / local folder",
+            )
             p.add_argument("--pooling", choices=("mean", "cls"), help="override the encoder's pooling")
-            p.add_argument("--cache-dir", type=Path, help="embedding cache (default: $ATLA_MS_CACHE_DIR/embeddings or the user cache dir)")
+            p.add_argument(
+                "--cache-dir",
+                type=Path,
+                help="embedding cache (default: $ATLA_MS_CACHE_DIR/embeddings or the user cache dir)",
+            )
             p.add_argument("--batch-size", type=int, default=64)
 
     p = lang_cmds.add_parser("embed", help="embed the whole corpus once and cache the table")
@@ -385,7 +469,9 @@ def build_parser() -> argparse.ArgumentParser:
     corpus_options(p, encoder=False)
     p.set_defaults(handler=_language_describe)
 
-    p = groups.add_parser("train", help="meta-train (or train a baseline) on Ray or in-process; --help for every option", add_help=False)
+    p = groups.add_parser(
+        "train", help="meta-train (or train a baseline) on Ray or in-process; --help for every option", add_help=False
+    )
     p.set_defaults(handler=lambda args: _train(["--help"]))
 
     p = groups.add_parser("evaluate", help="adapt runs to the test tools; results.csv, table, curves")
@@ -395,7 +481,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--tools", help="comma-separated tools (default: the test split)")
     p.add_argument("--seeds", type=int, default=1, help="adaptation seeds per run")
     p.add_argument("--out", type=Path, help="report folder (default: RUN_DIR/eval)")
-    p.add_argument("--rollout-workers", type=int, default=2, help="Ray rollout workers (one tool each at a time); 0 adapts in-process")
+    p.add_argument(
+        "--rollout-workers",
+        type=int,
+        default=2,
+        help="Ray rollout workers (one tool each at a time); 0 adapts in-process",
+    )
     p.set_defaults(handler=_evaluate)
 
     p = groups.add_parser("experiment", help="train and evaluate methods x seeds into one report (resumable)")
@@ -412,8 +503,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(handler=_experiment)
 
     p = groups.add_parser("report", help="one table and plot from several experiments' or evaluations' results.csv")
-    p.add_argument("dirs", nargs="+", type=Path, help="folders holding a results.csv (experiment reports, RUN_DIR/eval)")
-    p.add_argument("--out", type=Path, required=True, help="folder for table.md (best), table_final.md, table_first.md, results.csv, curves.png")
+    p.add_argument(
+        "dirs", nargs="+", type=Path, help="folders holding a results.csv (experiment reports, RUN_DIR/eval)"
+    )
+    p.add_argument(
+        "--out",
+        type=Path,
+        required=True,
+        help="folder for table.md (best), table_final.md, table_first.md, results.csv, curves.png",
+    )
     p.add_argument("--title", help="title of the curves plot")
     p.set_defaults(handler=_report)
 
@@ -435,7 +533,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--iterations", type=int, default=10)
     p.set_defaults(handler=_adapt)
 
-    p = groups.add_parser("quickstart", help="the main job: short ATLA meta-training on pushing + adaptation to the test tools")
+    p = groups.add_parser(
+        "quickstart", help="the main job: short ATLA meta-training on pushing + adaptation to the test tools"
+    )
     p.add_argument("--run-dir", default="runs/quickstart")
     p.add_argument("--budget", default="quick", help="tiny, quick (default), small or paper")
     p.add_argument("--tools", help="training tools (default: the train split)")

@@ -36,7 +36,9 @@ def render_device() -> str:
 
 def report() -> tuple[list[tuple[str, str]], bool]:
     rows = [("python", platform.python_version()), ("platform", platform.platform())]
-    rows += [(dist, _version(dist)) for dist in ("torch", "mani-skill", "sapien", "ray", "transformers", "coacd", "trimesh")]
+    rows += [
+        (dist, _version(dist)) for dist in ("torch", "mani-skill", "sapien", "ray", "transformers", "coacd", "trimesh")
+    ]
     rows.append(("cpus", str(os.cpu_count())))
     try:
         rows.append(("vulkan device", render_device()))

@@ -25,7 +25,14 @@ def _episode(spec: ObsSpec, length: int, rng: np.random.Generator) -> Episode:
         obs = {"state": rng.standard_normal((length + 1, spec.state_dim)).astype(np.float32)}
     else:
         obs = {v: rng.integers(0, 255, (length + 1, 128, 128, 3), dtype=np.uint8) for v in spec.views}
-    return Episode(obs, rng.uniform(-1, 1, (length, 4)).astype(np.float32), rng.standard_normal(length).astype(np.float32), np.zeros(length, bool), np.r_[np.zeros(length - 1, bool), True], rng.integers(0, 100, length))
+    return Episode(
+        obs,
+        rng.uniform(-1, 1, (length, 4)).astype(np.float32),
+        rng.standard_normal(length).astype(np.float32),
+        np.zeros(length, bool),
+        np.r_[np.zeros(length - 1, bool), True],
+        rng.integers(0, 100, length),
+    )
 
 
 def _bare_step(sac: SAC, batch) -> None:
@@ -56,7 +63,13 @@ def bench_updates(spec: ObsSpec, label: str, steps: int) -> Figure:
     for _ in range(8):
         buffer.add(_episode(spec, 25, rng))
     staged = sample_mixed(buffer, None, 128, 0.0, rng)
-    tensors = (obs_to_torch(staged.obs), obs_to_torch(staged.next_obs), torch.as_tensor(staged.actions), torch.as_tensor(staged.rewards), sac.language(staged.language))
+    tensors = (
+        obs_to_torch(staged.obs),
+        obs_to_torch(staged.next_obs),
+        torch.as_tensor(staged.actions),
+        torch.as_tensor(staged.rewards),
+        sac.language(staged.language),
+    )
     _bare_step(sac, tensors)
     sac.update(sample_mixed(buffer, None, 128, 0.0, rng))
     bare = ours = 0.0
@@ -104,7 +117,14 @@ def bench_buffer(episodes: int) -> list[Figure]:
     return [
         Figure("rgb buffer insert, transitions/s (vs copy into a flat array)", insert, copy_rate, "trans/s"),
         Figure("rgb buffer sample, transitions/s (vs flat-array indexing)", sample, flat_sample, "trans/s"),
-        Figure("memory per stored rgb transition vs raw image bytes", buffer.nbytes() / len(buffer), raw, "bytes", higher_is_better=False, target=1.1),
+        Figure(
+            "memory per stored rgb transition vs raw image bytes",
+            buffer.nbytes() / len(buffer),
+            raw,
+            "bytes",
+            higher_is_better=False,
+            target=1.1,
+        ),
     ]
 
 

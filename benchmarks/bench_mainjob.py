@@ -19,7 +19,11 @@ def run(quick: bool = False) -> list[Figure]:
     budget = "tiny" if quick else "quick"
     with tempfile.TemporaryDirectory() as tmp:
         start = time.perf_counter()
-        run_experiment(ExperimentConfig(task="push", methods=("atla",), seeds=1, budget=budget, rollout_workers=2), Path(tmp), progress=False)
+        run_experiment(
+            ExperimentConfig(task="push", methods=("atla",), seeds=1, budget=budget, rollout_workers=2),
+            Path(tmp),
+            progress=False,
+        )
         total = time.perf_counter() - start
         run_dir = Path(tmp) / "runs" / "atla-seed0"
         with open(run_dir / "metrics.csv", newline="") as f:

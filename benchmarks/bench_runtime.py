@@ -73,7 +73,15 @@ def distributed(workers: int, iterations: int, base: float) -> list[Figure]:
     from atla_ms.runtime import RayRuntime, RuntimeConfig
 
     runtime = RayRuntime(RuntimeConfig(rollout_workers=workers, num_cpus=2, object_store_mb=256))
-    cfg = TrainConfig(method="sac", iterations=iterations, episodes_per_collect=2 * workers, tools=TOOLS, reptile=ReptileConfig(base_iterations=2), save_buffers=False, checkpoint_every=10**6)
+    cfg = TrainConfig(
+        method="sac",
+        iterations=iterations,
+        episodes_per_collect=2 * workers,
+        tools=TOOLS,
+        reptile=ReptileConfig(base_iterations=2),
+        save_buffers=False,
+        checkpoint_every=10**6,
+    )
     with tempfile.TemporaryDirectory() as tmp:
         trainer = Trainer(cfg, Path(tmp) / "run", runtime=runtime, progress=False)
         trainer.run(iterations=1)  # warm up: workers built, weights fetched
@@ -105,11 +113,37 @@ def distributed(workers: int, iterations: int, base: float) -> list[Figure]:
     ray.shutdown()
     per_worker = moved / collect_s / workers
     return [
-        Figure(f"{workers} worker(s): collection transitions/s per worker vs raw env loop", per_worker, base, "trans/s", target=0.85),
-        Figure(f"{workers} worker(s): end-to-end transitions/s (learning included) vs raw", moved / wall, base, "trans/s"),
-        Figure(f"{workers} worker(s): broadcast per weight version vs one update round", broadcast * 1e3, one_update * 1e3, "ms", higher_is_better=False),
-        Figure(f"{workers} worker(s): learner idle fraction (wall time not updating)", 1 - update_s / wall, 1.0, "fraction", higher_is_better=False),
-        Figure(f"{workers} worker(s): object store in use, late vs early in the run", max(used_late, 1.0), max(used_early, 1.0), "bytes", higher_is_better=False),
+        Figure(
+            f"{workers} worker(s): collection transitions/s per worker vs raw env loop",
+            per_worker,
+            base,
+            "trans/s",
+            target=0.85,
+        ),
+        Figure(
+            f"{workers} worker(s): end-to-end transitions/s (learning included) vs raw", moved / wall, base, "trans/s"
+        ),
+        Figure(
+            f"{workers} worker(s): broadcast per weight version vs one update round",
+            broadcast * 1e3,
+            one_update * 1e3,
+            "ms",
+            higher_is_better=False,
+        ),
+        Figure(
+            f"{workers} worker(s): learner idle fraction (wall time not updating)",
+            1 - update_s / wall,
+            1.0,
+            "fraction",
+            higher_is_better=False,
+        ),
+        Figure(
+            f"{workers} worker(s): object store in use, late vs early in the run",
+            max(used_late, 1.0),
+            max(used_early, 1.0),
+            "bytes",
+            higher_is_better=False,
+        ),
     ]
 
 
@@ -118,7 +152,16 @@ def _training_rate(workers: int, iterations: int, overlap: bool) -> float:
     from atla_ms.runtime import RayRuntime, RuntimeConfig
 
     runtime = RayRuntime(RuntimeConfig(rollout_workers=workers, num_cpus=2, object_store_mb=256))
-    cfg = TrainConfig(method="sac", iterations=iterations, episodes_per_collect=workers, tools=TOOLS, reptile=ReptileConfig(base_iterations=5), save_buffers=False, checkpoint_every=10**6, overlap_collection=overlap)
+    cfg = TrainConfig(
+        method="sac",
+        iterations=iterations,
+        episodes_per_collect=workers,
+        tools=TOOLS,
+        reptile=ReptileConfig(base_iterations=5),
+        save_buffers=False,
+        checkpoint_every=10**6,
+        overlap_collection=overlap,
+    )
     with tempfile.TemporaryDirectory() as tmp:
         trainer = Trainer(cfg, Path(tmp) / "run", runtime=runtime, progress=False)
         trainer.run(iterations=1)
@@ -135,7 +178,11 @@ def _training_rate(workers: int, iterations: int, overlap: bool) -> float:
 def overlap(workers: int, iterations: int) -> list[Figure]:
     sequential = _training_rate(workers, iterations, overlap=False)
     overlapped = _training_rate(workers, iterations, overlap=True)
-    return [Figure(f"{workers} worker(s): sac run transitions/s, overlapped vs sequential", overlapped, sequential, "trans/s")]
+    return [
+        Figure(
+            f"{workers} worker(s): sac run transitions/s, overlapped vs sequential", overlapped, sequential, "trans/s"
+        )
+    ]
 
 
 def adaptation(workers: int, tools: list[str], iterations: int) -> list[Figure]:
@@ -143,7 +190,15 @@ def adaptation(workers: int, tools: list[str], iterations: int) -> list[Figure]:
     from atla_ms.learners.adaptation import adapt, trained_sac_state
     from atla_ms.runtime import RayAdaptation, RuntimeConfig, ray_session
 
-    cfg = TrainConfig(method="atla", iterations=1, episodes_per_collect=2, tools=TOOLS, descriptions_per_tool=8, reptile=ReptileConfig(base_iterations=1), save_buffers=False)
+    cfg = TrainConfig(
+        method="atla",
+        iterations=1,
+        episodes_per_collect=2,
+        tools=TOOLS,
+        descriptions_per_tool=8,
+        reptile=ReptileConfig(base_iterations=1),
+        save_buffers=False,
+    )
     with tempfile.TemporaryDirectory() as tmp:
         trainer = Trainer(cfg, Path(tmp) / "run", progress=False)
         state = trained_sac_state(trainer, trainer.run())
@@ -154,7 +209,9 @@ def adaptation(workers: int, tools: list[str], iterations: int) -> list[Figure]:
         config = RuntimeConfig(rollout_workers=workers, num_cpus=2, object_store_mb=256)
         with ray_session(config):
             ray_adaptation = RayAdaptation(trainer, config)
-            ray_adaptation.run(state, [(tools[0], 0)] * workers, iterations=1)  # warm up: every worker and its learner actor started
+            ray_adaptation.run(
+                state, [(tools[0], 0)] * workers, iterations=1
+            )  # warm up: every worker and its learner actor started
             start = time.perf_counter()
             ray_adaptation.run(state, [(t, 0) for t in tools], iterations=iterations)
             remote = len(tools) / (time.perf_counter() - start)

@@ -29,7 +29,12 @@ def _steps_per_second(env, steps: int) -> float:
 
 
 def _baseline(obs_mode: str, control_mode: str = "pd_joint_delta_pos"):
-    return gym.make("PushCube-v1", obs_mode=obs_mode, control_mode=control_mode, sim_config=dict(sim_freq=SIM_FREQ, control_freq=CONTROL_FREQ))
+    return gym.make(
+        "PushCube-v1",
+        obs_mode=obs_mode,
+        control_mode=control_mode,
+        sim_config=dict(sim_freq=SIM_FREQ, control_freq=CONTROL_FREQ),
+    )
 
 
 def _task(task: str, obs_mode: str):
@@ -47,7 +52,15 @@ def bench_steps(obs_mode: str, steps: int) -> list[Figure]:
         rate = _steps_per_second(env, steps)
         env.close()
         for k, base in rates.items():
-            figures.append(Figure(f"{task} {obs_mode} steps/s vs PushCube-v1 ({k})", rate, base, "steps/s", target=0.8 if obs_mode == "state" else None))
+            figures.append(
+                Figure(
+                    f"{task} {obs_mode} steps/s vs PushCube-v1 ({k})",
+                    rate,
+                    base,
+                    "steps/s",
+                    target=0.8 if obs_mode == "state" else None,
+                )
+            )
     for env in baselines.values():
         env.close()
     return figures
@@ -74,9 +87,20 @@ def bench_rgb_breakdown(task: str = "sweep", steps: int = 10) -> list[Figure]:
         cameras[name] = (time.perf_counter() - start) / steps
     env.close()
     figures = [Figure(f"{task} rgb step: physics share", physics * 1e3, total * 1e3, "ms", higher_is_better=False)]
-    figures += [Figure(f"{task} rgb step: camera '{name}' share", t * 1e3, total * 1e3, "ms", higher_is_better=False) for name, t in cameras.items()]
+    figures += [
+        Figure(f"{task} rgb step: camera '{name}' share", t * 1e3, total * 1e3, "ms", higher_is_better=False)
+        for name, t in cameras.items()
+    ]
     rest = total - physics - sum(cameras.values())
-    figures.append(Figure(f"{task} rgb step: the rest (Python, obs, reward)", max(rest, 0.0) * 1e3, total * 1e3, "ms", higher_is_better=False))
+    figures.append(
+        Figure(
+            f"{task} rgb step: the rest (Python, obs, reward)",
+            max(rest, 0.0) * 1e3,
+            total * 1e3,
+            "ms",
+            higher_is_better=False,
+        )
+    )
     return figures
 
 
@@ -92,11 +116,16 @@ def bench_reset(task: str = "push", repeats: int = 10) -> list[Figure]:
         env.reset(seed=i, options={"tool": "wrench" if i % 2 == 0 else "hammer"})
     switch = (time.perf_counter() - start) / repeats
     env.close()
-    return [Figure(f"{task} reset with a tool change (reconfigure)", switch * 1e3, same * 1e3, "ms", higher_is_better=False)]
+    return [
+        Figure(f"{task} reset with a tool change (reconfigure)", switch * 1e3, same * 1e3, "ms", higher_is_better=False)
+    ]
 
 
 def run(quick: bool = False) -> list[Figure]:
     steps = 100 if quick else 500
-    return bench_steps("state", steps) + bench_steps("rgb", 20 if quick else 60) + bench_rgb_breakdown(steps=5 if quick else 15) + bench_reset(repeats=4 if quick else 10)
-
-
+    return (
+        bench_steps("state", steps)
+        + bench_steps("rgb", 20 if quick else 60)
+        + bench_rgb_breakdown(steps=5 if quick else 15)
+        + bench_reset(repeats=4 if quick else 10)
+    )

@@ -41,7 +41,9 @@ def bench_load(tools) -> list[Figure]:
     for _ in tools:
         scene.remove_entity(_box(scene))
     per_box = (time.perf_counter() - start) / len(tools)
-    return [Figure(f"load one tool ({len(tools)} tools, mean)", per_tool * 1e3, per_box * 1e3, "ms", higher_is_better=False)]
+    return [
+        Figure(f"load one tool ({len(tools)} tools, mean)", per_tool * 1e3, per_box * 1e3, "ms", higher_is_better=False)
+    ]
 
 
 def bench_steps(tools, steps: int = 2000) -> list[Figure]:
@@ -57,7 +59,9 @@ def bench_steps(tools, steps: int = 2000) -> list[Figure]:
     figures = []
     for tool in tools:
         rate = steps_per_second(lambda s: build_tool(s, tool, mass=0.2, pose=sapien.Pose([0, 0, tool.rest_height])))
-        figures.append(Figure(f"physics steps/s with {tool.name} ({tool.num_convex_parts} parts)", rate, box_rate, "steps/s"))
+        figures.append(
+            Figure(f"physics steps/s with {tool.name} ({tool.num_convex_parts} parts)", rate, box_rate, "steps/s")
+        )
     return figures
 
 

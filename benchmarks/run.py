@@ -1,8 +1,8 @@
 """Run the benchmarks and print every figure next to its same-run baseline.
 
-    .venv/bin/python -m benchmarks.run            # all benchmarks
-    .venv/bin/python -m benchmarks.run tools      # one group
-    .venv/bin/python -m benchmarks.run --quick    # smaller sizes
+.venv/bin/python -m benchmarks.run            # all benchmarks
+.venv/bin/python -m benchmarks.run tools      # one group
+.venv/bin/python -m benchmarks.run --quick    # smaller sizes
 """
 
 from __future__ import annotations
@@ -12,7 +12,14 @@ import importlib
 import os
 import platform
 
-GROUPS = {"tools": "benchmarks.bench_tools", "tasks": "benchmarks.bench_tasks", "language": "benchmarks.bench_language", "learners": "benchmarks.bench_learners", "runtime": "benchmarks.bench_runtime", "mainjob": "benchmarks.bench_mainjob"}
+GROUPS = {
+    "tools": "benchmarks.bench_tools",
+    "tasks": "benchmarks.bench_tasks",
+    "language": "benchmarks.bench_language",
+    "learners": "benchmarks.bench_learners",
+    "runtime": "benchmarks.bench_runtime",
+    "mainjob": "benchmarks.bench_mainjob",
+}
 
 
 def main() -> None:

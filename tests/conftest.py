@@ -9,6 +9,8 @@ import pytest
 def ray_local():
     import ray
 
-    ray.init(address="local", num_cpus=2, object_store_memory=200 * 1024 * 1024, include_dashboard=False, log_to_driver=False)
+    ray.init(
+        address="local", num_cpus=2, object_store_memory=200 * 1024 * 1024, include_dashboard=False, log_to_driver=False
+    )
     yield ray
     ray.shutdown()

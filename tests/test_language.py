@@ -85,11 +85,16 @@ def test_no_paragraph_repeats_within_a_tool(corpus):
 def test_description_ids_are_stable(corpus):
     d = corpus.descriptions("hammer")
     assert d[0].id == "hammer/s0+u0" and d[1].id == "hammer/u0+s0"
-    assert d[1].text == f"{corpus.text('hammer').paragraphs['common use'][0]} {corpus.text('hammer').paragraphs['shape'][0]}"
+    assert (
+        d[1].text
+        == f"{corpus.text('hammer').paragraphs['common use'][0]} {corpus.text('hammer').paragraphs['shape'][0]}"
+    )
 
 
 def test_seeded_sampling_is_reproducible(corpus):
-    a = [corpus.sample("axe", np.random.default_rng(3)).id for _ in range(1)] + [corpus.sample("axe", np.random.default_rng(3)).id]
+    a = [corpus.sample("axe", np.random.default_rng(3)).id for _ in range(1)] + [
+        corpus.sample("axe", np.random.default_rng(3)).id
+    ]
     assert a[0] == a[1]
     rng1, rng2 = np.random.default_rng(5), np.random.default_rng(5)
     assert [corpus.sample("axe", rng1).id for _ in range(20)] == [corpus.sample("axe", rng2).id for _ in range(20)]
@@ -115,7 +120,9 @@ def test_tool_without_descriptions_is_a_clear_error(corpus):
 
 
 def test_imported_tool_descriptions_join_the_corpus(tmp_path):
-    add_free_descriptions("my-scoop", ["A scoop has a deep bowl and a short handle.", "It is used to scoop flour."], tmp_path)
+    add_free_descriptions(
+        "my-scoop", ["A scoop has a deep bowl and a short handle.", "It is used to scoop flour."], tmp_path
+    )
     corpus = Corpus.load(user_dir=tmp_path)
     assert [d.id for d in corpus.descriptions("my-scoop")] == ["my-scoop/t0", "my-scoop/t1"]
     assert len(corpus.descriptions("hammer")) == 800
@@ -213,7 +220,13 @@ class _Handler(BaseHTTPRequestHandler):
             self.send_response(503)
             self.end_headers()
             return
-        payload = b"{not json" if self.mode == "malformed" else json.dumps({"choices": [{"message": {"role": "assistant", "content": f"  Answer to: {prompt}\n"}}]}).encode()
+        payload = (
+            b"{not json"
+            if self.mode == "malformed"
+            else json.dumps(
+                {"choices": [{"message": {"role": "assistant", "content": f"  Answer to: {prompt}\n"}}]}
+            ).encode()
+        )
         self.send_response(200)
         self.send_header("Content-Type", "application/json")
         self.send_header("Content-Length", str(len(payload)))
@@ -237,7 +250,32 @@ def llm_server():
 
 def _describe(base_url: str, corpus_dir: Path, *extra: str) -> subprocess.CompletedProcess:
     env = dict(os.environ, ATLA_MS_LLM_API_KEY="sk-secret-123")
-    cmd = [sys.executable, "-m", "atla_ms.cli", "language", "describe", "--tool", "spork", "--name", "a spork", "--n", "2", "--features", "shape,purpose", "--base-url", base_url, "--model", "test-model", "--corpus-dir", str(corpus_dir), "--timeout", "0.5", "--retries", "1", *extra]
+    cmd = [
+        sys.executable,
+        "-m",
+        "atla_ms.cli",
+        "language",
+        "describe",
+        "--tool",
+        "spork",
+        "--name",
+        "a spork",
+        "--n",
+        "2",
+        "--features",
+        "shape,purpose",
+        "--base-url",
+        base_url,
+        "--model",
+        "test-model",
+        "--corpus-dir",
+        str(corpus_dir),
+        "--timeout",
+        "0.5",
+        "--retries",
+        "1",
+        *extra,
+    ]
     return subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=120)
 
 
@@ -246,14 +284,19 @@ def test_generator_success_adds_paragraphs(tmp_path, llm_server):
     result = _describe(url, tmp_path)
     assert result.returncode == 0, result.stderr
     data = json.loads((tmp_path / "spork.json").read_text())
-    assert data["paragraphs"]["shape"] == ["Answer to: Describe the shape of a spork in a detailed and scientific response:"] * 2
+    assert (
+        data["paragraphs"]["shape"]
+        == ["Answer to: Describe the shape of a spork in a detailed and scientific response:"] * 2
+    )
     assert len(data["paragraphs"]["purpose"]) == 2
     assert handler.calls == 4 and set(handler.auth) == {"Bearer sk-secret-123"}
     assert "sk-secret-123" not in result.stdout + result.stderr
     assert len(Corpus.load(user_dir=tmp_path).descriptions("spork")) == 2 * 2 * 2
 
 
-@pytest.mark.parametrize("mode,message", [("500", "HTTP 500"), ("slow", "timed out"), ("malformed", "malformed answer")])
+@pytest.mark.parametrize(
+    "mode,message", [("500", "HTTP 500"), ("slow", "timed out"), ("malformed", "malformed answer")]
+)
 def test_generator_failures_leave_the_corpus_unchanged(tmp_path, llm_server, mode, message):
     url, handler = llm_server
     handler.mode = mode
@@ -285,14 +328,32 @@ def test_stats_and_tsne_commands(tmp_path, corpus):
     for tool in sub.tools():
         write_tool_text(sub.text(tool), corpus_dir)
     env = dict(os.environ, ATLA_MS_ASSETS=str(tmp_path / "no-assets"), ATLA_MS_CACHE_DIR=str(tmp_path / "cache"))
-    stats = subprocess.run([sys.executable, "-m", "atla_ms.cli", "language", "stats", "--corpus-dir", str(corpus_dir)], capture_output=True, text=True, env=env, timeout=120)
+    stats = subprocess.run(
+        [sys.executable, "-m", "atla_ms.cli", "language", "stats", "--corpus-dir", str(corpus_dir)],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+    )
     assert stats.returncode == 0, stats.stderr
     assert "tools: 3" in stats.stdout and "min 16, max 16, total 48" in stats.stdout and "not built yet" in stats.stdout
     out = tmp_path / "tsne.png"
-    tsne = subprocess.run([sys.executable, "-m", "atla_ms.cli", "language", "tsne", "--corpus-dir", str(corpus_dir), "--out", str(out)], capture_output=True, text=True, env=env, timeout=300)
+    tsne = subprocess.run(
+        [sys.executable, "-m", "atla_ms.cli", "language", "tsne", "--corpus-dir", str(corpus_dir), "--out", str(out)],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=300,
+    )
     assert tsne.returncode == 0, tsne.stderr
     assert out.stat().st_size > 20_000
-    again = subprocess.run([sys.executable, "-m", "atla_ms.cli", "language", "embed", "--corpus-dir", str(corpus_dir)], capture_output=True, text=True, env=env, timeout=120)
+    again = subprocess.run(
+        [sys.executable, "-m", "atla_ms.cli", "language", "embed", "--corpus-dir", str(corpus_dir)],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+    )
     assert again.returncode == 0 and again.stdout.startswith("cache hit: 48 descriptions of 3 tools, 384-d")
 
 
@@ -306,6 +367,14 @@ def test_import_with_descriptions(tmp_path, monkeypatch):
     cmd = [sys.executable, "-m", "atla_ms.cli", "tools", "import", str(src), "--name", "flat-bar"]
     empty = subprocess.run([*cmd, "--describe", " "], capture_output=True, text=True, timeout=300)
     assert empty.returncode == 2 and "empty" in empty.stderr and not (tmp_path / "tools" / "flat-bar").exists()
-    ok = subprocess.run([*cmd, "--describe", "A flat bar is a long thin strip of steel.", "--describe", "It is used as a lever."], capture_output=True, text=True, timeout=300)
+    ok = subprocess.run(
+        [*cmd, "--describe", "A flat bar is a long thin strip of steel.", "--describe", "It is used as a lever."],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert ok.returncode == 0, ok.stderr
-    assert [d.text for d in Corpus.load(user_dir=tmp_path / "corpus").descriptions("flat-bar")] == ["A flat bar is a long thin strip of steel.", "It is used as a lever."]
+    assert [d.text for d in Corpus.load(user_dir=tmp_path / "corpus").descriptions("flat-bar")] == [
+        "A flat bar is a long thin strip of steel.",
+        "It is used as a lever.",
+    ]

@@ -63,7 +63,16 @@ def run_point_mass(act, env: PointMass, episodes: int) -> list[Episode]:
             actions.append(a)
             rewards.append(r)
         n = len(actions)
-        out.append(Episode({"state": np.stack(frames)}, np.stack(actions), np.array(rewards, np.float32), np.zeros(n, bool), np.r_[np.zeros(n - 1, bool), True], np.full(n, -1, np.int64)))
+        out.append(
+            Episode(
+                {"state": np.stack(frames)},
+                np.stack(actions),
+                np.array(rewards, np.float32),
+                np.zeros(n, bool),
+                np.r_[np.zeros(n - 1, bool), True],
+                np.full(n, -1, np.int64),
+            )
+        )
     return out
 
 
@@ -79,7 +88,10 @@ def test_sac_learns_a_point_mass_task():
             buffer.add(e)
         for _ in range(40):
             sac.update(sample_mixed(buffer, None, 64, 0.0, rng))
-    learned = [e.episode_return for e in run_point_mass(lambda o: sac.act({"state": o}, -1, deterministic=True), PointMass(1), 20)]
+    learned = [
+        e.episode_return
+        for e in run_point_mass(lambda o: sac.act({"state": o}, -1, deterministic=True), PointMass(1), 20)
+    ]
     assert np.mean(learned) > np.mean(random_returns) + 4.0, (np.mean(learned), np.mean(random_returns))
 
 
@@ -130,20 +142,32 @@ def test_reptile_step_is_exact(optimizer, lr, expected):
     reptile.meta_update()
     for p in params:
         assert torch.allclose(p, torch.full_like(p, expected), atol=1e-6), (optimizer, float(p.flatten()[0]))
-    for target, online in ((reptile.sac.target_critic, reptile.sac.critic), (reptile.sac.target_encoder, reptile.sac.policy.encoder)):
+    for target, online in (
+        (reptile.sac.target_critic, reptile.sac.critic),
+        (reptile.sac.target_encoder, reptile.sac.policy.encoder),
+    ):
         for t, o in zip(target.parameters(), online.parameters()):
             assert torch.equal(t, o), "targets follow the meta parameters"
 
 
 def test_alg1_sequencing_on_a_real_task(tmp_path):
     """One meta iteration, M = 2, B = 3: collection only at m = 1, M x B base updates, M meta steps."""
-    cfg = TrainConfig(method="at", iterations=1, episodes_per_collect=1, tools=TOOLS, reptile=ReptileConfig(meta_updates=2, base_iterations=3), save_buffers=False)
+    cfg = TrainConfig(
+        method="at",
+        iterations=1,
+        episodes_per_collect=1,
+        tools=TOOLS,
+        reptile=ReptileConfig(meta_updates=2, base_iterations=3),
+        save_buffers=False,
+    )
     trainer = Trainer(cfg, tmp_path / "run", progress=False)
     try:
         trainer.run()
         assert trainer.episodes == 3, "episodes collected at m = 1 only"
         assert trainer.learner.reptile.meta_steps == 2
-        assert trainer.learner.sac.updates == 2 * 3 * updates_for(25, 16, 128), "the second pass repeats the update counts"
+        assert trainer.learner.sac.updates == 2 * 3 * updates_for(25, 16, 128), (
+            "the second pass repeats the update counts"
+        )
         assert len(trainer.learner.reptile.meta_buffer) == 3 * 25, "the base episodes joined the meta buffer"
         assert len(trainer.learner.reptile.meta_buffer.episodes) == 3
     finally:
@@ -208,12 +232,18 @@ def test_actor_update_leaves_encoder_and_language_head_alone():
     features, _ = sac.critic_step(batch)
     after_critic = snapshot(encoder), snapshot(language), snapshot(actor)
     assert any(not torch.equal(a, b) for a, b in zip(before[0], after_critic[0])), "critic loss trains the encoder"
-    assert any(not torch.equal(a, b) for a, b in zip(before[1], after_critic[1])), "critic loss trains the language head"
+    assert any(not torch.equal(a, b) for a, b in zip(before[1], after_critic[1])), (
+        "critic loss trains the language head"
+    )
     assert all(torch.equal(a, b) for a, b in zip(before[2], after_critic[2]))
     sac.actor_step(features)
     after_actor = snapshot(encoder), snapshot(language), snapshot(actor)
-    assert all(torch.equal(a, b) for a, b in zip(after_critic[0], after_actor[0])), "actor loss must not touch the encoder"
-    assert all(torch.equal(a, b) for a, b in zip(after_critic[1], after_actor[1])), "actor loss must not touch the language head"
+    assert all(torch.equal(a, b) for a, b in zip(after_critic[0], after_actor[0])), (
+        "actor loss must not touch the encoder"
+    )
+    assert all(torch.equal(a, b) for a, b in zip(after_critic[1], after_actor[1])), (
+        "actor loss must not touch the language head"
+    )
     assert any(not torch.equal(a, b) for a, b in zip(after_critic[2], after_actor[2]))
 
 
@@ -222,18 +252,33 @@ def test_actor_update_leaves_encoder_and_language_head_alone():
 
 @pytest.mark.parametrize("method", list(METHODS))
 def test_method_trains_and_checkpoint_reproduces_actions(tmp_path, method):
-    cfg = TrainConfig(method=method, iterations=1, episodes_per_collect=1, tools=TOOLS, descriptions_per_tool=4, reptile=ReptileConfig(base_iterations=2), save_buffers=False)
+    cfg = TrainConfig(
+        method=method,
+        iterations=1,
+        episodes_per_collect=1,
+        tools=TOOLS,
+        descriptions_per_tool=4,
+        reptile=ReptileConfig(base_iterations=2),
+        save_buffers=False,
+    )
     trainer = Trainer(cfg, tmp_path / method, progress=False)
     try:
         best = trainer.run()
         assert trainer.transitions == 2 * 25, "one meta iteration and its multi-task match collect the same"
         assert (tmp_path / method / "metrics.csv").read_text().count("\n") == 2
         state = load_checkpoint(trainer.run_dir / "checkpoints" / "last.pt", expect=trainer.identity)
-        clone = SAC(trainer.spec, trainer.action_dim, None if trainer.table is None else trainer.table.vectors, trainer.learner.sac.config)
+        clone = SAC(
+            trainer.spec,
+            trainer.action_dim,
+            None if trainer.table is None else trainer.table.vectors,
+            trainer.learner.sac.config,
+        )
         clone.load_state_dict(state["learner"]["sac"])
         obs = {"state": np.random.default_rng(0).standard_normal(trainer.spec.state_dim).astype(np.float32)}
         row = -1 if trainer.table is None else int(trainer.table.rows("hammer")[0])
-        assert np.array_equal(clone.act(obs, row, deterministic=True), trainer.learner.sac.act(obs, row, deterministic=True))
+        assert np.array_equal(
+            clone.act(obs, row, deterministic=True), trainer.learner.sac.act(obs, row, deterministic=True)
+        )
         torch.manual_seed(7)
         a = clone.act(obs, row)
         torch.manual_seed(7)
@@ -242,8 +287,12 @@ def test_method_trains_and_checkpoint_reproduces_actions(tmp_path, method):
         trained = trained_sac_state(trainer, best)
         result = adapt(trainer, trained, "crowbar", iterations=2, keep_state=True)
         assert len(result.returns) == 2 and result.best >= result.final and result.transitions == 2 * 25
-        assert result.sac_state["updates"] == trained["updates"] + 2 * updates_for(25, 16, 128), "the replay ratio's updates per round"
-        assert np.array_equal(before, trainer.learner.sac.policy.flat_weights()), "adaptation leaves the run's own networks alone"
+        assert result.sac_state["updates"] == trained["updates"] + 2 * updates_for(25, 16, 128), (
+            "the replay ratio's updates per round"
+        )
+        assert np.array_equal(before, trainer.learner.sac.policy.flat_weights()), (
+            "adaptation leaves the run's own networks alone"
+        )
     finally:
         trainer.close()
 
@@ -251,14 +300,18 @@ def test_method_trains_and_checkpoint_reproduces_actions(tmp_path, method):
 def test_at_xl_has_more_parameters_than_atla(tmp_path):
     counts = {}
     for method in ("atla", "at-xl"):
-        trainer = Trainer(TrainConfig(method=method, tools=TOOLS, descriptions_per_tool=4), tmp_path / method, progress=False)
+        trainer = Trainer(
+            TrainConfig(method=method, tools=TOOLS, descriptions_per_tool=4), tmp_path / method, progress=False
+        )
         counts[method] = trainer.parameter_counts()["total"]
         trainer.close()
     assert counts["at-xl"] > counts["atla"]
 
 
 def test_resume_continues_exactly(tmp_path):
-    cfg = TrainConfig(method="sac", iterations=2, episodes_per_collect=1, tools=TOOLS, reptile=ReptileConfig(base_iterations=1))
+    cfg = TrainConfig(
+        method="sac", iterations=2, episodes_per_collect=1, tools=TOOLS, reptile=ReptileConfig(base_iterations=1)
+    )
     straight = Trainer(cfg, tmp_path / "straight", progress=False)
     straight.run()
     straight.close()
@@ -284,7 +337,11 @@ def test_embedding_table_of_the_wrong_size_is_refused():
 
 
 def test_checkpoint_of_another_method_or_task_is_refused(tmp_path):
-    trainer = Trainer(TrainConfig(method="sac", iterations=1, tools=TOOLS, reptile=ReptileConfig(base_iterations=1)), tmp_path / "sac", progress=False)
+    trainer = Trainer(
+        TrainConfig(method="sac", iterations=1, tools=TOOLS, reptile=ReptileConfig(base_iterations=1)),
+        tmp_path / "sac",
+        progress=False,
+    )
     trainer.run()
     trainer.close()
     path = tmp_path / "sac" / "checkpoints" / "last.pt"
@@ -312,7 +369,7 @@ def test_nan_in_observations_or_rewards_is_reported_with_its_origin():
     assert len(buffer) == 0
 
 
-FROZEN_HEAP = r'''
+FROZEN_HEAP = r"""
 import gc, json, psutil
 from atla_ms.learners.rollout import make_collection_env
 env = make_collection_env("push", "state", ["hammer", "wrench"])
@@ -323,7 +380,7 @@ for i in range(40):
     env.reset(seed=i, options={"tool": ["hammer", "wrench"][i % 2]})
     rss.append(process.memory_info().rss)
 print(json.dumps({"frozen": frozen, "untracked_scene": len(gc.get_objects()), "growth_mb": (rss[-1] - rss[9]) / 2**20}))
-'''
+"""
 
 
 def test_collection_env_freezes_the_long_lived_heap_without_leaking_scenes():
@@ -337,4 +394,6 @@ def test_collection_env_freezes_the_long_lived_heap_without_leaking_scenes():
     report = json.loads(out.stdout.strip().splitlines()[-1])
     assert report["frozen"] > 100_000, "the warm-up heap is frozen"
     assert report["untracked_scene"] < report["frozen"] / 10, "only the live scene is left for the collector to scan"
-    assert report["growth_mb"] < 20, f"scenes are freed after tool changes ({report['growth_mb']:.1f} MiB growth over 30 changes)"
+    assert report["growth_mb"] < 20, (
+        f"scenes are freed after tool changes ({report['growth_mb']:.1f} MiB growth over 30 changes)"
+    )

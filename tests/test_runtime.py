@@ -26,7 +26,14 @@ REPO = Path(__file__).resolve().parents[1]
 
 def config(method: str = "atla", **kw) -> TrainConfig:
     kw.setdefault("iterations", 2)
-    return TrainConfig(method=method, episodes_per_collect=2, tools=TOOLS, descriptions_per_tool=4, reptile=ReptileConfig(base_iterations=2), **kw)
+    return TrainConfig(
+        method=method,
+        episodes_per_collect=2,
+        tools=TOOLS,
+        descriptions_per_tool=4,
+        reptile=ReptileConfig(base_iterations=2),
+        **kw,
+    )
 
 
 def buffer_arrays(run_dir: Path) -> dict[str, np.ndarray]:
@@ -52,15 +59,33 @@ def test_ray_job_submit_end_to_end(tmp_path):
     ray_tmp = tempfile.mkdtemp(prefix="rj", dir="/tmp")  # short: Ray's socket paths must stay under 107 bytes
     log = Path(ray_tmp) / "head.log"
     head = subprocess.Popen(
-        [ray_bin, "start", "--head", "--block", f"--port={port}", "--node-ip-address=127.0.0.1", "--num-cpus=2", "--include-dashboard=true", "--dashboard-host=127.0.0.1", f"--dashboard-port={dashboard}", f"--temp-dir={ray_tmp}", "--disable-usage-stats"],
-        stdout=open(log, "w"), stderr=subprocess.STDOUT, env=env, start_new_session=True,
+        [
+            ray_bin,
+            "start",
+            "--head",
+            "--block",
+            f"--port={port}",
+            "--node-ip-address=127.0.0.1",
+            "--num-cpus=2",
+            "--include-dashboard=true",
+            "--dashboard-host=127.0.0.1",
+            f"--dashboard-port={dashboard}",
+            f"--temp-dir={ray_tmp}",
+            "--disable-usage-stats",
+        ],
+        stdout=open(log, "w"),
+        stderr=subprocess.STDOUT,
+        env=env,
+        start_new_session=True,
     )
     try:
         import re
 
         deadline = time.time() + 180
         while time.time() < deadline:  # Ray may move the dashboard to another port: read where it went
-            found = re.search(r"view the dashboard at\s*\n.*?127\.0\.0\.1:(\d+)", re.sub(r"\x1b\[[0-9;]*m", "", log.read_text()))
+            found = re.search(
+                r"view the dashboard at\s*\n.*?127\.0\.0\.1:(\d+)", re.sub(r"\x1b\[[0-9;]*m", "", log.read_text())
+            )
             if found:
                 dashboard = int(found.group(1))
                 break
@@ -68,12 +93,28 @@ def test_ray_job_submit_end_to_end(tmp_path):
         env["RAY_API_SERVER_ADDRESS"] = f"http://127.0.0.1:{dashboard}"
         run_dir = tmp_path / "job-run"
         entry = f"{sys.executable} -m atla_ms.cli train --task push --method at --iterations 1 --episodes-per-collect 1 --tools hammer --reptile.base-iterations 1 --rollout-workers 1 --run-dir {run_dir}"
-        command = [ray_bin, "job", "submit", "--submission-id", "atla-ms-test-job", "--working-dir", str(REPO), "--runtime-env-json", json.dumps({"excludes": [".venv", ".git", "runs", "docs", "*.mp4"]}), "--", *entry.split()]
+        command = [
+            ray_bin,
+            "job",
+            "submit",
+            "--submission-id",
+            "atla-ms-test-job",
+            "--working-dir",
+            str(REPO),
+            "--runtime-env-json",
+            json.dumps({"excludes": [".venv", ".git", "runs", "docs", "*.mp4"]}),
+            "--",
+            *entry.split(),
+        ]
         deadline = time.time() + 240
         while True:  # the head's job agent needs a moment after start
             submit = subprocess.run(command, capture_output=True, text=True, timeout=420, env=env)
             output = submit.stdout + submit.stderr
-            if submit.returncode == 0 or time.time() > deadline or not any(m in output for m in ("No available agent", "Connection refused", "Failed to connect")):
+            if (
+                submit.returncode == 0
+                or time.time() > deadline
+                or not any(m in output for m in ("No available agent", "Connection refused", "Failed to connect"))
+            ):
                 break
             time.sleep(3)
         assert submit.returncode == 0, output[-3000:]
@@ -95,7 +136,9 @@ def test_learner_actor_serves_every_public_learner_method():
     from atla_ms.learners.learner import Learner
     from atla_ms.runtime.ray_runtime import RemoteLearner
 
-    public = {n for n, v in vars(Learner).items() if callable(v) and not n.startswith("_")} - {"weights"}  # weights: via publish
+    public = {n for n, v in vars(Learner).items() if callable(v) and not n.startswith("_")} - {
+        "weights"
+    }  # weights: via publish
     assert public <= set(dir(RemoteLearner)), f"add {sorted(public - set(dir(RemoteLearner)))} to FORWARDED"
 
 
@@ -164,7 +207,9 @@ def test_overlapped_collection_uses_weights_one_round_stale_and_matches_in_proce
     remote.close()
     assert runtime.collector.weight_fetches == 2
     a, b = buffer_arrays(tmp_path / "local"), buffer_arrays(tmp_path / "ray")
-    assert a.keys() == b.keys() and all(np.array_equal(a[k], b[k]) for k in a), "the in-process driver overlaps the same way"
+    assert a.keys() == b.keys() and all(np.array_equal(a[k], b[k]) for k in a), (
+        "the in-process driver overlaps the same way"
+    )
     sequential = Trainer(config("sac"), tmp_path / "sequential", progress=False)
     sequential.run()
     sequential.close()
@@ -256,7 +301,9 @@ def test_adaptation_jobs_run_concurrently_on_two_workers(ray_local, tmp_path):
         protocol = protocol_for(iterations=2, episodes=1, tools=["crowbar", "trowel", "spatula"], seeds=1)
         jobs = [(t, 0) for t in protocol.tools]
         try:
-            results = adaptation.run(trained, jobs, protocol.iterations, protocol.episodes_per_iteration, on_done=done.append)
+            results = adaptation.run(
+                trained, jobs, protocol.iterations, protocol.episodes_per_iteration, on_done=done.append
+            )
         finally:
             adaptation.close()
     finally:
@@ -311,7 +358,11 @@ def test_a_worker_that_cannot_start_fails_the_collection_with_its_reason(ray_loc
     trainer = Trainer(config("at"), tmp_path / "run", progress=False)
     runtime = RayRuntime(RuntimeConfig(rollout_workers=1))
     learner = runtime.start_learner(trainer.learner_args(0))
-    broken = ray.remote(RolloutWorker).options(num_cpus=0, max_restarts=-1).remote("nope", "state", TOOLS, trainer.spec.to_dict(), None, trainer.action_dim, 128)
+    broken = (
+        ray.remote(RolloutWorker)
+        .options(num_cpus=0, max_restarts=-1)
+        .remote("nope", "state", TOOLS, trainer.spec.to_dict(), None, trainer.action_dim, 128)
+    )
     try:
         with pytest.raises(RuntimeError, match="kept dying.*unknown task 'nope'"):
             RayCollector([broken], learner, None, retry_wait_s=0.1, max_retries=2).collect("hammer", 1, seed=0)
@@ -322,12 +373,38 @@ def test_a_worker_that_cannot_start_fails_the_collection_with_its_reason(ray_loc
 
 
 def _cli(*args: str, env=None, **kw) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-m", "atla_ms.cli", *args], env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True, **kw)
+    return subprocess.Popen(
+        [sys.executable, "-m", "atla_ms.cli", *args],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        start_new_session=True,
+        **kw,
+    )
 
 
 def test_killed_driver_resumes_from_its_last_checkpoint(tmp_path):
     run_dir = tmp_path / "run"
-    args = ["train", "--task", "push", "--method", "sac", "--iterations", "6", "--episodes-per-collect", "1", "--tools", *TOOLS, "--reptile.base-iterations", "1", "--rollout-workers", "0", "--run-dir", str(run_dir)]
+    args = [
+        "train",
+        "--task",
+        "push",
+        "--method",
+        "sac",
+        "--iterations",
+        "6",
+        "--episodes-per-collect",
+        "1",
+        "--tools",
+        *TOOLS,
+        "--reptile.base-iterations",
+        "1",
+        "--rollout-workers",
+        "0",
+        "--run-dir",
+        str(run_dir),
+    ]
     proc = _cli(*args)
     deadline = time.time() + 240
     while time.time() < deadline:
@@ -345,7 +422,7 @@ def test_killed_driver_resumes_from_its_last_checkpoint(tmp_path):
     assert iterations == [1, 2, 3, 4, 5, 6], "each iteration logged once"
 
 
-MULTINODE = r'''
+MULTINODE = r"""
 import json, sys, ray
 from ray.cluster_utils import Cluster
 from atla_ms.learners import TrainConfig, Trainer
@@ -363,11 +440,13 @@ worker_nodes = {ray.get(w.__ray_call__.remote(lambda self: ray.get_runtime_conte
 learner_node = ray.get(trainer.learner.actor.__ray_call__.remote(lambda self: ray.get_runtime_context().get_node_id()))
 print(json.dumps({"transitions": trainer.transitions, "workers_on_head": head in worker_nodes, "learner_on_head": learner_node == head, "worker_nodes": len(worker_nodes)}))
 trainer.close(); ray.shutdown(); cluster.shutdown()
-'''
+"""
 
 
 def test_multi_node_placement_by_custom_resources(tmp_path):
-    result = subprocess.run([sys.executable, "-c", MULTINODE, str(tmp_path / "run")], capture_output=True, text=True, timeout=300)
+    result = subprocess.run(
+        [sys.executable, "-c", MULTINODE, str(tmp_path / "run")], capture_output=True, text=True, timeout=300
+    )
     assert result.returncode == 0, result.stderr[-3000:]
     report = json.loads(result.stdout.strip().splitlines()[-1])
     assert report == {"transitions": 50, "workers_on_head": False, "learner_on_head": True, "worker_nodes": 1}

@@ -17,16 +17,50 @@ from atla_ms.tools.library import builtin_tools_dir
 from atla_ms.tools.loader import build_tool
 
 PAPER_TOOLS = {
-    "axe", "chisel", "crowbar", "shovel", "hacksaw", "paintroller", "tweezer", "whisk", "needlenose",
-    "plier", "gooseneck", "plier-open", "mallet", "hammer", "banana", "fork", "spoon", "knife",
-    "spatula", "scissors", "wrench", "screwdriver", "clamp", "wok", "pickaxe", "faucet", "dustpan",
-    "trowel", "ladle", "tongs", "gavel", "squeegee", "powerdrill", "wineglass", "shoehorn", "horseshoe",
+    "axe",
+    "chisel",
+    "crowbar",
+    "shovel",
+    "hacksaw",
+    "paintroller",
+    "tweezer",
+    "whisk",
+    "needlenose",
+    "plier",
+    "gooseneck",
+    "plier-open",
+    "mallet",
+    "hammer",
+    "banana",
+    "fork",
+    "spoon",
+    "knife",
+    "spatula",
+    "scissors",
+    "wrench",
+    "screwdriver",
+    "clamp",
+    "wok",
+    "pickaxe",
+    "faucet",
+    "dustpan",
+    "trowel",
+    "ladle",
+    "tongs",
+    "gavel",
+    "squeegee",
+    "powerdrill",
+    "wineglass",
+    "shoehorn",
+    "horseshoe",
 }
 PAPER_TEST = {"crowbar", "paintroller", "plier", "hammer", "spoon", "scissors", "faucet", "trowel", "wineglass"}
 
 
 def atla_ms_cli(*args: str, env: dict | None = None) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "atla_ms.cli", *args], capture_output=True, text=True, env=env, timeout=600)
+    return subprocess.run(
+        [sys.executable, "-m", "atla_ms.cli", *args], capture_output=True, text=True, env=env, timeout=600
+    )
 
 
 def test_library_has_the_papers_36_tools_and_split():
@@ -109,7 +143,9 @@ def tools_dir(tmp_path, monkeypatch):
 def test_import_round_trip(tmp_path, tools_dir):
     src = tmp_path / "mallet_mm.stl"
     _user_mesh().export(src)
-    result = atla_ms_cli("tools", "import", str(src), "--name", "my-mallet", "--scale", "0.001", "--mass", "0.4", "--split", "test")
+    result = atla_ms_cli(
+        "tools", "import", str(src), "--name", "my-mallet", "--scale", "0.001", "--mass", "0.4", "--split", "test"
+    )
     assert result.returncode == 0, result.stderr
     tool = get_tool("my-mallet")
     assert tool.source == "imported" and tool.split == "test" and tool.mass == 0.4
@@ -149,10 +185,24 @@ BAD_INPUTS = {
     "not-a-mesh": (lambda d: _write(d / "notes.txt", "this is not a mesh\n"), "not a mesh file"),
     "garbage": (lambda d: _write(d / "noise.stl", "this is not a mesh\n" * 20), "no triangles"),
     "empty": (lambda d: _write(d / "empty.obj", "# nothing\nv 0 0 0\nv 1 0 0\n"), "no triangles"),
-    "nan": (lambda d: _write(d / "nan.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 3 4\nf 1 4 2\nf 2 4 3\n"), "NaN"),
-    "flat": (lambda d: _write(d / "flat.obj", "v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nv 0.1 0.1 0\nf 1 2 3\nf 2 4 3\nf 3 2 1\nf 3 4 2\n"), "flat"),
-    "too-large": (lambda d: _export(trimesh.creation.box(extents=[2.5, 0.1, 0.1]), d / "big.ply"), "outside 0.01-1.0 m"),
-    "too-small": (lambda d: _export(trimesh.creation.box(extents=[0.004, 0.002, 0.002]), d / "tiny.ply"), "outside 0.01-1.0 m"),
+    "nan": (
+        lambda d: _write(d / "nan.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 3 4\nf 1 4 2\nf 2 4 3\n"),
+        "NaN",
+    ),
+    "flat": (
+        lambda d: _write(
+            d / "flat.obj", "v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nv 0.1 0.1 0\nf 1 2 3\nf 2 4 3\nf 3 2 1\nf 3 4 2\n"
+        ),
+        "flat",
+    ),
+    "too-large": (
+        lambda d: _export(trimesh.creation.box(extents=[2.5, 0.1, 0.1]), d / "big.ply"),
+        "outside 0.01-1.0 m",
+    ),
+    "too-small": (
+        lambda d: _export(trimesh.creation.box(extents=[0.004, 0.002, 0.002]), d / "tiny.ply"),
+        "outside 0.01-1.0 m",
+    ),
     "open": (lambda d: _open_sphere(d / "open.stl"), "not watertight"),
 }
 

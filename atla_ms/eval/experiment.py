@@ -68,11 +68,22 @@ def _train_config(exp: ExperimentConfig, method: str, seed: int):
         raise ConfigError(f"unknown ablation {exp.ablation!r}: choose one of {', '.join(ABLATIONS)}")
     b = BUDGETS[exp.budget]
     reptile = ReptileConfig(base_iterations=b["base_iterations"], use_meta_buffer=exp.ablation != "no-meta-buffer")
-    edits = {"crowbar-single-sentence": ["replace:crowbar:A crowbar is a long and thin bar."], "trowel-no-handle": ["remove:trowel:handle"]}.get(exp.ablation or "", [])
+    edits = {
+        "crowbar-single-sentence": ["replace:crowbar:A crowbar is a long and thin bar."],
+        "trowel-no-handle": ["remove:trowel:handle"],
+    }.get(exp.ablation or "", [])
     return TrainConfig(
-        task=exp.task, method=method, obs=exp.obs, iterations=b["iterations"], episodes_per_collect=b["episodes_per_collect"], seed=seed,
-        tools=list(exp.tools) if exp.tools else None, reptile=reptile, language="random" if exp.ablation == "random-language" else "text",
-        corpus_edits=edits, **exp.extra,
+        task=exp.task,
+        method=method,
+        obs=exp.obs,
+        iterations=b["iterations"],
+        episodes_per_collect=b["episodes_per_collect"],
+        seed=seed,
+        tools=list(exp.tools) if exp.tools else None,
+        reptile=reptile,
+        language="random" if exp.ablation == "random-language" else "text",
+        corpus_edits=edits,
+        **exp.extra,
     )
 
 
@@ -97,9 +108,9 @@ def _add_time(run_dir: Path, key: str, seconds: float, replace: bool = False) ->
 
 
 def train_run(config, run_dir: Path, rollout_workers: int, progress: bool = True) -> None:
-    from atla_ms.learners.trainer import Trainer
-
     from contextlib import nullcontext
+
+    from atla_ms.learners.trainer import Trainer
 
     runtime, session = None, nullcontext()
     if rollout_workers > 0:
@@ -129,7 +140,12 @@ def run_experiment(exp: ExperimentConfig, report_dir: str | Path, progress: bool
         from atla_ms.learners.methods import ConfigError
 
         raise ConfigError(f"eval seeds must be 1 or more, not {exp.eval_seeds}")
-    protocol = AdaptationProtocol(iterations=b["adapt_iterations"], episodes_per_iteration=b["adapt_episodes"], tools=tuple(exp.test_tools) if exp.test_tools else None, eval_seeds=tuple(range(exp.eval_seeds)))
+    protocol = AdaptationProtocol(
+        iterations=b["adapt_iterations"],
+        episodes_per_iteration=b["adapt_episodes"],
+        tools=tuple(exp.test_tools) if exp.test_tools else None,
+        eval_seeds=tuple(range(exp.eval_seeds)),
+    )
     started = time.perf_counter()
     curves: list[Curve] = []
     run_dirs = []
@@ -158,7 +174,14 @@ def run_experiment(exp: ExperimentConfig, report_dir: str | Path, progress: bool
     return write_report(report_dir, exp, curves, run_dirs, protocol, time.perf_counter() - started)
 
 
-def write_report(report_dir: Path, exp: ExperimentConfig, curves: list[Curve], run_dirs: list[Path], protocol: AdaptationProtocol, session_s: float) -> dict[str, Path]:
+def write_report(
+    report_dir: Path,
+    exp: ExperimentConfig,
+    curves: list[Curve],
+    run_dirs: list[Path],
+    protocol: AdaptationProtocol,
+    session_s: float,
+) -> dict[str, Path]:
     paths = {
         "results": write_results_csv(report_dir / "results.csv", curves),
         "curves": plot_curves(report_dir / "curves.png", curves, f"{exp.task}: adaptation to test tools"),
@@ -168,7 +191,9 @@ def write_report(report_dir: Path, exp: ExperimentConfig, curves: list[Curve], r
     (report_dir / "table.md").write_text(best)
     paths["table"] = report_dir / "table.md"
     timing = {d.name: json.loads((d / "timing.json").read_text()) for d in run_dirs if (d / "timing.json").exists()}
-    params = {d.name: json.loads((d / "parameters.json").read_text()) for d in run_dirs if (d / "parameters.json").exists()}
+    params = {
+        d.name: json.loads((d / "parameters.json").read_text()) for d in run_dirs if (d / "parameters.json").exists()
+    }
     b = BUDGETS[exp.budget]
     episodes = b["iterations"] * b["base_iterations"] * b["episodes_per_collect"]
     total = sum(t.get("train_s", 0) + t.get("eval_s", 0) for t in timing.values())

@@ -37,7 +37,12 @@ class AdaptationProtocol:
 
 
 def protocol_for(iterations: int, episodes: int | None, tools: list[str] | None, seeds: int) -> AdaptationProtocol:
-    return AdaptationProtocol(iterations=iterations, episodes_per_iteration=episodes, tools=tuple(tools) if tools else None, eval_seeds=tuple(range(seeds)))
+    return AdaptationProtocol(
+        iterations=iterations,
+        episodes_per_iteration=episodes,
+        tools=tuple(tools) if tools else None,
+        eval_seeds=tuple(range(seeds)),
+    )
 
 
 @dataclass
@@ -57,12 +62,19 @@ def _open_run(run_dir: Path):
         raise EvaluationError(f"run directory {run_dir} does not exist")
     config_path, best = run_dir / "config.json", run_dir / "checkpoints" / "best.pt"
     if not config_path.is_file() or not best.is_file():
-        raise EvaluationError(f"{run_dir} has no {'config.json' if not config_path.is_file() else 'checkpoints/best.pt'}: train it first ('atla-ms train --run-dir {run_dir}')")
+        raise EvaluationError(
+            f"{run_dir} has no {'config.json' if not config_path.is_file() else 'checkpoints/best.pt'}: train it first ('atla-ms train --run-dir {run_dir}')"
+        )
     config = TrainConfig.from_dict(json.loads(config_path.read_text()))
     return Trainer(config, run_dir, progress=False, read_only=True), best
 
 
-def evaluate_run(run_dir: str | Path, protocol: AdaptationProtocol = AdaptationProtocol(), progress: bool = True, rollout_workers: int = 0) -> list[Curve]:
+def evaluate_run(
+    run_dir: str | Path,
+    protocol: AdaptationProtocol = AdaptationProtocol(),
+    progress: bool = True,
+    rollout_workers: int = 0,
+) -> list[Curve]:
     """Adaptation curves of one run, one per (tool, evaluation seed), in that order.
     ``rollout_workers`` > 0 adapts on Ray with that many workers; 0 in this process."""
     from tqdm import tqdm
@@ -86,7 +98,9 @@ def evaluate_run(run_dir: str | Path, protocol: AdaptationProtocol = AdaptationP
         else:
             results = []
             for tool, seed in jobs:
-                results.append(adapt(trainer, sac_state, tool, protocol.iterations, protocol.episodes_per_iteration, seed))
+                results.append(
+                    adapt(trainer, sac_state, tool, protocol.iterations, protocol.episodes_per_iteration, seed)
+                )
                 bar.update(1)
     finally:
         bar.close()
@@ -94,7 +108,9 @@ def evaluate_run(run_dir: str | Path, protocol: AdaptationProtocol = AdaptationP
     return [Curve(trainer.method.name, trainer.config.seed, r.seed, r.tool, r.returns, r.successes) for r in results]
 
 
-def _adapt_on_ray(trainer, sac_state: dict, jobs: list[tuple[str, int]], protocol: AdaptationProtocol, rollout_workers: int, bar) -> list:
+def _adapt_on_ray(
+    trainer, sac_state: dict, jobs: list[tuple[str, int]], protocol: AdaptationProtocol, rollout_workers: int, bar
+) -> list:
     from atla_ms.runtime.ray_adaptation import RayAdaptation
     from atla_ms.runtime.ray_runtime import RuntimeConfig, ray_session
 
@@ -102,7 +118,13 @@ def _adapt_on_ray(trainer, sac_state: dict, jobs: list[tuple[str, int]], protoco
     with ray_session(config):
         adaptation = RayAdaptation(trainer, config)
         try:
-            return adaptation.run(sac_state, jobs, protocol.iterations, protocol.episodes_per_iteration, on_done=lambda r: (bar.update(1), bar.set_postfix(tool=r.tool, best=f"{r.best:.2f}")))
+            return adaptation.run(
+                sac_state,
+                jobs,
+                protocol.iterations,
+                protocol.episodes_per_iteration,
+                on_done=lambda r: (bar.update(1), bar.set_postfix(tool=r.tool, best=f"{r.best:.2f}")),
+            )
         finally:
             adaptation.close()
 

@@ -18,7 +18,17 @@ def write_results_csv(path: Path, curves: list[Curve]) -> Path:
         writer.writerow(["method", "train_seed", "eval_seed", "tool", "iteration", "return", "success"])
         for c in curves:
             for i, r in enumerate(c.returns):
-                writer.writerow([c.method, c.train_seed, c.eval_seed, c.tool, i + 1, f"{r:.4f}", f"{c.successes[i]:.3f}" if c.successes else ""])
+                writer.writerow(
+                    [
+                        c.method,
+                        c.train_seed,
+                        c.eval_seed,
+                        c.tool,
+                        i + 1,
+                        f"{r:.4f}",
+                        f"{c.successes[i]:.3f}" if c.successes else "",
+                    ]
+                )
     return path
 
 
@@ -51,7 +61,10 @@ def markdown_table(curves: list[Curve], metric: str = "best") -> str:
     stats = summarize(curves)
     methods = list(dict.fromkeys(c.method for c in curves))
     tools = list(dict.fromkeys(c.tool for c in curves))
-    columns = {t: {m: (stats[(m, t)][f"{metric}_mean"], stats[(m, t)][f"{metric}_std"]) for m in methods if (m, t) in stats} for t in tools}
+    columns = {
+        t: {m: (stats[(m, t)][f"{metric}_mean"], stats[(m, t)][f"{metric}_std"]) for m in methods if (m, t) in stats}
+        for t in tools
+    }
     columns["mean"] = {m: _mean_over_tools(curves, m, metric) for m in methods}
     best = {name: max(mean for mean, _ in column.values()) for name, column in columns.items()}
     lines = ["| Method | " + " | ".join(columns) + " |", "|---|" + "---|" * len(columns)]
@@ -94,7 +107,7 @@ def plot_curves(path: Path, curves: list[Curve], title: str = "") -> Path:
             ax.fill_between(x, mean - std, mean + std, color=colors(k), alpha=0.2)
         ax.set_title(tool, fontsize=10)
         ax.grid(alpha=0.3)
-    for ax in axes.flat[len(tools):]:
+    for ax in axes.flat[len(tools) :]:
         ax.set_visible(False)
     for ax in axes[-1]:
         ax.set_xlabel("adaptation iteration")
@@ -123,7 +136,11 @@ def plot_training(path: Path, run_dirs: list[Path]) -> Path:
         with open(run_dir / "metrics.csv", newline="") as f:
             rows = list(csv.DictReader(f))
         if rows:
-            ax.plot([int(r["transitions"]) for r in rows], [float(r["train/running_return"]) for r in rows], label=run_dir.name)
+            ax.plot(
+                [int(r["transitions"]) for r in rows],
+                [float(r["train/running_return"]) for r in rows],
+                label=run_dir.name,
+            )
     ax.set_xlabel("environment transitions")
     ax.set_ylabel("running-average return")
     ax.grid(alpha=0.3)
@@ -144,11 +161,15 @@ def combine_reports(dirs: list[Path], out: Path, title: str = "") -> dict[str, P
     for directory in dirs:
         path = Path(directory) / "results.csv"
         if not path.is_file():
-            raise EvaluationError(f"{directory} has no results.csv: run 'atla-ms experiment' or 'atla-ms evaluate' there first")
+            raise EvaluationError(
+                f"{directory} has no results.csv: run 'atla-ms experiment' or 'atla-ms evaluate' there first"
+            )
         for c in read_results_csv(path):
             key = (c.method, c.train_seed, c.eval_seed, c.tool)
             if key in seen:
-                raise EvaluationError(f"{seen[key]} and {directory} both hold {c.method} (train seed {c.train_seed}, eval seed {c.eval_seed}) on {c.tool}: give each result once")
+                raise EvaluationError(
+                    f"{seen[key]} and {directory} both hold {c.method} (train seed {c.train_seed}, eval seed {c.eval_seed}) on {c.tool}: give each result once"
+                )
             seen[key] = Path(directory)
             curves.append(c)
     out.mkdir(parents=True, exist_ok=True)

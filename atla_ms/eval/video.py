@@ -17,7 +17,12 @@ def record_policy(trainer, sac, tool: str, path: Path, seed: int = 0) -> tuple[P
     from atla_ms.tasks import TASKS
     from atla_ms.tasks.demo import _frame, _write_video
 
-    env = gym.make(f"atla_ms.tasks:{TASKS[trainer.config.task][0]}", obs_mode=trainer.config.obs, tools=[tool], render_mode="rgb_array")
+    env = gym.make(
+        f"atla_ms.tasks:{TASKS[trainer.config.task][0]}",
+        obs_mode=trainer.config.obs,
+        tools=[tool],
+        render_mode="rgb_array",
+    )
     try:
         obs, _ = env.reset(seed=seed)
         rows = None if trainer.table is None else trainer.table.rows(tool)
@@ -36,7 +41,9 @@ def record_policy(trainer, sac, tool: str, path: Path, seed: int = 0) -> tuple[P
     return Path(path), total
 
 
-def video(run_dir: Path, tool: str, out: Path, adapted: bool = False, iterations: int = 10, seed: int = 0) -> tuple[Path, float]:
+def video(
+    run_dir: Path, tool: str, out: Path, adapted: bool = False, iterations: int = 10, seed: int = 0
+) -> tuple[Path, float]:
     from atla_ms.learners.adaptation import adapt, sac_from_state, trained_sac_state
     from atla_ms.tools import get_tool
 
@@ -63,7 +70,17 @@ class UserToolResult:
     after_return: float
 
 
-def adapt_user_tool(run_dir: Path, mesh: Path, descriptions: list[str], name: str | None = None, scale: float = 1.0, mass: float = 0.3, iterations: int = 10, seed: int = 0, out: Path | None = None) -> UserToolResult:
+def adapt_user_tool(
+    run_dir: Path,
+    mesh: Path,
+    descriptions: list[str],
+    name: str | None = None,
+    scale: float = 1.0,
+    mass: float = 0.3,
+    iterations: int = 10,
+    seed: int = 0,
+    out: Path | None = None,
+) -> UserToolResult:
     """Import ``mesh`` as a tool with its descriptions, embed them, adapt the meta-trained
     policy to it, and save the adapted checkpoint, its reward curve and before/after videos."""
     from atla_ms.eval.report import plot_curves
@@ -89,10 +106,17 @@ def adapt_user_tool(run_dir: Path, mesh: Path, descriptions: list[str], name: st
         out = Path(out or Path(run_dir) / "adapted" / tool.name)
         out.mkdir(parents=True, exist_ok=True)
         trained = trained_sac_state(trainer, best)
-        before, before_return = record_policy(trainer, sac_from_state(trainer, trained), tool.name, out / "before.mp4", seed=seed)
+        before, before_return = record_policy(
+            trainer, sac_from_state(trainer, trained), tool.name, out / "before.mp4", seed=seed
+        )
         result = adapt(trainer, trained, tool.name, iterations=iterations, seed=seed, keep_state=True)
-        checkpoint = save_checkpoint(out / "adapted.pt", {"identity": trainer.identity, "tool": tool.name, "sac": result.sac_state, "returns": result.returns})
-        after, after_return = record_policy(trainer, sac_from_state(trainer, result.sac_state), tool.name, out / "after.mp4", seed=seed)
+        checkpoint = save_checkpoint(
+            out / "adapted.pt",
+            {"identity": trainer.identity, "tool": tool.name, "sac": result.sac_state, "returns": result.returns},
+        )
+        after, after_return = record_policy(
+            trainer, sac_from_state(trainer, result.sac_state), tool.name, out / "after.mp4", seed=seed
+        )
         curve = Curve(trainer.method.name, trainer.config.seed, seed, tool.name, result.returns, result.successes)
         plot = plot_curves(out / "curve.png", [curve], f"adapting to {tool.name}")
         return UserToolResult(tool.name, curve, checkpoint, plot, before, after, before_return, after_return)

@@ -14,9 +14,6 @@ paragraph 7; ``hammer/t0`` is the first free-form description.
 
 from __future__ import annotations
 
-from atla_ms.errors import UserFacingError
-from atla_ms.paths import user_path
-
 import hashlib
 import json
 import os
@@ -27,7 +24,9 @@ from pathlib import Path
 
 import numpy as np
 
+from atla_ms.errors import UserFacingError
 from atla_ms.language.authored import FEATURES
+from atla_ms.paths import user_path
 
 SHAPE_FEATURES = ("shape", "geometry")
 USE_FEATURES = ("common use", "purpose")
@@ -78,7 +77,12 @@ class ToolText:
         return out
 
     def to_json(self) -> dict:
-        return {"tool": self.tool, "name": self.name, "paragraphs": {f: list(p) for f, p in self.paragraphs.items()}, "descriptions": list(self.free)}
+        return {
+            "tool": self.tool,
+            "name": self.name,
+            "paragraphs": {f: list(p) for f, p in self.paragraphs.items()},
+            "descriptions": list(self.free),
+        }
 
     @classmethod
     def from_json(cls, data: dict, path: Path) -> ToolText:
@@ -86,8 +90,15 @@ class ToolText:
             paragraphs = {f: tuple(str(p) for p in data.get("paragraphs", {}).get(f, ())) for f in FEATURES}
             unknown = set(data.get("paragraphs", {})) - set(FEATURES)
             if unknown:
-                raise LanguageError(f"{path}: unknown feature(s) {', '.join(sorted(unknown))}; use {', '.join(FEATURES)}")
-            return cls(str(data["tool"]), str(data.get("name", data["tool"])), {f: p for f, p in paragraphs.items() if p}, tuple(str(t) for t in data.get("descriptions", ())))
+                raise LanguageError(
+                    f"{path}: unknown feature(s) {', '.join(sorted(unknown))}; use {', '.join(FEATURES)}"
+                )
+            return cls(
+                str(data["tool"]),
+                str(data.get("name", data["tool"])),
+                {f: p for f, p in paragraphs.items() if p},
+                tuple(str(t) for t in data.get("descriptions", ())),
+            )
         except (KeyError, TypeError, AttributeError) as exc:
             raise LanguageError(f"{path} is not a corpus file ({exc}); fix or delete it") from exc
 
@@ -185,7 +196,11 @@ class Corpus:
             s = re.sub(r"\s+([,.;:])", r"\1", re.sub(r"\s{2,}", " ", s))
             return s.strip()
 
-        edited = replace(text, paragraphs={f: tuple(strip(p) for p in ps) for f, ps in text.paragraphs.items()}, free=tuple(strip(t) for t in text.free))
+        edited = replace(
+            text,
+            paragraphs={f: tuple(strip(p) for p in ps) for f, ps in text.paragraphs.items()},
+            free=tuple(strip(t) for t in text.free),
+        )
         selected = self._selected_except(tool)
         if tool in self._fixed:
             selected[tool] = [Description(d.id, d.tool, strip(d.text)) for d in self._cache[tool]]
@@ -249,4 +264,9 @@ def build_builtin_corpus(directory: Path | None = None) -> list[Path]:
     from atla_ms.language.compose import compose_paragraphs
 
     directory = directory or builtin_corpus_dir()
-    return [write_tool_text(ToolText(tool, FACTS[tool][0], {f: tuple(p) for f, p in compose_paragraphs(tool).items()}), directory) for tool in sorted(FACTS)]
+    return [
+        write_tool_text(
+            ToolText(tool, FACTS[tool][0], {f: tuple(p) for f, p in compose_paragraphs(tool).items()}), directory
+        )
+        for tool in sorted(FACTS)
+    ]

@@ -45,12 +45,16 @@ class EndpointConfig:
     temperature: float = 0.9
 
     @classmethod
-    def from_env(cls, base_url: str | None = None, model: str | None = None, api_key: str | None = None, **kwargs) -> EndpointConfig:
+    def from_env(
+        cls, base_url: str | None = None, model: str | None = None, api_key: str | None = None, **kwargs
+    ) -> EndpointConfig:
         base_url = base_url or os.environ.get("ATLA_MS_LLM_BASE_URL") or os.environ.get("OPENAI_BASE_URL")
         model = model or os.environ.get("ATLA_MS_LLM_MODEL")
         api_key = api_key or os.environ.get("ATLA_MS_LLM_API_KEY") or os.environ.get("OPENAI_API_KEY")
         if not base_url:
-            raise GeneratorError("no endpoint: pass --base-url or set ATLA_MS_LLM_BASE_URL (an OpenAI-compatible API, e.g. http://127.0.0.1:8000/v1)")
+            raise GeneratorError(
+                "no endpoint: pass --base-url or set ATLA_MS_LLM_BASE_URL (an OpenAI-compatible API, e.g. http://127.0.0.1:8000/v1)"
+            )
         if not model:
             raise GeneratorError("no model: pass --model or set ATLA_MS_LLM_MODEL")
         return cls(base_url.rstrip("/"), model, api_key, **kwargs)
@@ -62,7 +66,9 @@ def _clean(answer: str) -> str:
 
 def ask(config: EndpointConfig, prompt: str) -> str:
     """One chat completion; retries time-outs, connection errors, 429 and 5xx with back-off."""
-    body = json.dumps({"model": config.model, "messages": [{"role": "user", "content": prompt}], "temperature": config.temperature}).encode()
+    body = json.dumps(
+        {"model": config.model, "messages": [{"role": "user", "content": prompt}], "temperature": config.temperature}
+    ).encode()
     headers = {"Content-Type": "application/json"}
     if config.api_key:
         headers["Authorization"] = f"Bearer {config.api_key}"
@@ -87,14 +93,18 @@ def ask(config: EndpointConfig, prompt: str) -> str:
         try:
             content = json.loads(raw)["choices"][0]["message"]["content"]
         except (json.JSONDecodeError, KeyError, IndexError, TypeError):
-            raise GeneratorError(f"malformed answer from {url}: expected chat-completions JSON with choices[0].message.content") from None
+            raise GeneratorError(
+                f"malformed answer from {url}: expected chat-completions JSON with choices[0].message.content"
+            ) from None
         if not isinstance(content, str) or not _clean(content):
             raise GeneratorError(f"empty answer from {url}")
         return _clean(content)
     raise GeneratorError(f"{last}, after {config.retries + 1} attempts")
 
 
-def generate_paragraphs(config: EndpointConfig, name: str, features: list[str], n: int, progress: bool = True) -> dict[str, list[str]]:
+def generate_paragraphs(
+    config: EndpointConfig, name: str, features: list[str], n: int, progress: bool = True
+) -> dict[str, list[str]]:
     """``n`` answers per feature for the tool called ``name`` ("a hammer")."""
     from tqdm import tqdm
 

@@ -49,7 +49,9 @@ class EmbeddingTable:
     def rows(self, tool: str) -> np.ndarray:
         """Row indices of ``tool``'s descriptions."""
         if tool not in self._rows:
-            raise LanguageError(f"tool {tool!r} has no descriptions in the embedding table; add descriptions, then run 'atla-ms language embed'")
+            raise LanguageError(
+                f"tool {tool!r} has no descriptions in the embedding table; add descriptions, then run 'atla-ms language embed'"
+            )
         return self._rows[tool]
 
     def row_of(self, description_id: str) -> int:
@@ -77,7 +79,9 @@ class EmbeddingTable:
         index = json.loads((directory / INDEX_FILE).read_text())
         vectors = np.load(directory / VECTORS_FILE)
         if vectors.shape[0] != len(index["ids"]):
-            raise LanguageError(f"embedding cache {directory} is inconsistent; delete it and run 'atla-ms language embed'")
+            raise LanguageError(
+                f"embedding cache {directory} is inconsistent; delete it and run 'atla-ms language embed'"
+            )
         return cls(vectors, index["ids"], index["tools"], index["encoder"], index["corpus"])
 
 
@@ -85,13 +89,17 @@ def cache_path(corpus: Corpus, encoder_key: str, cache_dir: Path | None = None) 
     return (cache_dir or default_cache_dir()) / f"{encoder_key}-{corpus.digest()}"
 
 
-def embed_corpus(corpus: Corpus, encoder, cache_dir: Path | None = None, progress: bool = True, batch_size: int = 64) -> EmbeddingTable:
+def embed_corpus(
+    corpus: Corpus, encoder, cache_dir: Path | None = None, progress: bool = True, batch_size: int = 64
+) -> EmbeddingTable:
     """The table for ``corpus`` under ``encoder``: from the cache, or computed and cached."""
     path = cache_path(corpus, encoder.key, cache_dir)
     if (path / INDEX_FILE).is_file():
         return EmbeddingTable.load(path)
     descriptions = corpus.all_descriptions()
     vectors = encoder.encode([d.text for d in descriptions], batch_size=batch_size, progress=progress)
-    table = EmbeddingTable(vectors, [d.id for d in descriptions], [d.tool for d in descriptions], encoder.key, corpus.digest())
+    table = EmbeddingTable(
+        vectors, [d.id for d in descriptions], [d.tool for d in descriptions], encoder.key, corpus.digest()
+    )
     table.save(path)
     return table

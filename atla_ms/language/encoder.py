@@ -120,7 +120,13 @@ class TextEncoder:
         starts = range(0, len(texts), batch_size)
         with torch.inference_mode():
             for start in tqdm(starts, desc=f"embedding ({self.spec.model})", unit="batch", disable=not progress):
-                batch = self.tokenizer(texts[start : start + batch_size], padding=True, truncation=True, max_length=self.spec.max_length, return_tensors="pt").to(self.device)
+                batch = self.tokenizer(
+                    texts[start : start + batch_size],
+                    padding=True,
+                    truncation=True,
+                    max_length=self.spec.max_length,
+                    return_tensors="pt",
+                ).to(self.device)
                 hidden = self.model(**batch).last_hidden_state
                 if self.spec.pooling == "cls":
                     pooled = hidden[:, 0]

@@ -28,7 +28,9 @@ def tsne_points(table: EmbeddingTable, per_tool: int = 100, seed: int = 0) -> tu
     return points, labels
 
 
-def plot_tsne(table: EmbeddingTable, out: Path, per_tool: int = 100, seed: int = 0, test_tools: set[str] | None = None) -> Path:
+def plot_tsne(
+    table: EmbeddingTable, out: Path, per_tool: int = 100, seed: int = 0, test_tools: set[str] | None = None
+) -> Path:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -42,10 +44,19 @@ def plot_tsne(table: EmbeddingTable, out: Path, per_tool: int = 100, seed: int =
     for i, tool in enumerate(tools):
         pts = points[labels_arr == tool]
         color = cmap(i / max(1, len(tools)))
-        ax.scatter(pts[:, 0], pts[:, 1], s=6, color=color, alpha=0.6, marker="^" if test_tools and tool in test_tools else "o")
+        ax.scatter(
+            pts[:, 0], pts[:, 1], s=6, color=color, alpha=0.6, marker="^" if test_tools and tool in test_tools else "o"
+        )
         cx, cy = np.median(pts, axis=0)
         weight = "bold" if test_tools and tool in test_tools else "normal"
-        ax.annotate(tool, (cx, cy), fontsize=8, weight=weight, ha="center", bbox=dict(boxstyle="round,pad=0.15", fc="white", alpha=0.7, lw=0))
+        ax.annotate(
+            tool,
+            (cx, cy),
+            fontsize=8,
+            weight=weight,
+            ha="center",
+            bbox=dict(boxstyle="round,pad=0.15", fc="white", alpha=0.7, lw=0),
+        )
     ax.set_title(f"t-SNE of description embeddings ({table.encoder_key}); bold = test tools")
     ax.set_xticks([])
     ax.set_yticks([])

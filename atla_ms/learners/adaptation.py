@@ -47,7 +47,9 @@ class AdaptationResult(RewardCurve):
     """The adapted SAC's state, when asked for (``keep_state``)."""
 
 
-def run_adaptation(learner, collector, tool: str, iterations: int, episodes: int, seed: int, keep_state: bool = False) -> AdaptationResult:
+def run_adaptation(
+    learner, collector, tool: str, iterations: int, episodes: int, seed: int, keep_state: bool = False
+) -> AdaptationResult:
     """Alg. 2's loop over an adapting learner (``Learner(..., adapt_from=...)``) and a collector.
     The reward of an iteration is that of the episodes collected before its update."""
     rng = np.random.default_rng(seed)
@@ -72,16 +74,31 @@ def sac_from_state(trainer, sac_state: dict):
     """A SAC of ``trainer``'s shapes holding ``sac_state`` (to act, record or save)."""
     from atla_ms.learners.sac import SAC, SACConfig
 
-    sac = SAC(trainer.spec, trainer.action_dim, None if trainer.table is None else trainer.table.vectors, SACConfig(**sac_state["config"]))
+    sac = SAC(
+        trainer.spec,
+        trainer.action_dim,
+        None if trainer.table is None else trainer.table.vectors,
+        SACConfig(**sac_state["config"]),
+    )
     sac.load_state_dict(sac_state)
     return sac
 
 
-def adapt(trainer, sac_state: dict, tool: str, iterations: int = 10, episodes: int | None = None, seed: int = 0, keep_state: bool = False) -> AdaptationResult:
+def adapt(
+    trainer,
+    sac_state: dict,
+    tool: str,
+    iterations: int = 10,
+    episodes: int | None = None,
+    seed: int = 0,
+    keep_state: bool = False,
+) -> AdaptationResult:
     """Alg. 2 in this process, on ``trainer``'s env. The trainer's own networks are untouched."""
     from atla_ms.learners.learner import Learner
     from atla_ms.learners.trainer import LocalCollector
 
     learner = Learner(*trainer.learner_args(seed), adapt_from=sac_state)
     collector = LocalCollector(trainer.env, trainer.spec, learner.sac, trainer.table)
-    return run_adaptation(learner, collector, tool, iterations, episodes or trainer.config.episodes_per_collect, seed, keep_state)
+    return run_adaptation(
+        learner, collector, tool, iterations, episodes or trainer.config.episodes_per_collect, seed, keep_state
+    )

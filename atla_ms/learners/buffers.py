@@ -11,12 +11,12 @@ Capacity is in transitions; the oldest whole episodes are evicted first.
 
 from __future__ import annotations
 
-from atla_ms.errors import UserFacingError
-
 from collections import deque
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from atla_ms.errors import UserFacingError
 
 
 class NonFiniteError(ValueError, UserFacingError):
@@ -45,13 +45,26 @@ class Episode:
 
     def check_finite(self, origin: str = "") -> None:
         where = f" (tool {self.tool}{', ' + origin if origin else ''})"
-        for name, array in [*(("obs/" + k, v) for k, v in self.obs.items()), ("actions", self.actions), ("rewards", self.rewards)]:
+        for name, array in [
+            *(("obs/" + k, v) for k, v in self.obs.items()),
+            ("actions", self.actions),
+            ("rewards", self.rewards),
+        ]:
             if array.dtype.kind == "f" and not np.isfinite(array).all():
                 step = int(np.argwhere(~np.isfinite(array.reshape(len(array), -1)))[0][0])
-                raise NonFiniteError(f"non-finite value in {name} at step {step}{where}: the environment or the policy produced NaN/inf")
+                raise NonFiniteError(
+                    f"non-finite value in {name} at step {step}{where}: the environment or the policy produced NaN/inf"
+                )
 
     def nbytes(self) -> int:
-        return sum(v.nbytes for v in self.obs.values()) + self.actions.nbytes + self.rewards.nbytes + self.terminated.nbytes + self.truncated.nbytes + self.language.nbytes
+        return (
+            sum(v.nbytes for v in self.obs.values())
+            + self.actions.nbytes
+            + self.rewards.nbytes
+            + self.terminated.nbytes
+            + self.truncated.nbytes
+            + self.language.nbytes
+        )
 
 
 @dataclass
@@ -146,7 +159,9 @@ class ReplayBuffer:
         return chosen
 
 
-def sample_mixed(base: ReplayBuffer, meta: ReplayBuffer | None, batch_size: int, meta_fraction: float, rng: np.random.Generator) -> Batch:
+def sample_mixed(
+    base: ReplayBuffer, meta: ReplayBuffer | None, batch_size: int, meta_fraction: float, rng: np.random.Generator
+) -> Batch:
     """A batch with ``meta_fraction`` of it from the meta buffer (0 at test time)."""
     n_meta = int(round(batch_size * meta_fraction)) if meta is not None and len(meta) > 0 else 0
     parts, flags = [], []
@@ -164,4 +179,12 @@ def sample_mixed(base: ReplayBuffer, meta: ReplayBuffer | None, batch_size: int,
             return {k: np.concatenate([p[key][k] for p in parts]) for k in parts[0][key]}
         return np.concatenate([p[key] for p in parts])
 
-    return Batch(cat("obs"), cat("actions"), cat("rewards"), cat("next_obs"), cat("terminated"), cat("language"), np.concatenate(flags))
+    return Batch(
+        cat("obs"),
+        cat("actions"),
+        cat("rewards"),
+        cat("next_obs"),
+        cat("terminated"),
+        cat("language"),
+        np.concatenate(flags),
+    )

@@ -8,8 +8,6 @@ observation spec, embedding size). Replay buffers optionally go beside it as ``.
 
 from __future__ import annotations
 
-from atla_ms.errors import UserFacingError
-
 import os
 import tempfile
 from pathlib import Path
@@ -17,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from atla_ms.errors import UserFacingError
 from atla_ms.learners.buffers import Episode, ReplayBuffer
 
 FORMAT = 1
@@ -47,14 +46,22 @@ def load_checkpoint(path: Path, expect: dict | None = None) -> dict:
     """Load and check that the identity fields in ``expect`` (method, task, ...) match."""
     path = Path(path)
     if not path.is_file():
-        raise CheckpointError(f"no checkpoint at {path}: train first ('atla-ms train ...') or point at a run directory that has one")
+        raise CheckpointError(
+            f"no checkpoint at {path}: train first ('atla-ms train ...') or point at a run directory that has one"
+        )
     try:
         state = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as exc:  # torch raises many types for a broken file
-        raise CheckpointError(f"cannot read checkpoint {path} ({type(exc).__name__}); it is broken or not an atla-ms checkpoint") from exc
+        raise CheckpointError(
+            f"cannot read checkpoint {path} ({type(exc).__name__}); it is broken or not an atla-ms checkpoint"
+        ) from exc
     if not isinstance(state, dict) or state.get("format") != FORMAT:
         raise CheckpointError(f"{path} is not an atla-ms checkpoint of format {FORMAT}")
-    mismatches = [f"{k}: checkpoint has {state.get('identity', {}).get(k)!r}, expected {v!r}" for k, v in (expect or {}).items() if state.get("identity", {}).get(k) != v]
+    mismatches = [
+        f"{k}: checkpoint has {state.get('identity', {}).get(k)!r}, expected {v!r}"
+        for k, v in (expect or {}).items()
+        if state.get("identity", {}).get(k) != v
+    ]
     if mismatches:
         raise CheckpointError(f"checkpoint {path} was made for something else ({'; '.join(mismatches)})")
     return state
@@ -93,6 +100,16 @@ def load_buffer(path: Path, buffer: ReplayBuffer) -> ReplayBuffer:
         tools = data["tools"].tolist()
         for i in range(int(data["count"])):
             prefix = f"{i}/obs/"
-            obs = {k[len(prefix):]: data[k] for k in data.files if k.startswith(prefix)}
-            buffer.add(Episode(obs, data[f"{i}/actions"], data[f"{i}/rewards"], data[f"{i}/terminated"], data[f"{i}/truncated"], data[f"{i}/language"], tools[i]))
+            obs = {k[len(prefix) :]: data[k] for k in data.files if k.startswith(prefix)}
+            buffer.add(
+                Episode(
+                    obs,
+                    data[f"{i}/actions"],
+                    data[f"{i}/rewards"],
+                    data[f"{i}/terminated"],
+                    data[f"{i}/truncated"],
+                    data[f"{i}/language"],
+                    tools[i],
+                )
+            )
     return buffer

@@ -25,8 +25,17 @@ from atla_ms.learners.sac import SAC, SACConfig
 
 class Learner:
     def __init__(
-        self, spec: ObsSpec, action_dim: int, embeddings: np.ndarray | None, method: MethodSpec, sac: SACConfig, reptile: ReptileConfig,
-        multitask_capacity: int, seed: int, torch_threads: int = 1, adapt_from: dict | None = None,
+        self,
+        spec: ObsSpec,
+        action_dim: int,
+        embeddings: np.ndarray | None,
+        method: MethodSpec,
+        sac: SACConfig,
+        reptile: ReptileConfig,
+        multitask_capacity: int,
+        seed: int,
+        torch_threads: int = 1,
+        adapt_from: dict | None = None,
     ):
         torch.set_num_threads(torch_threads)
         torch.manual_seed(seed)  # before any network is built: same seed, same weights
@@ -88,7 +97,12 @@ class Learner:
         return self.sac.updates
 
     def state(self) -> dict:
-        return {"sac": self.sac.state_dict(), "reptile": None if self.reptile is None else self.reptile.state_dict(), "rng": self.rng.bit_generator.state, "version": self.version}
+        return {
+            "sac": self.sac.state_dict(),
+            "reptile": None if self.reptile is None else self.reptile.state_dict(),
+            "rng": self.rng.bit_generator.state,
+            "version": self.version,
+        }
 
     def load_state(self, state: dict) -> None:
         self.sac.load_state_dict(state["sac"])

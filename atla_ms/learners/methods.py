@@ -15,9 +15,9 @@ multi-task round per base iteration of the meta-learner (``iterations x B`` roun
 
 from __future__ import annotations
 
-from atla_ms.errors import UserFacingError
-
 from dataclasses import dataclass
+
+from atla_ms.errors import UserFacingError
 
 
 class ConfigError(ValueError, UserFacingError):

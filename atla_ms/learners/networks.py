@@ -29,7 +29,12 @@ class ObsSpec:
     image_size: int = 128
 
     def to_dict(self) -> dict:
-        return {"kind": self.kind, "state_dim": self.state_dim, "views": list(self.views), "image_size": self.image_size}
+        return {
+            "kind": self.kind,
+            "state_dim": self.state_dim,
+            "views": list(self.views),
+            "image_size": self.image_size,
+        }
 
     @classmethod
     def from_dict(cls, d: dict) -> ObsSpec:
@@ -42,7 +47,20 @@ class ImageEncoder(nn.Module):
     def __init__(self, views: tuple[str, ...], image_size: int):
         super().__init__()
         self.views = views
-        self.convs = nn.ModuleDict({v: nn.Sequential(nn.Conv2d(3, 4, 7, 4), nn.ReLU(), nn.Conv2d(4, 8, 5, 3), nn.ReLU(), nn.Conv2d(8, 16, 3, 2), nn.ReLU(), nn.Flatten()) for v in views})
+        self.convs = nn.ModuleDict(
+            {
+                v: nn.Sequential(
+                    nn.Conv2d(3, 4, 7, 4),
+                    nn.ReLU(),
+                    nn.Conv2d(4, 8, 5, 3),
+                    nn.ReLU(),
+                    nn.Conv2d(8, 16, 3, 2),
+                    nn.ReLU(),
+                    nn.Flatten(),
+                )
+                for v in views
+            }
+        )
         with torch.no_grad():
             dummy = torch.zeros(1, 3, image_size, image_size)
             self.out_dim = sum(int(self.convs[v](dummy).shape[1]) for v in views)
@@ -84,7 +102,14 @@ class FeatureEncoder(nn.Module):
 
 def _head(in_dim: int, hidden: int, out_dim: int) -> nn.Sequential:
     """Two hidden layers, LayerNorm on the first (the paper's heads)."""
-    return nn.Sequential(nn.Linear(in_dim, hidden), nn.LayerNorm(hidden), nn.ReLU(), nn.Linear(hidden, hidden), nn.ReLU(), nn.Linear(hidden, out_dim))
+    return nn.Sequential(
+        nn.Linear(in_dim, hidden),
+        nn.LayerNorm(hidden),
+        nn.ReLU(),
+        nn.Linear(hidden, hidden),
+        nn.ReLU(),
+        nn.Linear(hidden, out_dim),
+    )
 
 
 class ActorHead(nn.Module):
@@ -94,7 +119,9 @@ class ActorHead(nn.Module):
         super().__init__()
         self.net = _head(feature_dim, hidden, 2 * action_dim)
 
-    def forward(self, features: torch.Tensor, deterministic: bool = False, generator: torch.Generator | None = None) -> tuple[torch.Tensor, torch.Tensor]:
+    def forward(
+        self, features: torch.Tensor, deterministic: bool = False, generator: torch.Generator | None = None
+    ) -> tuple[torch.Tensor, torch.Tensor]:
         mean, log_std = self.net(features).chunk(2, -1)
         log_std = LOG_STD_MIN + 0.5 * (LOG_STD_MAX - LOG_STD_MIN) * (torch.tanh(log_std) + 1)
         if deterministic:
@@ -128,7 +155,13 @@ class Policy(nn.Module):
         self.actor = ActorHead(self.encoder.out_dim, action_dim, hidden)
 
     @torch.no_grad()
-    def act(self, obs: dict[str, torch.Tensor], language: torch.Tensor | None, deterministic: bool = False, generator: torch.Generator | None = None) -> torch.Tensor:
+    def act(
+        self,
+        obs: dict[str, torch.Tensor],
+        language: torch.Tensor | None,
+        deterministic: bool = False,
+        generator: torch.Generator | None = None,
+    ) -> torch.Tensor:
         return self.actor(self.encoder(obs, language), deterministic, generator)[0]
 
     def flat_weights(self) -> np.ndarray:

@@ -103,14 +103,18 @@ class Reptile:
         repeats the count of the last pass that collected."""
         if n_updates is None:
             if self._pending_transitions:
-                self._updates_per_collection = updates_for(self._pending_transitions, self.config.replay_ratio, self.sac.config.batch_size)
+                self._updates_per_collection = updates_for(
+                    self._pending_transitions, self.config.replay_ratio, self.sac.config.batch_size
+                )
             n_updates = self._updates_per_collection
         self._pending_transitions = 0
         meta = self.meta_buffer if self.config.use_meta_buffer else None
         metrics: dict[str, float] = {}
         meta_samples = 0
         for _ in range(n_updates):
-            batch = sample_mixed(self.base_buffer, meta, self.sac.config.batch_size, self.config.meta_fraction, self.rng)
+            batch = sample_mixed(
+                self.base_buffer, meta, self.sac.config.batch_size, self.config.meta_fraction, self.rng
+            )
             meta_samples += int(batch.from_meta.sum())
             metrics = self.sac.update(batch)
         metrics["meta/updates"] = n_updates
@@ -147,7 +151,11 @@ class Reptile:
     # --- state -----------------------------------------------------------------------------
 
     def state_dict(self) -> dict:
-        return {"meta_opt": self.meta_opt.state_dict(), "meta_steps": self.meta_steps, "rng": self.rng.bit_generator.state}
+        return {
+            "meta_opt": self.meta_opt.state_dict(),
+            "meta_steps": self.meta_steps,
+            "rng": self.rng.bit_generator.state,
+        }
 
     def load_state_dict(self, state: dict) -> None:
         self.meta_opt.load_state_dict(state["meta_opt"])

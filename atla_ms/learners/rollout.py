@@ -64,7 +64,9 @@ def obs_arrays(obs, spec: ObsSpec) -> dict[str, np.ndarray]:
     return {v: obs["sensor_data"][v]["rgb"][0].cpu().numpy() for v in spec.views}
 
 
-def collect(env, spec: ObsSpec, act: ActFn, tool: str, episodes: int, language_rows: np.ndarray | None, rng: np.random.Generator) -> list[Episode]:
+def collect(
+    env, spec: ObsSpec, act: ActFn, tool: str, episodes: int, language_rows: np.ndarray | None, rng: np.random.Generator
+) -> list[Episode]:
     """``episodes`` full episodes with ``tool``; each draws one description row (or -1)."""
     out = []
     for _ in range(episodes):

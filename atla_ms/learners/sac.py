@@ -52,7 +52,14 @@ def obs_to_torch(obs: dict[str, np.ndarray], device: str = "cpu") -> dict[str, t
     return {k: torch.as_tensor(v, device=device) for k, v in obs.items()}
 
 
-def policy_action(policy: Policy, embeddings: torch.Tensor | None, obs: dict[str, np.ndarray], language_row: int, deterministic: bool = False, generator: torch.Generator | None = None) -> np.ndarray:
+def policy_action(
+    policy: Policy,
+    embeddings: torch.Tensor | None,
+    obs: dict[str, np.ndarray],
+    language_row: int,
+    deterministic: bool = False,
+    generator: torch.Generator | None = None,
+) -> np.ndarray:
     """One action of ``policy`` for one observation; shared by the learner and rollout workers."""
     batch = {k: torch.as_tensor(v[None]) for k, v in obs.items()}
     language = None if embeddings is None else embeddings[torch.tensor([language_row])]
@@ -60,9 +67,18 @@ def policy_action(policy: Policy, embeddings: torch.Tensor | None, obs: dict[str
 
 
 class SAC:
-    def __init__(self, spec: ObsSpec, action_dim: int, embeddings: np.ndarray | None, config: SACConfig = SACConfig(), device: str = "cpu"):
+    def __init__(
+        self,
+        spec: ObsSpec,
+        action_dim: int,
+        embeddings: np.ndarray | None,
+        config: SACConfig = SACConfig(),
+        device: str = "cpu",
+    ):
         self.spec, self.action_dim, self.config, self.device = spec, action_dim, config, device
-        self.embeddings = None if embeddings is None else torch.as_tensor(np.asarray(embeddings, np.float32), device=device)
+        self.embeddings = (
+            None if embeddings is None else torch.as_tensor(np.asarray(embeddings, np.float32), device=device)
+        )
         embed_dim = None if embeddings is None else int(self.embeddings.shape[1])
         self.policy = Policy(spec, embed_dim, action_dim, config.hidden).to(device)
         self.critic = TwinCritic(self.policy.encoder.out_dim, action_dim, config.hidden).to(device)
@@ -90,8 +106,12 @@ class SAC:
         expected = self.policy.encoder.embed_dim
         got = None if embeddings is None else int(np.asarray(embeddings).shape[1])
         if expected != got:
-            raise ValueError(f"embedding table is {got}-d but the network's language head takes {expected}-d; use the encoder the run was trained with")
-        self.embeddings = None if embeddings is None else torch.as_tensor(np.asarray(embeddings, np.float32), device=self.device)
+            raise ValueError(
+                f"embedding table is {got}-d but the network's language head takes {expected}-d; use the encoder the run was trained with"
+            )
+        self.embeddings = (
+            None if embeddings is None else torch.as_tensor(np.asarray(embeddings, np.float32), device=self.device)
+        )
 
     def language(self, rows: np.ndarray | torch.Tensor) -> torch.Tensor | None:
         if self.embeddings is None:
@@ -104,7 +124,13 @@ class SAC:
 
     # --- acting ----------------------------------------------------------------------------
 
-    def act(self, obs: dict[str, np.ndarray], language_row: int, deterministic: bool = False, generator: torch.Generator | None = None) -> np.ndarray:
+    def act(
+        self,
+        obs: dict[str, np.ndarray],
+        language_row: int,
+        deterministic: bool = False,
+        generator: torch.Generator | None = None,
+    ) -> np.ndarray:
         """One action for one observation (numpy in, numpy out)."""
         return policy_action(self.policy, self.embeddings, obs, language_row, deterministic, generator)
 
@@ -162,7 +188,9 @@ class SAC:
     @staticmethod
     def _check(loss: torch.Tensor, what: str) -> None:
         if not torch.isfinite(loss):
-            raise NonFiniteError(f"{what} became {float(loss)}: check the observations and rewards of the replayed data")
+            raise NonFiniteError(
+                f"{what} became {float(loss)}: check the observations and rewards of the replayed data"
+            )
 
     # --- state -----------------------------------------------------------------------------
 

@@ -19,8 +19,8 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from atla_ms.learners.learner import Learner
 from atla_ms.learners.checkpoint import CheckpointError, load_checkpoint, restore_rng, rng_state, save_checkpoint
+from atla_ms.learners.learner import Learner
 from atla_ms.learners.methods import ConfigError, MethodSpec, get_method
 from atla_ms.learners.networks import ObsSpec
 from atla_ms.learners.reptile import ReptileConfig
@@ -28,8 +28,21 @@ from atla_ms.learners.rollout import collect, make_collection_env, make_task_env
 from atla_ms.learners.sac import SAC, SACConfig
 
 METRICS = (
-    "iteration", "tool", "episodes", "transitions", "updates", "train/episode_return", "train/running_return", "train/success",
-    "losses/critic", "losses/actor", "losses/entropy", "meta/step_norm", "meta/meta_sample_fraction", "time/collect_s", "time/update_s",
+    "iteration",
+    "tool",
+    "episodes",
+    "transitions",
+    "updates",
+    "train/episode_return",
+    "train/running_return",
+    "train/success",
+    "losses/critic",
+    "losses/actor",
+    "losses/entropy",
+    "meta/step_norm",
+    "meta/meta_sample_fraction",
+    "time/collect_s",
+    "time/update_s",
 )
 
 
@@ -113,7 +126,11 @@ def build_language(config: TrainConfig, method: MethodSpec, tools: list[str], pr
     missing = [t for t in wanted if t not in corpus.tools()]
     if missing:
         corpus.descriptions(missing[0])  # raises the "how to add descriptions" error
-    table = embed_corpus(corpus.subsample(config.descriptions_per_tool, seed=0, tools=wanted), TextEncoder(method.encoder), progress=progress)
+    table = embed_corpus(
+        corpus.subsample(config.descriptions_per_tool, seed=0, tools=wanted),
+        TextEncoder(method.encoder),
+        progress=progress,
+    )
     if config.language == "random":
         # Control: same shapes and table, but the vectors carry no meaning.
         table.vectors = np.random.default_rng(1234).standard_normal(table.vectors.shape).astype(np.float32)
@@ -191,7 +208,15 @@ def collect_with(env, spec: ObsSpec, policy, embeddings, table, tool: str, episo
 
     generator = torch.Generator().manual_seed(seed)
     rows = None if table is None else table.rows(tool)
-    return collect(env, spec, lambda o, r: policy_action(policy, embeddings, o, r, generator=generator), tool, episodes, rows, np.random.default_rng(seed))
+    return collect(
+        env,
+        spec,
+        lambda o, r: policy_action(policy, embeddings, o, r, generator=generator),
+        tool,
+        episodes,
+        rows,
+        np.random.default_rng(seed),
+    )
 
 
 class Trainer:
@@ -199,11 +224,21 @@ class Trainer:
     keeps the run directory. The learner and collector are local objects here; the Ray
     runtime passes remote ones with the same methods."""
 
-    def __init__(self, config: TrainConfig, run_dir: str | Path, resume: bool = False, progress: bool = True, runtime=None, read_only: bool = False):
+    def __init__(
+        self,
+        config: TrainConfig,
+        run_dir: str | Path,
+        resume: bool = False,
+        progress: bool = True,
+        runtime=None,
+        read_only: bool = False,
+    ):
         self.config = config
         self.method = get_method(config.method)
         if config.overlap_collection and self.method.meta:
-            raise ConfigError(f"overlap_collection applies to the multi-task baselines (sac, sac-la), not {config.method}: Alg. 1 collects with the weights of the base update just made")
+            raise ConfigError(
+                f"overlap_collection applies to the multi-task baselines (sac, sac-la), not {config.method}: Alg. 1 collects with the weights of the base update just made"
+            )
         self.run_dir = Path(run_dir)
         self.progress = progress
         torch.set_num_threads(config.torch_threads)
@@ -229,7 +264,9 @@ class Trainer:
             self._resume()
         else:
             if (self.run_dir / "checkpoints" / "last.pt").exists():
-                raise CheckpointError(f"{self.run_dir} already holds a run; resume it with --resume or choose another run directory")
+                raise CheckpointError(
+                    f"{self.run_dir} already holds a run; resume it with --resume or choose another run directory"
+                )
             self.run_dir.mkdir(parents=True, exist_ok=True)
             (self.run_dir / "config.json").write_text(json.dumps(asdict(config), indent=2, default=_to_jsonable) + "\n")
         # read_only: opened for evaluation; nothing in the run directory is written.
@@ -238,7 +275,17 @@ class Trainer:
     def learner_args(self, seed: int) -> tuple:
         """Positional arguments of this run's :class:`Learner` (also those of its adaptations)."""
         c = self.config
-        return (self.spec, self.action_dim, None if self.table is None else self.table.vectors, self.method, c.sac, c.reptile, c.multitask_capacity, seed, c.torch_threads)
+        return (
+            self.spec,
+            self.action_dim,
+            None if self.table is None else self.table.vectors,
+            self.method,
+            c.sac,
+            c.reptile,
+            c.multitask_capacity,
+            seed,
+            c.torch_threads,
+        )
 
     # --- identity and checkpoints ----------------------------------------------------------
 
@@ -258,7 +305,13 @@ class Trainer:
             "config": json.loads(json.dumps(asdict(self.config), default=_to_jsonable)),
             "learner": self.learner.state(),
             "rng": rng_state(self.rng),
-            "counters": {"iteration": self.iteration, "episodes": self.episodes, "transitions": self.transitions, "best": self.best, "recent": list(self.recent)},
+            "counters": {
+                "iteration": self.iteration,
+                "episodes": self.episodes,
+                "transitions": self.transitions,
+                "best": self.best,
+                "recent": list(self.recent),
+            },
         }
 
     def save(self, name: str = "last.pt") -> Path:
@@ -273,7 +326,12 @@ class Trainer:
         self.learner.load_state(state["learner"])
         restore_rng(self.rng, state["rng"])
         c = state["counters"]
-        self.iteration, self.episodes, self.transitions, self.best = c["iteration"], c["episodes"], c["transitions"], c["best"]
+        self.iteration, self.episodes, self.transitions, self.best = (
+            c["iteration"],
+            c["episodes"],
+            c["transitions"],
+            c["best"],
+        )
         self.recent.extend(c["recent"])
         buffer_path = self.run_dir / "checkpoints" / "buffer.npz"
         if buffer_path.exists():
@@ -304,14 +362,28 @@ class Trainer:
         from tqdm import tqdm
 
         total = iterations or self.config.iterations
-        bar = tqdm(total=total, initial=self.iteration, desc=f"{self.method.name} {self.config.task}", unit="iter", disable=not self.progress)
+        bar = tqdm(
+            total=total,
+            initial=self.iteration,
+            desc=f"{self.method.name} {self.config.task}",
+            unit="iter",
+            disable=not self.progress,
+        )
         started, updates_at_start = time.perf_counter(), self.learner.updates
         try:
             while self.iteration < total:
                 row = self._meta_iteration() if self.method.meta else self._multitask_iteration()
                 self.iteration += 1
                 running = float(np.mean(self.recent)) if self.recent else 0.0
-                row.update({"iteration": self.iteration, "episodes": self.episodes, "transitions": self.transitions, "updates": self.learner.updates, "train/running_return": running})
+                row.update(
+                    {
+                        "iteration": self.iteration,
+                        "episodes": self.episodes,
+                        "transitions": self.transitions,
+                        "updates": self.learner.updates,
+                        "train/running_return": running,
+                    }
+                )
                 self.logger.log(row)
                 if running > self.best:
                     self.best = running
@@ -320,7 +392,14 @@ class Trainer:
                     self.save("last.pt")
                 bar.update(1)
                 rate = (row["updates"] - updates_at_start) / (time.perf_counter() - started)
-                bar.set_postfix(tool=row["tool"], ret=f"{row['train/episode_return']:.2f}", avg=f"{running:.2f}", episodes=self.episodes, transitions=self.transitions, upd_s=f"{rate:.1f}")
+                bar.set_postfix(
+                    tool=row["tool"],
+                    ret=f"{row['train/episode_return']:.2f}",
+                    avg=f"{running:.2f}",
+                    episodes=self.episodes,
+                    transitions=self.transitions,
+                    upd_s=f"{rate:.1f}",
+                )
         finally:
             bar.close()
         return self.run_dir / "checkpoints" / "best.pt"
@@ -345,7 +424,14 @@ class Trainer:
                 t_update += time.perf_counter() - start
             metrics.update(learner.meta_update())
         learner.end_tool()
-        return {"tool": tool, "train/episode_return": float(np.mean(returns)), "train/success": float(np.mean(successes)), "time/collect_s": t_collect, "time/update_s": t_update, **metrics}
+        return {
+            "tool": tool,
+            "train/episode_return": float(np.mean(returns)),
+            "train/success": float(np.mean(successes)),
+            "time/collect_s": t_collect,
+            "time/update_s": t_update,
+            **metrics,
+        }
 
     def _multitask_iteration(self) -> dict:
         """As many collection rounds as one meta iteration (matched transition budget)."""
@@ -370,7 +456,14 @@ class Trainer:
             t_update += time.perf_counter() - start
             if not overlap and r + 1 < rounds:
                 pending = submit_round()
-        return {"tool": "+".join(tools), "train/episode_return": float(np.mean(returns)), "train/success": float(np.mean(successes)), "time/collect_s": t_collect, "time/update_s": t_update, **metrics}
+        return {
+            "tool": "+".join(tools),
+            "train/episode_return": float(np.mean(returns)),
+            "train/success": float(np.mean(successes)),
+            "time/collect_s": t_collect,
+            "time/update_s": t_update,
+            **metrics,
+        }
 
     def parameter_counts(self) -> dict[str, int]:
         return self.learner.parameter_counts()

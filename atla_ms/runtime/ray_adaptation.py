@@ -15,8 +15,8 @@ from __future__ import annotations
 
 import queue
 import threading
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
-from typing import Callable
 
 from atla_ms.learners.adaptation import AdaptationResult, run_adaptation
 from atla_ms.runtime.ray_runtime import RayCollector, RayRuntime, RuntimeConfig, init_ray
@@ -35,8 +35,13 @@ class RayAdaptation:
         self.reissued = 0
 
     def run(
-        self, sac_state: dict, jobs: list[tuple[str, int]], iterations: int, episodes: int | None = None,
-        keep_state: bool = False, on_done: Callable[[AdaptationResult], None] | None = None,
+        self,
+        sac_state: dict,
+        jobs: list[tuple[str, int]],
+        iterations: int,
+        episodes: int | None = None,
+        keep_state: bool = False,
+        on_done: Callable[[AdaptationResult], None] | None = None,
     ) -> list[AdaptationResult]:
         """Adapt ``sac_state`` to each (tool, seed) in ``jobs``; results in the order of ``jobs``."""
         import ray

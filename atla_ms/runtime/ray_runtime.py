@@ -84,7 +84,17 @@ def _options(cpus: float, resources: dict | None) -> dict:
 class RolloutWorker:
     """Body of the rollout actor (decorated with ``ray.remote`` in :meth:`RayRuntime.start`)."""
 
-    def __init__(self, task: str, obs_mode: str, tools: list[str], spec: dict, embed_dim: int | None, action_dim: int, hidden: int, threads: int = 1):
+    def __init__(
+        self,
+        task: str,
+        obs_mode: str,
+        tools: list[str],
+        spec: dict,
+        embed_dim: int | None,
+        action_dim: int,
+        hidden: int,
+        threads: int = 1,
+    ):
         import torch
 
         from atla_ms.learners.networks import Policy
@@ -128,8 +138,23 @@ class RolloutWorker:
         else:
             fetch_s = 0.0
         start = time.perf_counter()
-        episodes = collect_with(self.env, self.spec, self.policy, self.embeddings, self.table, request["tool"], request["episodes"], request["seed"])
-        return {"episodes": episodes, "version": self.version, "fetched": fetched, "timings": {"fetch_s": fetch_s, "collect_s": time.perf_counter() - start}, "pid": os.getpid()}
+        episodes = collect_with(
+            self.env,
+            self.spec,
+            self.policy,
+            self.embeddings,
+            self.table,
+            request["tool"],
+            request["episodes"],
+            request["seed"],
+        )
+        return {
+            "episodes": episodes,
+            "version": self.version,
+            "fetched": fetched,
+            "timings": {"fetch_s": fetch_s, "collect_s": time.perf_counter() - start},
+            "pid": os.getpid(),
+        }
 
     def version_seen(self) -> tuple[str, int] | None:
         return self.version
@@ -203,8 +228,19 @@ class RemoteLearner:
 #: Learner methods the driver calls on the actor. Ray serves only methods defined on the actor
 #: class, so each is added to RemoteLearner as a forwarding method.
 FORWARDED = (
-    "begin_tool", "begin_adaptation", "add_episodes", "base_update", "meta_update", "end_tool", "add_and_update",
-    "state", "load_state", "save_buffer", "load_buffer", "buffer_sizes", "parameter_counts",
+    "begin_tool",
+    "begin_adaptation",
+    "add_episodes",
+    "base_update",
+    "meta_update",
+    "end_tool",
+    "add_and_update",
+    "state",
+    "load_state",
+    "save_buffer",
+    "load_buffer",
+    "buffer_sizes",
+    "parameter_counts",
 )
 
 
@@ -223,7 +259,14 @@ for _name in FORWARDED:
 class RayCollector:
     """Splits each collection over the rollout workers; re-issues requests lost to a dead worker."""
 
-    def __init__(self, workers: list, learner: LearnerHandle, table: list | None = None, retry_wait_s: float = 0.5, max_retries: int = 20):
+    def __init__(
+        self,
+        workers: list,
+        learner: LearnerHandle,
+        table: list | None = None,
+        retry_wait_s: float = 0.5,
+        max_retries: int = 20,
+    ):
         self.workers, self.learner, self.table = workers, learner, table
         self.retry_wait_s, self.max_retries = retry_wait_s, max_retries
         self.reissued = 0
@@ -236,7 +279,17 @@ class RayCollector:
         """Send a collection to the workers with the weights published now; returns at once."""
         version, weights = self.learner.published()
         chunks = [n for n in np.array_split(np.arange(episodes), min(len(self.workers), episodes)) if len(n)]
-        requests = [{"tool": tool, "episodes": len(chunk), "seed": seed + 1_000_003 * i, "version": version, "weights": weights, "table": self.table} for i, chunk in enumerate(chunks)]
+        requests = [
+            {
+                "tool": tool,
+                "episodes": len(chunk),
+                "seed": seed + 1_000_003 * i,
+                "version": version,
+                "weights": weights,
+                "table": self.table,
+            }
+            for i, chunk in enumerate(chunks)
+        ]
         return PendingCollection(self, requests)
 
     def close(self) -> None:
@@ -273,7 +326,9 @@ class PendingCollection:
                 if attempts[i] > c.max_retries:
                     lines = [line.strip() for line in str(error).splitlines() if line.strip()]
                     reason = lines[-1] if lines else type(error).__name__
-                    raise RuntimeError(f"rollout worker {i} kept dying ({attempts[i]} attempts at one request); Ray's last word: {reason}") from error
+                    raise RuntimeError(
+                        f"rollout worker {i} kept dying ({attempts[i]} attempts at one request); Ray's last word: {reason}"
+                    ) from error
                 c.reissued += 1
                 time.sleep(c.retry_wait_s)  # let Ray restart the actor
                 self.pending[c.workers[i].sample.remote(self.requests[i])] = i
@@ -305,7 +360,11 @@ class RayRuntime:
         cfg = self.config
         args = (*learner_args[:-1], cfg.learner_threads)
         if actor is None:
-            actor = ray.remote(RemoteLearner).options(**_options(cfg.learner_cpus, cfg.learner_resources), max_restarts=0).remote(*args, **kwargs)
+            actor = (
+                ray.remote(RemoteLearner)
+                .options(**_options(cfg.learner_cpus, cfg.learner_resources), max_restarts=0)
+                .remote(*args, **kwargs)
+            )
         else:
             ray.get(actor.rebuild.remote(*args, **kwargs))
         return LearnerHandle(actor)  # a new handle: a new lineage for the new learner's weights
@@ -319,11 +378,32 @@ class RayRuntime:
         if trainer.table is not None and self.table_ref is None:
             t = trainer.table
             # In a list, so that Ray passes the ref on instead of resolving it.
-            self.table_ref = [ray.put({"vectors": t.vectors, "ids": t.ids, "tools": t.tools, "encoder": t.encoder_key, "corpus": t.corpus_digest})]
-        worker_cls = ray.remote(RolloutWorker).options(**_options(cfg.worker_cpus, cfg.worker_resources), max_restarts=-1, max_task_retries=0)
+            self.table_ref = [
+                ray.put(
+                    {
+                        "vectors": t.vectors,
+                        "ids": t.ids,
+                        "tools": t.tools,
+                        "encoder": t.encoder_key,
+                        "corpus": t.corpus_digest,
+                    }
+                )
+            ]
+        worker_cls = ray.remote(RolloutWorker).options(
+            **_options(cfg.worker_cpus, cfg.worker_resources), max_restarts=-1, max_task_retries=0
+        )
         embed_dim = None if trainer.table is None else trainer.table.dim
         return [
-            worker_cls.remote(trainer.config.task, trainer.config.obs, trainer.tools, trainer.spec.to_dict(), embed_dim, trainer.action_dim, trainer.method.hidden, cfg.worker_threads)
+            worker_cls.remote(
+                trainer.config.task,
+                trainer.config.obs,
+                trainer.tools,
+                trainer.spec.to_dict(),
+                embed_dim,
+                trainer.action_dim,
+                trainer.method.hidden,
+                cfg.worker_threads,
+            )
             for _ in range(cfg.rollout_workers)
         ]
 

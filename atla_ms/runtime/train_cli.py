@@ -45,12 +45,25 @@ def main(argv: list[str]) -> int:
         config = args.config
         run_dir = args.run_dir or Path("runs") / f"{config.task}-{config.method}-seed{config.seed}"
     runtime = RayRuntime(args.runtime) if args.runtime.rollout_workers > 0 else None
-    print(json.dumps({"run_dir": str(run_dir), "resume": args.resume is not None, "config": asdict(config), "runtime": asdict(args.runtime)}, indent=2, default=_to_jsonable))
+    print(
+        json.dumps(
+            {
+                "run_dir": str(run_dir),
+                "resume": args.resume is not None,
+                "config": asdict(config),
+                "runtime": asdict(args.runtime),
+            },
+            indent=2,
+            default=_to_jsonable,
+        )
+    )
     trainer = Trainer(config, run_dir, resume=args.resume is not None, runtime=runtime)
     try:
         best = trainer.run()
         counts = trainer.parameter_counts()
-        print(f"done: {trainer.iteration} iterations, {trainer.episodes} episodes, {trainer.transitions} transitions, {trainer.learner.updates} updates; {counts['total']} parameters")
+        print(
+            f"done: {trainer.iteration} iterations, {trainer.episodes} episodes, {trainer.transitions} transitions, {trainer.learner.updates} updates; {counts['total']} parameters"
+        )
         print(f"best checkpoint (running-average return {trainer.best:.3f}): {best}")
         print(f"logs: {run_dir / 'metrics.csv'}, TensorBoard: {run_dir / 'tb'}")
     finally:

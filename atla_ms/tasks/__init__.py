@@ -1,8 +1,8 @@
 """The four tool tasks as ManiSkill environments; importing this package registers them.
 
-    import gymnasium as gym
-    env = gym.make("atla_ms.tasks:ToolPush-v1", obs_mode="state", tools=["hammer", "axe"])
-    obs, info = env.reset(seed=0, options={"tool": "hammer"})
+import gymnasium as gym
+env = gym.make("atla_ms.tasks:ToolPush-v1", obs_mode="state", tools=["hammer", "axe"])
+obs, info = env.reset(seed=0, options={"tool": "hammer"})
 """
 
 from atla_ms.tasks.base import TaskSpec, ToolTaskEnv

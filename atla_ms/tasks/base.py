@@ -83,14 +83,26 @@ class ToolTaskEnv(BaseEnv):
     """Base class of the tool tasks; subclasses set ``task_spec`` and add their task objects."""
 
     SUPPORTED_ROBOTS = [ToolPanda.uid]
-    SUPPORTED_OBS_MODES = ("none", "state", "state_dict", "rgb", "rgbd", "depth", "sensor_data", "rgb+depth", "rgb+state")
+    SUPPORTED_OBS_MODES = (
+        "none",
+        "state",
+        "state_dict",
+        "rgb",
+        "rgbd",
+        "depth",
+        "sensor_data",
+        "rgb+depth",
+        "rgb+state",
+    )
     agent: ToolPanda
     task_spec: TaskSpec
 
     def __init__(self, *args, robot_uids=ToolPanda.uid, tools=None, tool=None, tools_dir=None, **kwargs):
         control_mode = kwargs.setdefault("control_mode", CONTROL_MODE)
         if control_mode != CONTROL_MODE:
-            raise ValueError(f"tool tasks take {len(self.task_spec.axes)}-D Cartesian velocity actions; control_mode must be {CONTROL_MODE!r}, not {control_mode!r}")
+            raise ValueError(
+                f"tool tasks take {len(self.task_spec.axes)}-D Cartesian velocity actions; control_mode must be {CONTROL_MODE!r}, not {control_mode!r}"
+            )
         if "render_backend" not in kwargs and not torch.cuda.is_available():
             kwargs["render_backend"] = "cpu"  # what ManiSkill falls back to anyway, minus its warning
         self._tools_dir = tools_dir
@@ -105,7 +117,11 @@ class ToolTaskEnv(BaseEnv):
         self._vel_low = common.to_tensor(low, device=self.device)
         self._vel_high = common.to_tensor(high, device=self.device)
         self.single_action_space = spaces.Box(-1.0, 1.0, shape=(len(self.task_spec.axes),), dtype=np.float32)
-        self.action_space = self.single_action_space if self.num_envs == 1 else spaces.Box(-1.0, 1.0, shape=(self.num_envs, len(self.task_spec.axes)), dtype=np.float32)
+        self.action_space = (
+            self.single_action_space
+            if self.num_envs == 1
+            else spaces.Box(-1.0, 1.0, shape=(self.num_envs, len(self.task_spec.axes)), dtype=np.float32)
+        )
 
     # --- tools -------------------------------------------------------------------------------
 
@@ -113,7 +129,9 @@ class ToolTaskEnv(BaseEnv):
         tool = get_tool(name, tools_dir=self._tools_dir)
         size = max(tool.dimensions)
         if size > self.task_spec.max_tool_size:
-            raise ToolError(f"tool {name!r} is {size:.2f} m long; {type(self).__name__} accepts tools up to {self.task_spec.max_tool_size} m (re-import it with a smaller --scale)")
+            raise ToolError(
+                f"tool {name!r} is {size:.2f} m long; {type(self).__name__} accepts tools up to {self.task_spec.max_tool_size} m (re-import it with a smaller --scale)"
+            )
         return tool
 
     def _assign_tools(self) -> list[str]:
@@ -129,7 +147,9 @@ class ToolTaskEnv(BaseEnv):
         options = dict(options or {})
         unknown = sorted(set(options) - RESET_OPTIONS)
         if unknown:
-            raise ValueError(f"unknown reset option(s) {', '.join(map(repr, unknown))}; {type(self).__name__} accepts {', '.join(sorted(RESET_OPTIONS))}")
+            raise ValueError(
+                f"unknown reset option(s) {', '.join(map(repr, unknown))}; {type(self).__name__} accepts {', '.join(sorted(RESET_OPTIONS))}"
+            )
         if "tool" in options:
             requested = options.pop("tool")
             requested = [requested] if isinstance(requested, str) else list(requested)
@@ -146,7 +166,11 @@ class ToolTaskEnv(BaseEnv):
 
     @property
     def _default_sim_config(self):
-        return SimConfig(sim_freq=SIM_FREQ, control_freq=CONTROL_FREQ, gpu_memory_config=GPUMemoryConfig(found_lost_pairs_capacity=2**25, max_rigid_patch_count=2**18))
+        return SimConfig(
+            sim_freq=SIM_FREQ,
+            control_freq=CONTROL_FREQ,
+            gpu_memory_config=GPUMemoryConfig(found_lost_pairs_capacity=2**25, max_rigid_patch_count=2**18),
+        )
 
     def _load_agent(self, options: dict):
         super()._load_agent(options, sapien.Pose(p=[ROBOT_BASE_X, 0, 0]))
@@ -160,10 +184,16 @@ class ToolTaskEnv(BaseEnv):
             idxs = [i for i, n in enumerate(self._scene_tools) if n == name]
             tool = self.tools[name]
             pose = sapien.Pose(p=[0.0, 0.0, tool.rest_height + 0.5])
-            built.append(build_tool(self.scene, tool, name=f"tool-{name}", mass=self.task_spec.tool_mass, pose=pose, scene_idxs=idxs))
+            built.append(
+                build_tool(
+                    self.scene, tool, name=f"tool-{name}", mass=self.task_spec.tool_mass, pose=pose, scene_idxs=idxs
+                )
+            )
         self.tool = built[0] if len(built) == 1 else Actor.merge(built, name="tool")
         per_env = [self.tools[n] for n in self._scene_tools]
-        self._tool_rest_height = common.to_tensor(np.array([t.rest_height for t in per_env], np.float32), device=self.device)
+        self._tool_rest_height = common.to_tensor(
+            np.array([t.rest_height for t in per_env], np.float32), device=self.device
+        )
         self._tool_footprint = common.to_tensor(np.stack([_footprint(t) for t in per_env]), device=self.device)
         self._load_task_objects()
 
@@ -195,7 +225,9 @@ class ToolTaskEnv(BaseEnv):
         """Solve IK for the sampled start pose of the fingertip centre (TCP), gripper down."""
         b = len(env_idx)
         s = self.task_spec.ee_start
-        xyz = torch.stack([self._uniform(b, s["x"]) + ROBOT_BASE_X, self._uniform(b, s["y"]), self._uniform(b, s["z"])], 1)
+        xyz = torch.stack(
+            [self._uniform(b, s["x"]) + ROBOT_BASE_X, self._uniform(b, s["y"]), self._uniform(b, s["z"])], 1
+        )
         yaw = self._uniform(b, s["yaw"])
         q_down = torch.tensor([0.0, 1.0, 0.0, 0.0]).expand(b, 4)  # rest orientation: fingers down
         q = _quat_mul(_quat_z(yaw), q_down)
@@ -248,7 +280,9 @@ class ToolTaskEnv(BaseEnv):
         if a.ndim == 1:
             a = a[None]
         if a.shape != (self.num_envs, len(self.task_spec.axes)):
-            raise ValueError(f"action has shape {tuple(a.shape)}; {type(self).__name__} takes ({self.num_envs}, {len(self.task_spec.axes)}) or ({len(self.task_spec.axes)},): {', '.join(self.task_spec.axes)} in [-1, 1]")
+            raise ValueError(
+                f"action has shape {tuple(a.shape)}; {type(self).__name__} takes ({self.num_envs}, {len(self.task_spec.axes)}) or ({len(self.task_spec.axes)},): {', '.join(self.task_spec.axes)} in [-1, 1]"
+            )
         if not torch.isfinite(a).all():
             raise ValueError("action contains NaN or infinity")
         a = a.clamp(-1.0, 1.0)
@@ -382,10 +416,27 @@ class ToolTaskEnv(BaseEnv):
             return CameraConfig("overhead", pose, 128, 128, fov=math.radians(65), near=0.01, far=10)
         if name == "wrist":
             pose = sapien_utils.look_at(eye=[0.05, 0.0, 0.0], target=[0.0, 0.0, 0.2])
-            return CameraConfig("wrist", pose, 128, 128, fov=math.radians(80), near=0.01, far=10, mount=self.agent.robot.links_map["panda_hand"])
+            return CameraConfig(
+                "wrist",
+                pose,
+                128,
+                128,
+                fov=math.radians(80),
+                near=0.01,
+                far=10,
+                mount=self.agent.robot.links_map["panda_hand"],
+            )
         if name == "side":
             eye, target = self.task_spec.extra["side_view"]
-            return CameraConfig("side", sapien_utils.look_at(eye=world(*eye), target=world(*target)), 128, 128, fov=math.radians(65), near=0.01, far=10)
+            return CameraConfig(
+                "side",
+                sapien_utils.look_at(eye=world(*eye), target=world(*target)),
+                128,
+                128,
+                fov=math.radians(65),
+                near=0.01,
+                far=10,
+            )
         raise KeyError(name)
 
     @property
@@ -439,6 +490,11 @@ def _quat_mul(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
     aw, ax, ay, az = a.unbind(-1)
     bw, bx, by, bz = b.unbind(-1)
     return torch.stack(
-        [aw * bw - ax * bx - ay * by - az * bz, aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx, aw * bz + ax * by - ay * bx + az * bw],
+        [
+            aw * bw - ax * bx - ay * by - az * bz,
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+        ],
         -1,
     )

@@ -43,7 +43,15 @@ def make_env(task: str, tool: str, obs_mode: str = "state", render: bool = False
     return gym.make(f"atla_ms.tasks:{env_id}", **kwargs)
 
 
-def run_episode(task: str, tool: str, policy: str = "scripted", seed: int = 0, video: Path | None = None, image: Path | None = None, progress: bool = True) -> EpisodeResult:
+def run_episode(
+    task: str,
+    tool: str,
+    policy: str = "scripted",
+    seed: int = 0,
+    video: Path | None = None,
+    image: Path | None = None,
+    progress: bool = True,
+) -> EpisodeResult:
     """One episode; ``video``/``image`` paths switch recording on."""
     from tqdm import tqdm
 
@@ -65,7 +73,9 @@ def run_episode(task: str, tool: str, policy: str = "scripted", seed: int = 0, v
             actor.reset()
         frames = [_frame(env)] if record else []
         total, normalized, info = 0.0, [], {}
-        for _ in tqdm(range(spec.horizon), desc=f"{task}/{tool}/{policy}", unit="step", disable=not progress, leave=False):
+        for _ in tqdm(
+            range(spec.horizon), desc=f"{task}/{tool}/{policy}", unit="step", disable=not progress, leave=False
+        ):
             action = actor.act() if actor is not None else env.action_space.sample()
             _, reward, terminated, truncated, info = env.step(action)
             total += float(reward)
@@ -78,7 +88,18 @@ def run_episode(task: str, tool: str, policy: str = "scripted", seed: int = 0, v
             _write_video(frames, Path(video))
         if image is not None:
             _write_image(frames[-1], Path(image))
-        return EpisodeResult(task, tool, policy, len(normalized), total, float(np.sum(normalized) / spec.horizon), normalized[-1], bool(info["success"][0]), video, image)
+        return EpisodeResult(
+            task,
+            tool,
+            policy,
+            len(normalized),
+            total,
+            float(np.sum(normalized) / spec.horizon),
+            normalized[-1],
+            bool(info["success"][0]),
+            video,
+            image,
+        )
     finally:
         env.close()
 
@@ -114,4 +135,7 @@ def evaluate_scripted(task: str, tools: list[str], seeds: int = 1, progress: boo
     from tqdm import tqdm
 
     jobs = [(tool, seed) for tool in tools for seed in range(seeds)]
-    return [run_episode(task, tool, seed=seed, progress=False) for tool, seed in tqdm(jobs, desc=f"scripted {task}", unit="episode", disable=not progress)]
+    return [
+        run_episode(task, tool, seed=seed, progress=False)
+        for tool, seed in tqdm(jobs, desc=f"scripted {task}", unit="episode", disable=not progress)
+    ]

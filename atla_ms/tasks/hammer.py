@@ -108,7 +108,14 @@ class ToolHammerEnv(ToolTaskEnv):
         nail.add_cylinder_visual(head, radius=HEAD_RADIUS, half_length=HEAD_THICKNESS / 2, material=steel)
         # The slide axis is the joint's x: pointing into the hole (-y), travel [0, 2 cm].
         into = sapien.Pose(p=world(xc, NAIL_TIP_START_Y, HOLE_Z), q=[0.0, 0.0, 0.0, 1.0]) * along
-        nail.set_joint_properties("prismatic", limits=[[0.0, NAIL_TRAVEL]], pose_in_parent=into, pose_in_child=sapien.Pose(q=[0.0, 0.0, 0.0, 1.0]), friction=NAIL_FRICTION, damping=5.0)
+        nail.set_joint_properties(
+            "prismatic",
+            limits=[[0.0, NAIL_TRAVEL]],
+            pose_in_parent=into,
+            pose_in_child=sapien.Pose(q=[0.0, 0.0, 0.0, 1.0]),
+            friction=NAIL_FRICTION,
+            damping=5.0,
+        )
         nail.set_joint_name("nail_slide")
         builder.set_initial_pose(sapien.Pose())
         return builder.build(name="nail", fix_root_link=True)

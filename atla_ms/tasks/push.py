@@ -20,7 +20,12 @@ PUSH = TaskSpec(
     low=(-0.05, -0.1, -math.pi / 4),
     high=(0.15, 0.1, math.pi / 4),
     tool_mass=0.2,
-    ee_start={"x": (HAND_START[0], HAND_START[0]), "y": (HAND_START[1], HAND_START[1]), "z": (0.012, 0.012), "yaw": (0.0, 0.0)},
+    ee_start={
+        "x": (HAND_START[0], HAND_START[0]),
+        "y": (HAND_START[1], HAND_START[1]),
+        "z": (0.012, 0.012),
+        "yaw": (0.0, 0.0),
+    },
     tool_spawn={"x": (0.50, 0.58), "y": (-0.06, 0.06), "yaw": (-math.pi, math.pi)},
     reward_weights={"tool_target": 1.0},
     views=("overhead",),
@@ -56,7 +61,15 @@ class ToolPushEnv(ToolTaskEnv):
     task_spec = PUSH
 
     def _load_task_objects(self):
-        self.target = actors.build_red_white_target(self.scene, radius=0.04, thickness=1e-4, name="target", add_collision=False, body_type="kinematic", initial_pose=Pose.create_from_pq(world(*TARGET_XY, 1e-3)))
+        self.target = actors.build_red_white_target(
+            self.scene,
+            radius=0.04,
+            thickness=1e-4,
+            name="target",
+            add_collision=False,
+            body_type="kinematic",
+            initial_pose=Pose.create_from_pq(world(*TARGET_XY, 1e-3)),
+        )
 
     def _initialize_task(self, env_idx: torch.Tensor):
         self._place_tool(env_idx, keep_out=("x", HAND_START[0] + ROBOT_BASE_X + 0.04))

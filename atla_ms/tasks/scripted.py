@@ -172,7 +172,9 @@ class GraspingPolicy(ScriptedPolicy):
         c, s = math.cos(yaw), math.sin(yaw)
         g = self.grasp
         world = com + np.array([c * g.x - s * g.y, s * g.x + c * g.y, 0.0])
-        world[2] = np.clip(g.z + com[2], FINGERTIP_BELOW_TCP + 0.003, self.spec.close_below + FINGERTIP_BELOW_TCP - 0.001)
+        world[2] = np.clip(
+            g.z + com[2], FINGERTIP_BELOW_TCP + 0.003, self.spec.close_below + FINGERTIP_BELOW_TCP - 0.001
+        )
         return world, yaw
 
     def grasp_step(self) -> np.ndarray | None:

@@ -60,15 +60,26 @@ class ToolSweepEnv(ToolTaskEnv):
         material = sapien.physx.PhysxMaterial(static_friction=0.3, dynamic_friction=0.3, restitution=0.0)
         # SAPIEN cylinders run along x: turn them upright.
         upright = sapien.Pose(q=[0.7071068, 0.0, 0.7071068, 0.0])
-        builder.add_cylinder_collision(upright, radius=CYLINDER_RADIUS, half_length=CYLINDER_HEIGHT / 2, material=material)
-        builder.add_cylinder_visual(upright, radius=CYLINDER_RADIUS, half_length=CYLINDER_HEIGHT / 2, material=sapien.render.RenderMaterial(base_color=[0.1, 0.35, 0.85, 1.0]))
-        builder.set_mass_and_inertia(CYLINDER_MASS, sapien.Pose(), _cylinder_inertia(CYLINDER_MASS, CYLINDER_RADIUS, CYLINDER_HEIGHT))
+        builder.add_cylinder_collision(
+            upright, radius=CYLINDER_RADIUS, half_length=CYLINDER_HEIGHT / 2, material=material
+        )
+        builder.add_cylinder_visual(
+            upright,
+            radius=CYLINDER_RADIUS,
+            half_length=CYLINDER_HEIGHT / 2,
+            material=sapien.render.RenderMaterial(base_color=[0.1, 0.35, 0.85, 1.0]),
+        )
+        builder.set_mass_and_inertia(
+            CYLINDER_MASS, sapien.Pose(), _cylinder_inertia(CYLINDER_MASS, CYLINDER_RADIUS, CYLINDER_HEIGHT)
+        )
         builder.set_initial_pose(sapien.Pose(p=world(*CYLINDER_START, CYLINDER_HEIGHT / 2)))
         self.cylinder = builder.build(name="cylinder")
 
     def _initialize_task(self, env_idx: torch.Tensor):
         b = len(env_idx)
-        self.cylinder.set_pose(Pose.create_from_pq(torch.tensor(world(*CYLINDER_START, CYLINDER_HEIGHT / 2)).repeat(b, 1)))
+        self.cylinder.set_pose(
+            Pose.create_from_pq(torch.tensor(world(*CYLINDER_START, CYLINDER_HEIGHT / 2)).repeat(b, 1))
+        )
         self.cylinder.set_linear_velocity(torch.zeros(b, 3))
         self.cylinder.set_angular_velocity(torch.zeros(b, 3))
         self._place_tool(env_idx, keep_out=("y", CYLINDER_START[1] + CYLINDER_RADIUS + 0.03))
@@ -89,4 +100,3 @@ def _cylinder_inertia(mass: float, radius: float, height: float) -> list[float]:
     """Principal inertia of a solid cylinder standing on its axis (z)."""
     side = mass * (3 * radius**2 + height**2) / 12
     return [side, side, mass * radius**2 / 2]
-

@@ -37,7 +37,9 @@ class DecompositionConfig:
     """coacd's random seed: fixed so that regenerating the library gives the same files."""
 
 
-def _run_coacd(vertices: np.ndarray, faces: np.ndarray, config: DecompositionConfig) -> list[tuple[np.ndarray, np.ndarray]]:
+def _run_coacd(
+    vertices: np.ndarray, faces: np.ndarray, config: DecompositionConfig
+) -> list[tuple[np.ndarray, np.ndarray]]:
     import coacd
 
     coacd.set_log_level("error")
@@ -53,7 +55,9 @@ def _run_coacd(vertices: np.ndarray, faces: np.ndarray, config: DecompositionCon
     )
 
 
-def decompose(mesh: trimesh.Trimesh, config: DecompositionConfig = DecompositionConfig(), timeout: float | None = None) -> list[trimesh.Trimesh]:
+def decompose(
+    mesh: trimesh.Trimesh, config: DecompositionConfig = DecompositionConfig(), timeout: float | None = None
+) -> list[trimesh.Trimesh]:
     """Split a closed mesh into convex parts; raise :class:`DecompositionError` if that fails.
 
     coacd runs in a child process: its C++ assertions abort the whole process, which must
@@ -63,11 +67,23 @@ def decompose(mesh: trimesh.Trimesh, config: DecompositionConfig = Decomposition
     timeout = float(os.environ.get("ATLA_MS_COACD_TIMEOUT", 600)) if timeout is None else timeout
     with tempfile.TemporaryDirectory(prefix="atla-ms-coacd-") as tmp:
         src, dst = Path(tmp) / "mesh.npz", Path(tmp) / "parts.npz"
-        np.savez(src, vertices=np.asarray(mesh.vertices, np.float64), faces=np.asarray(mesh.faces, np.int64), config=json.dumps(asdict(config)))
+        np.savez(
+            src,
+            vertices=np.asarray(mesh.vertices, np.float64),
+            faces=np.asarray(mesh.faces, np.int64),
+            config=json.dumps(asdict(config)),
+        )
         try:
-            proc = subprocess.run([sys.executable, "-m", "atla_ms.tools.convex", str(src), str(dst)], capture_output=True, text=True, timeout=timeout)
+            proc = subprocess.run(
+                [sys.executable, "-m", "atla_ms.tools.convex", str(src), str(dst)],
+                capture_output=True,
+                text=True,
+                timeout=timeout,
+            )
         except subprocess.TimeoutExpired as exc:
-            raise DecompositionError(f"coacd took longer than {timeout:g} s; simplify the mesh or raise ATLA_MS_COACD_TIMEOUT") from exc
+            raise DecompositionError(
+                f"coacd took longer than {timeout:g} s; simplify the mesh or raise ATLA_MS_COACD_TIMEOUT"
+            ) from exc
         if proc.returncode != 0 or not dst.exists():
             detail = (proc.stderr.strip().splitlines() or [f"exit code {proc.returncode}"])[-1][:300]
             raise DecompositionError(f"coacd failed: {detail}")

@@ -29,7 +29,9 @@ def _read_mesh(path: Path) -> trimesh.Trimesh:
     try:
         loaded = trimesh.load(str(path), force="mesh", process=False)  # processing would hide NaNs
     except Exception as exc:  # trimesh raises many types for unreadable input
-        raise ToolError(f"cannot import {path}: not a mesh file trimesh can read ({type(exc).__name__}: {exc})") from exc
+        raise ToolError(
+            f"cannot import {path}: not a mesh file trimesh can read ({type(exc).__name__}: {exc})"
+        ) from exc
     if not isinstance(loaded, trimesh.Trimesh):
         raise ToolError(f"cannot import {path}: the file holds no triangle mesh")
     return loaded
@@ -54,7 +56,9 @@ def _repair(mesh: trimesh.Trimesh, path: Path) -> trimesh.Trimesh:
         trimesh.repair.fill_holes(mesh)
     trimesh.repair.fix_normals(mesh)
     if not mesh.is_watertight:
-        raise ToolError(f"cannot import {path}: the mesh is not watertight and could not be repaired; close its holes (e.g. in Blender: 3D-Print toolbox) and retry")
+        raise ToolError(
+            f"cannot import {path}: the mesh is not watertight and could not be repaired; close its holes (e.g. in Blender: 3D-Print toolbox) and retry"
+        )
     if mesh.volume < 0:
         mesh.invert()
     return mesh
@@ -122,6 +126,16 @@ def import_mesh(
         mesh.apply_translation([0.0, 0.0, -mesh.bounds[0][2]])
 
     try:
-        return write_tool(mesh, name=name, split=split, mass=mass, source="imported", root=root, extra_meta={"source_file": path.name, "scale": scale})
+        return write_tool(
+            mesh,
+            name=name,
+            split=split,
+            mass=mass,
+            source="imported",
+            root=root,
+            extra_meta={"source_file": path.name, "scale": scale},
+        )
     except DecompositionError as exc:
-        raise ToolError(f"cannot import {path}: convex decomposition failed ({exc}); simplify or repair the mesh") from exc
+        raise ToolError(
+            f"cannot import {path}: convex decomposition failed ({exc}); simplify or repair the mesh"
+        ) from exc

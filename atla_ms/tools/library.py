@@ -14,9 +14,6 @@ same way by every task.
 
 from __future__ import annotations
 
-from atla_ms.errors import UserFacingError
-from atla_ms.paths import user_path
-
 import json
 import os
 from dataclasses import dataclass
@@ -24,6 +21,9 @@ from functools import cached_property
 from pathlib import Path
 
 import numpy as np
+
+from atla_ms.errors import UserFacingError
+from atla_ms.paths import user_path
 
 SPLITS = ("train", "test")
 VISUAL_FILE = "visual.obj"
@@ -154,5 +154,7 @@ def get_tool(name: str, tools_dir: Path | None = None) -> Tool:
     """One tool by name; an unknown name is a :class:`ToolError` listing the known ones."""
     tools = catalog(tools_dir)
     if name not in tools:
-        raise ToolError(f"unknown tool {name!r}: run 'atla-ms tools list' to see the {len(tools)} known tools, or import it with 'atla-ms tools import'")
+        raise ToolError(
+            f"unknown tool {name!r}: run 'atla-ms tools list' to see the {len(tools)} known tools, or import it with 'atla-ms tools import'"
+        )
     return tools[name]

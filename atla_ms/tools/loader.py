@@ -41,7 +41,9 @@ def configure_builder(builder, tool: Tool, mass: float | None = None, friction: 
         raise ToolError(f"tool mass must be a positive number of kg, got {mass}")
     material = sapien.physx.PhysxMaterial(static_friction=friction, dynamic_friction=friction, restitution=0.0)
     builder.add_multiple_convex_collisions_from_file(str(tool.collision_path), material=material, decomposition="none")
-    builder.add_visual_from_file(str(tool.visual_path), material=sapien.render.RenderMaterial(base_color=list(color or tool.color)))
+    builder.add_visual_from_file(
+        str(tool.visual_path), material=sapien.render.RenderMaterial(base_color=list(color or tool.color))
+    )
     com, inertia, quat = _unit_mass_inertia(str(tool.visual_path))
     builder.set_mass_and_inertia(mass, sapien.Pose(com, quat), inertia * mass)
     return builder
@@ -63,7 +65,15 @@ def check_built(entities, tool: Tool, mass: float) -> None:
             raise ToolLoadError(f"tool {tool.name!r}: built with mass {body.mass:.4f} kg instead of {mass:.4f} kg")
 
 
-def build_tool(scene, tool: Tool, name: str | None = None, mass: float | None = None, pose=None, scene_idxs=None, friction: float = 0.8):
+def build_tool(
+    scene,
+    tool: Tool,
+    name: str | None = None,
+    mass: float | None = None,
+    pose=None,
+    scene_idxs=None,
+    friction: float = 0.8,
+):
     """Build ``tool`` into ``scene`` (a ``sapien.Scene`` or a ManiSkill scene) and verify it.
 
     Returns a ``sapien.Entity`` for a plain SAPIEN scene, a ManiSkill ``Actor`` otherwise.

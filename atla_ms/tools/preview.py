@@ -14,7 +14,9 @@ def _draw(ax, meshes: list[trimesh.Trimesh], colors: list, title: str, bounds: n
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
     for mesh, color in zip(meshes, colors):
-        ax.add_collection3d(Poly3DCollection(mesh.vertices[mesh.faces], facecolor=color, edgecolor=(0, 0, 0, 0.15), linewidths=0.2))
+        ax.add_collection3d(
+            Poly3DCollection(mesh.vertices[mesh.faces], facecolor=color, edgecolor=(0, 0, 0, 0.15), linewidths=0.2)
+        )
     center, half = bounds.mean(0), (bounds[1] - bounds[0]).max() / 2
     for setter, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), center):
         setter(c - half, c + half)
@@ -36,8 +38,20 @@ def render_preview(tool: Tool, out: Path) -> Path:
     parts = [trimesh.convex.convex_hull(v) for v in tool.collision_parts]
     cmap = plt.get_cmap("tab20")
     fig = plt.figure(figsize=(10, 5), dpi=110)
-    _draw(fig.add_subplot(1, 2, 1, projection="3d"), [visual], [tool.color], f"{tool.name} ({tool.split}, {tool.source})", visual.bounds)
-    _draw(fig.add_subplot(1, 2, 2, projection="3d"), parts, [cmap(i % 20) for i in range(len(parts))], f"{len(parts)} convex parts", visual.bounds)
+    _draw(
+        fig.add_subplot(1, 2, 1, projection="3d"),
+        [visual],
+        [tool.color],
+        f"{tool.name} ({tool.split}, {tool.source})",
+        visual.bounds,
+    )
+    _draw(
+        fig.add_subplot(1, 2, 2, projection="3d"),
+        parts,
+        [cmap(i % 20) for i in range(len(parts))],
+        f"{len(parts)} convex parts",
+        visual.bounds,
+    )
     dims = " x ".join(f"{d * 100:.1f}" for d in tool.dimensions)
     fig.suptitle(f"{dims} cm, {tool.mass:g} kg")
     out = Path(out)

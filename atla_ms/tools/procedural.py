@@ -86,17 +86,23 @@ def _plier_body(nose: float, nose_width: float, open_angle: float, neck_bend: fl
         parts.append(
             hull(
                 [
-                    (base[0], base[1] - w0 / 2, z - 0.005), (base[0], base[1] + w0 / 2, z - 0.005),
-                    (base[0], base[1] - w0 / 2, z + 0.005), (base[0], base[1] + w0 / 2, z + 0.005),
-                    (tip[0], tip[1] - w1 / 2, z - 0.003), (tip[0], tip[1] + w1 / 2, z - 0.003),
-                    (tip[0], tip[1] - w1 / 2, z + 0.003), (tip[0], tip[1] + w1 / 2, z + 0.003),
+                    (base[0], base[1] - w0 / 2, z - 0.005),
+                    (base[0], base[1] + w0 / 2, z - 0.005),
+                    (base[0], base[1] - w0 / 2, z + 0.005),
+                    (base[0], base[1] + w0 / 2, z + 0.005),
+                    (tip[0], tip[1] - w1 / 2, z - 0.003),
+                    (tip[0], tip[1] + w1 / 2, z - 0.003),
+                    (tip[0], tip[1] - w1 / 2, z + 0.003),
+                    (tip[0], tip[1] + w1 / 2, z + 0.003),
                 ]
             )
         )
     return parts
 
 
-def _handle(length: float, radius: float, x0: float = 0.0, z: float | None = None, sections: int = 8) -> trimesh.Trimesh:
+def _handle(
+    length: float, radius: float, x0: float = 0.0, z: float | None = None, sections: int = 8
+) -> trimesh.Trimesh:
     """A straight grip along +x from ``x0``; octagonal by default so that it does not roll."""
     zc = radius if z is None else z
     return cylinder((x0, 0, zc), (x0 + length, 0, zc), radius, sections)
@@ -107,8 +113,21 @@ def _handle(length: float, radius: float, x0: float = 0.0, z: float | None = Non
 
 def axe() -> trimesh.Trimesh:
     r = 0.016
-    head = prism([(0.30, -0.035), (0.345, -0.035), (0.355, 0.02), (0.385, 0.10), (0.28, 0.10), (0.30, 0.02)], r - 0.011, r + 0.011)
-    edge = hull([(0.28, 0.10, r - 0.004), (0.385, 0.10, r - 0.004), (0.28, 0.106, r), (0.385, 0.106, r), (0.28, 0.10, r + 0.004), (0.385, 0.10, r + 0.004)])
+    head = prism(
+        [(0.30, -0.035), (0.345, -0.035), (0.355, 0.02), (0.385, 0.10), (0.28, 0.10), (0.30, 0.02)],
+        r - 0.011,
+        r + 0.011,
+    )
+    edge = hull(
+        [
+            (0.28, 0.10, r - 0.004),
+            (0.385, 0.10, r - 0.004),
+            (0.28, 0.106, r),
+            (0.385, 0.106, r),
+            (0.28, 0.10, r + 0.004),
+            (0.385, 0.10, r + 0.004),
+        ]
+    )
     flare = sphere((0.0, 0.0, r + 0.002), 0.019, (1.0, 1.0, 0.95))  # flared end of the handle
     return union([_handle(0.36, r, 0.0), head, edge, flare])
 
@@ -118,7 +137,16 @@ def chisel() -> trimesh.Trimesh:
     handle = frustum((0, 0, r), r * 0.85, (0.11, 0, r), r, 10)
     ferrule = cylinder((0.105, 0, r), (0.125, 0, r), r * 0.8, 12)
     shank = box((0.12, 0.02, 0.006), (0.185, 0, r))
-    bevel = hull([(0.245, -0.01, r - 0.003), (0.245, 0.01, r - 0.003), (0.245, -0.01, r + 0.003), (0.245, 0.01, r + 0.003), (0.265, -0.01, r - 0.003), (0.265, 0.01, r - 0.003)])
+    bevel = hull(
+        [
+            (0.245, -0.01, r - 0.003),
+            (0.245, 0.01, r - 0.003),
+            (0.245, -0.01, r + 0.003),
+            (0.245, 0.01, r + 0.003),
+            (0.265, -0.01, r - 0.003),
+            (0.265, 0.01, r - 0.003),
+        ]
+    )
     return union([handle, ferrule, shank, bevel])
 
 
@@ -129,7 +157,18 @@ def crowbar() -> trimesh.Trimesh:
     claw_tip = hook[-1] + np.array([-0.012, -0.006, 0.0])
     pts = np.vstack([shaft, hook[1:], [claw_tip]])
     bent_end = [(0.0, 0.0, r), (-0.03, 0.012, r)]  # the slightly bent, flattened pry end
-    blade = hull([(-0.03, 0.004, r - 0.005), (-0.03, 0.02, r - 0.005), (-0.03, 0.004, r + 0.005), (-0.03, 0.02, r + 0.005), (-0.052, 0.014, r - 0.002), (-0.052, 0.022, r - 0.002), (-0.052, 0.014, r + 0.002), (-0.052, 0.022, r + 0.002)])
+    blade = hull(
+        [
+            (-0.03, 0.004, r - 0.005),
+            (-0.03, 0.02, r - 0.005),
+            (-0.03, 0.004, r + 0.005),
+            (-0.03, 0.02, r + 0.005),
+            (-0.052, 0.014, r - 0.002),
+            (-0.052, 0.022, r - 0.002),
+            (-0.052, 0.014, r + 0.002),
+            (-0.052, 0.022, r + 0.002),
+        ]
+    )
     return union(tube(pts, r) + tube(bent_end, r) + [blade])
 
 
@@ -141,7 +180,17 @@ def shovel() -> trimesh.Trimesh:
     x0, x1 = 0.24, 0.36
     bottom = prism([(x0, -0.06), (x1, -0.06), (x1 + 0.03, 0.0), (x1, 0.06), (x0, 0.06)], 0.0, 0.004)  # pointed blade
     sides = [  # raised side walls make the blade a scoop
-        hull([(x0, s * 0.056, 0.0), (x1, s * 0.056, 0.0), (x0, s * 0.068, 0.03), (x1 - 0.03, s * 0.068, 0.022), (x0, s * 0.064, 0.0), (x1, s * 0.064, 0.0), (x0, s * 0.062, 0.03)])
+        hull(
+            [
+                (x0, s * 0.056, 0.0),
+                (x1, s * 0.056, 0.0),
+                (x0, s * 0.068, 0.03),
+                (x1 - 0.03, s * 0.068, 0.022),
+                (x0, s * 0.064, 0.0),
+                (x1, s * 0.064, 0.0),
+                (x0, s * 0.062, 0.03),
+            ]
+        )
         for s in (-1, 1)
     ]
     return union([grip, shaft, socket, bottom, *sides])
@@ -153,7 +202,19 @@ def hacksaw() -> trimesh.Trimesh:
     front = box((0.012, 0.09, 2 * t), (0.30, 0.045, z))
     back = box((0.012, 0.09, 2 * t), (0.0, 0.045, z))
     blade = box((0.30, 0.012, 0.003), (0.15, 0.006, z))
-    teeth = [hull([(x, 0.0, z - 0.0015), (x + 0.006, 0.0, z - 0.0015), (x + 0.003, -0.004, z - 0.0015), (x, 0.0, z + 0.0015), (x + 0.006, 0.0, z + 0.0015), (x + 0.003, -0.004, z + 0.0015)]) for x in np.arange(0.01, 0.29, 0.012)]
+    teeth = [
+        hull(
+            [
+                (x, 0.0, z - 0.0015),
+                (x + 0.006, 0.0, z - 0.0015),
+                (x + 0.003, -0.004, z - 0.0015),
+                (x, 0.0, z + 0.0015),
+                (x + 0.006, 0.0, z + 0.0015),
+                (x + 0.003, -0.004, z + 0.0015),
+            ]
+        )
+        for x in np.arange(0.01, 0.29, 0.012)
+    ]
     grip = prism([(-0.005, 0.09), (-0.045, 0.085), (-0.075, 0.03), (-0.05, 0.02), (-0.005, 0.05)], 0.0, 0.016)
     return union([top, front, back, blade, *teeth, grip])
 
@@ -170,9 +231,33 @@ def paintroller() -> trimesh.Trimesh:
 def tweezer() -> trimesh.Trimesh:
     parts = [box((0.012, 0.012, 0.004), (0.0, 0.0, 0.002))]
     for s in (-1, 1):
-        parts.append(hull([(0.0, s * 0.001, 0), (0.0, s * 0.006, 0), (0.0, s * 0.001, 0.004), (0.0, s * 0.006, 0.004), (0.115, s * 0.0025, 0), (0.115, s * 0.004, 0), (0.115, s * 0.0025, 0.003), (0.115, s * 0.004, 0.003)]))
+        parts.append(
+            hull(
+                [
+                    (0.0, s * 0.001, 0),
+                    (0.0, s * 0.006, 0),
+                    (0.0, s * 0.001, 0.004),
+                    (0.0, s * 0.006, 0.004),
+                    (0.115, s * 0.0025, 0),
+                    (0.115, s * 0.004, 0),
+                    (0.115, s * 0.0025, 0.003),
+                    (0.115, s * 0.004, 0.003),
+                ]
+            )
+        )
         # the two arms meet at a point: pointed jaws with a slight outward grip bulge mid-way
-        parts.append(hull([(0.04, s * 0.004, 0), (0.07, s * 0.004, 0), (0.055, s * 0.008, 0), (0.04, s * 0.004, 0.004), (0.07, s * 0.004, 0.004), (0.055, s * 0.008, 0.004)]))
+        parts.append(
+            hull(
+                [
+                    (0.04, s * 0.004, 0),
+                    (0.07, s * 0.004, 0),
+                    (0.055, s * 0.008, 0),
+                    (0.04, s * 0.004, 0.004),
+                    (0.07, s * 0.004, 0.004),
+                    (0.055, s * 0.008, 0.004),
+                ]
+            )
+        )
     return union(parts)
 
 
@@ -251,7 +336,11 @@ def fork() -> trimesh.Trimesh:
 
 def spoon() -> trimesh.Trimesh:
     depth = 0.012
-    handle = prism([(0.0, -0.007), (0.12, -0.004), (0.13, -0.004), (0.13, 0.004), (0.12, 0.004), (0.0, 0.007)], depth - 0.004, depth)
+    handle = prism(
+        [(0.0, -0.007), (0.12, -0.004), (0.13, -0.004), (0.13, 0.004), (0.12, 0.004), (0.0, 0.007)],
+        depth - 0.004,
+        depth,
+    )
     bowl = _bowl((0.157, 0.0, depth), 0.03, 0.021, depth, 0.0025)
     return union([handle, bowl])
 
@@ -265,7 +354,18 @@ def knife() -> trimesh.Trimesh:
 
 def spatula() -> trimesh.Trimesh:
     handle = _handle(0.15, 0.011, 0.0, z=0.022)
-    neck = hull([(0.14, -0.006, 0.018), (0.14, 0.006, 0.018), (0.14, -0.006, 0.026), (0.14, 0.006, 0.026), (0.2, -0.01, 0.0), (0.2, 0.01, 0.0), (0.2, -0.01, 0.004), (0.2, 0.01, 0.004)])
+    neck = hull(
+        [
+            (0.14, -0.006, 0.018),
+            (0.14, 0.006, 0.018),
+            (0.14, -0.006, 0.026),
+            (0.14, 0.006, 0.026),
+            (0.2, -0.01, 0.0),
+            (0.2, 0.01, 0.0),
+            (0.2, -0.01, 0.004),
+            (0.2, 0.01, 0.004),
+        ]
+    )
     blade = prism([(0.195, -0.03), (0.29, -0.038), (0.295, 0.0), (0.29, 0.038), (0.195, 0.03)], 0.0, 0.003)
     return union([handle, neck, blade])
 
@@ -275,8 +375,25 @@ def scissors() -> trimesh.Trimesh:
     parts: list = [cylinder((0.0, 0.0, 0.0), (0.0, 0.0, 0.009), 0.005)]
     for s in (-1, 1):
         zz = z + (0.001 if s > 0 else -0.001)
-        parts.append(prism([(-0.005, s * 0.0), (0.11, s * 0.0015), (0.12, s * 0.0), (0.0, s * -0.01)][:: -s], zz - 0.0015, zz + 0.0015))
-        parts.append(hull([(-0.03, s * 0.012, zz - 0.002), (-0.03, s * 0.012, zz + 0.002), (0.0, s * 0.002, zz - 0.002), (0.0, s * 0.002, zz + 0.002), (0.0, s * 0.007, zz - 0.002), (0.0, s * 0.007, zz + 0.002)]))
+        parts.append(
+            prism(
+                [(-0.005, s * 0.0), (0.11, s * 0.0015), (0.12, s * 0.0), (0.0, s * -0.01)][::-s],
+                zz - 0.0015,
+                zz + 0.0015,
+            )
+        )
+        parts.append(
+            hull(
+                [
+                    (-0.03, s * 0.012, zz - 0.002),
+                    (-0.03, s * 0.012, zz + 0.002),
+                    (0.0, s * 0.002, zz - 0.002),
+                    (0.0, s * 0.002, zz + 0.002),
+                    (0.0, s * 0.007, zz - 0.002),
+                    (0.0, s * 0.007, zz + 0.002),
+                ]
+            )
+        )
         parts += ring((-0.05, s * 0.02, zz), 0.018, 0.004)  # finger loops
     return union(parts)
 
@@ -284,8 +401,14 @@ def scissors() -> trimesh.Trimesh:
 def wrench() -> trimesh.Trimesh:
     t = 0.006
     bar = box((0.14, 0.016, t), (0.0, 0.0, t / 2))
-    open_end = difference(cylinder((0.085, 0.0, 0.0), (0.085, 0.0, t), 0.022, 24), [box((0.04, 0.015, 0.02), (0.105, 0.0, t / 2), yaw=0.26)])
-    box_end = difference(cylinder((-0.085, 0.0, 0.0), (-0.085, 0.0, t * 1.4), 0.02, 24), [cylinder((-0.085, 0.0, -0.01), (-0.085, 0.0, 0.02), 0.011, 12)])
+    open_end = difference(
+        cylinder((0.085, 0.0, 0.0), (0.085, 0.0, t), 0.022, 24),
+        [box((0.04, 0.015, 0.02), (0.105, 0.0, t / 2), yaw=0.26)],
+    )
+    box_end = difference(
+        cylinder((-0.085, 0.0, 0.0), (-0.085, 0.0, t * 1.4), 0.02, 24),
+        [cylinder((-0.085, 0.0, -0.01), (-0.085, 0.0, 0.02), 0.011, 12)],
+    )
     return union([bar, open_end, box_end])
 
 
@@ -295,13 +418,28 @@ def screwdriver() -> trimesh.Trimesh:
     cap = sphere((0.0, 0.0, r), r * 0.9, (0.5, 1.0, 1.0))
     collar = frustum((0.1, 0.0, r), r * 0.85, (0.115, 0.0, r), 0.005, 12)
     shaft = cylinder((0.11, 0.0, r), (0.21, 0.0, r), 0.003, 10)
-    tip = hull([(0.21, -0.003, r - 0.003), (0.21, 0.003, r - 0.003), (0.21, -0.003, r + 0.003), (0.21, 0.003, r + 0.003), (0.222, -0.003, r - 0.0008), (0.222, 0.003, r - 0.0008), (0.222, -0.003, r + 0.0008), (0.222, 0.003, r + 0.0008)])
+    tip = hull(
+        [
+            (0.21, -0.003, r - 0.003),
+            (0.21, 0.003, r - 0.003),
+            (0.21, -0.003, r + 0.003),
+            (0.21, 0.003, r + 0.003),
+            (0.222, -0.003, r - 0.0008),
+            (0.222, 0.003, r - 0.0008),
+            (0.222, -0.003, r + 0.0008),
+            (0.222, 0.003, r + 0.0008),
+        ]
+    )
     return union([handle, cap, collar, shaft, tip])
 
 
 def clamp() -> trimesh.Trimesh:
     t, z = 0.012, 0.006
-    frame = [box((0.11, 0.016, t), (0.055, 0.07, z)), box((0.016, 0.086, t), (0.0, 0.035, z)), box((0.05, 0.016, t), (0.025, 0.0, z))]
+    frame = [
+        box((0.11, 0.016, t), (0.055, 0.07, z)),
+        box((0.016, 0.086, t), (0.0, 0.035, z)),
+        box((0.05, 0.016, t), (0.025, 0.0, z)),
+    ]
     screw = cylinder((0.09, 0.085, z), (0.09, -0.03, z), 0.005, 10)
     pad = cylinder((0.09, -0.0, z), (0.09, 0.008, z), 0.012, 14)
     tbar = cylinder((0.06, -0.03, z), (0.12, -0.03, z), 0.004, 8)
@@ -338,7 +476,19 @@ def faucet() -> trimesh.Trimesh:
 def dustpan() -> trimesh.Trimesh:
     pan = prism([(0.0, -0.11), (0.2, -0.1), (0.2, 0.1), (0.0, 0.11)], 0.0, 0.003)
     back = box((0.004, 0.2, 0.045), (0.2, 0.0, 0.0225))
-    sides = [hull([(0.02, s * 0.108, 0.0), (0.2, s * 0.1, 0.0), (0.2, s * 0.1, 0.045), (0.02, s * 0.104, 0.0), (0.2, s * 0.096, 0.0), (0.2, s * 0.096, 0.045)]) for s in (-1, 1)]
+    sides = [
+        hull(
+            [
+                (0.02, s * 0.108, 0.0),
+                (0.2, s * 0.1, 0.0),
+                (0.2, s * 0.1, 0.045),
+                (0.02, s * 0.104, 0.0),
+                (0.2, s * 0.096, 0.0),
+                (0.2, s * 0.096, 0.045),
+            ]
+        )
+        for s in (-1, 1)
+    ]
     handle = frustum((0.2, 0.0, 0.02), 0.013, (0.31, 0.0, 0.03), 0.011, 8)
     return union([pan, back, *sides, handle])
 
@@ -348,14 +498,32 @@ def trowel() -> trimesh.Trimesh:
     handle = frustum((0.0, 0.0, zh), 0.013, (0.11, 0.0, zh), 0.016, 8)
     ferrule = cylinder((0.105, 0.0, zh), (0.12, 0.0, zh), 0.012, 12)
     neck = tube([(0.115, 0.0, zh), (0.14, 0.0, zh), (0.15, 0.0, 0.006)], 0.005)  # offset tang lifts the handle
-    halves = [hull([(0.14, 0.0, 0.002), (0.28, 0.0, 0.002), (0.15, s * 0.04, 0.008), (0.2, s * 0.036, 0.008), (0.14, 0.0, 0.0052), (0.28, 0.0, 0.0052), (0.15, s * 0.04, 0.0112), (0.2, s * 0.036, 0.0112)]) for s in (-1, 1)]
+    halves = [
+        hull(
+            [
+                (0.14, 0.0, 0.002),
+                (0.28, 0.0, 0.002),
+                (0.15, s * 0.04, 0.008),
+                (0.2, s * 0.036, 0.008),
+                (0.14, 0.0, 0.0052),
+                (0.28, 0.0, 0.0052),
+                (0.15, s * 0.04, 0.0112),
+                (0.2, s * 0.036, 0.0112),
+            ]
+        )
+        for s in (-1, 1)
+    ]
     return union([handle, ferrule, *neck, *halves])
 
 
 def ladle() -> trimesh.Trimesh:
     depth = 0.03
     bowl = _bowl((0.0, 0.0, depth), 0.042, 0.042, depth, 0.0025)
-    handle = tube([(0.038, 0.0, depth - 0.003), (0.08, 0.0, depth + 0.012), (0.25, 0.0, depth + 0.03), (0.27, 0.0, depth + 0.02)], 0.0045, 10)
+    handle = tube(
+        [(0.038, 0.0, depth - 0.003), (0.08, 0.0, depth + 0.012), (0.25, 0.0, depth + 0.03), (0.27, 0.0, depth + 0.02)],
+        0.0045,
+        10,
+    )
     hook = ring((0.285, 0.0, depth + 0.02), 0.015, 0.0045)  # the hanging loop
     return union([bowl, *handle, *hook])
 
@@ -417,17 +585,27 @@ def shoehorn() -> trimesh.Trimesh:
         for a0, a1 in zip(angles[:-1], angles[1:]):
             pts = [
                 (x, half_width(x) * np.sin(a) * rad / 0.03, 0.034 - rad * np.cos(a))
-                for x in (x0, x1) for a in (a0, a1) for rad in (0.03, 0.0335)
+                for x in (x0, x1)
+                for a in (a0, a1)
+                for rad in (0.03, 0.0335)
             ]
             patches.append(hull(pts))
-    eyelet = difference(cylinder((-0.012, 0.0, 0.0), (-0.012, 0.0, 0.0035), 0.014, 20), [cylinder((-0.015, 0.0, -0.01), (-0.015, 0.0, 0.02), 0.005, 12)])
+    eyelet = difference(
+        cylinder((-0.012, 0.0, 0.0), (-0.012, 0.0, 0.0035), 0.014, 20),
+        [cylinder((-0.015, 0.0, -0.01), (-0.015, 0.0, 0.02), 0.005, 12)],
+    )
     return union([*patches, eyelet])
 
 
 def horseshoe() -> trimesh.Trimesh:
     pts = arc((0.0, 0.0, 0.005), 0.055, -np.pi * 0.62, np.pi * 0.62, 15)
     branch = [sphere(p, 1.0, (0.011, 0.011, 0.005)) for p in pts]  # flat bar: ellipsoid beads fused along the U
-    links = [hull(np.vstack([sphere(a, 1.0, (0.011, 0.011, 0.005)).vertices, sphere(b, 1.0, (0.011, 0.011, 0.005)).vertices])) for a, b in zip(pts[:-1], pts[1:])]
+    links = [
+        hull(
+            np.vstack([sphere(a, 1.0, (0.011, 0.011, 0.005)).vertices, sphere(b, 1.0, (0.011, 0.011, 0.005)).vertices])
+        )
+        for a, b in zip(pts[:-1], pts[1:])
+    ]
     calkins = [box((0.012, 0.016, 0.012), (p[0], p[1], 0.006)) for p in (pts[0], pts[-1])]
     return union([*branch, *links, *calkins])
 

@@ -42,7 +42,9 @@ def _circle(center: np.ndarray, axis: np.ndarray, radius: float, sections: int) 
     return center + radius * (np.outer(np.cos(angles), u) + np.outer(np.sin(angles), v))
 
 
-def frustum(p0: Sequence[float], r0: float, p1: Sequence[float], r1: float, sections: int = SECTIONS) -> trimesh.Trimesh:
+def frustum(
+    p0: Sequence[float], r0: float, p1: Sequence[float], r1: float, sections: int = SECTIONS
+) -> trimesh.Trimesh:
     """A (truncated) cone from ``p0`` with radius ``r0`` to ``p1`` with radius ``r1``."""
     a, b = _as3(p0), _as3(p1)
     axis = b - a
@@ -62,7 +64,9 @@ def sphere(center: Sequence[float], radius: float, scale: Sequence[float] = (1, 
     return mesh
 
 
-def tube(points: Sequence[Sequence[float]], radius: float | Sequence[float], sections: int = 14) -> list[trimesh.Trimesh]:
+def tube(
+    points: Sequence[Sequence[float]], radius: float | Sequence[float], sections: int = 14
+) -> list[trimesh.Trimesh]:
     """A round rod along a polyline (bent handles, hooks, wires), radius per point or constant."""
     pts = np.asarray(points, dtype=np.float64)
     radii = np.broadcast_to(np.asarray(radius, dtype=np.float64), (len(pts),))
@@ -72,11 +76,15 @@ def tube(points: Sequence[Sequence[float]], radius: float | Sequence[float], sec
     return parts
 
 
-def arc(center: Sequence[float], radius: float, start: float, stop: float, n: int = 12, z: float | None = None) -> np.ndarray:
+def arc(
+    center: Sequence[float], radius: float, start: float, stop: float, n: int = 12, z: float | None = None
+) -> np.ndarray:
     """Points on a circular arc in a horizontal plane (angles in radians, counter-clockwise)."""
     c = _as3(center)
     angles = np.linspace(start, stop, n)
-    pts = np.stack([c[0] + radius * np.cos(angles), c[1] + radius * np.sin(angles), np.full(n, c[2] if z is None else z)], 1)
+    pts = np.stack(
+        [c[0] + radius * np.cos(angles), c[1] + radius * np.sin(angles), np.full(n, c[2] if z is None else z)], 1
+    )
     return pts
 
 

@@ -8,8 +8,8 @@ any step leaves nothing behind.
 
 from __future__ import annotations
 
-import hashlib
 import colorsys
+import hashlib
 import json
 import os
 import shutil
