@@ -11,12 +11,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from atla_ms.errors import UserFacingError
-
-
-class UserError(UserFacingError):
-    """Raised by handlers for bad input: printed as one line, exit status 2."""
-
+from atla_ms.choices import Ablation, Budget, ObsMode, Split, TaskName, options
+from atla_ms.errors import UserError, UserFacingError
 
 # --- tools ------------------------------------------------------------------------------------
 
@@ -112,17 +108,15 @@ def _print_episode(result) -> None:
 
 
 def _tasks_demo(args) -> int:
-    from atla_ms.tasks.demo import run_episode
+    from atla_ms.tasks.demo import demo_episode
 
     image = args.image or (args.video.with_suffix(".png") if args.video else None)
-    _print_episode(run_episode(args.task, args.tool, policy=args.policy, seed=args.seed, video=args.video, image=image))
+    _print_episode(demo_episode(args.task, args.tool, policy=args.policy, seed=args.seed, video=args.video, image=image))
     return 0
 
 
 def _tasks_scripted(args) -> int:
-    import csv
-
-    from atla_ms.tasks.demo import evaluate_scripted
+    from atla_ms.tasks.demo import evaluate_scripted, write_scripted_csv
     from atla_ms.tools import tool_names
 
     tools = args.tools.split(",") if args.tools else tool_names(args.split)
@@ -135,14 +129,7 @@ def _tasks_scripted(args) -> int:
         f"{'mean':<13}{mean('normalized_return'):>13.3f}{mean('final_normalized_reward'):>20.3f}{mean('success'):>9.2f}"
     )
     if args.csv:
-        args.csv.parent.mkdir(parents=True, exist_ok=True)
-        with open(args.csv, "w", newline="") as f:
-            writer = csv.writer(f)
-            writer.writerow(["task", "tool", "normalized_return", "final_normalized_reward", "success"])
-            writer.writerows(
-                [r.task, r.tool, f"{r.normalized_return:.4f}", f"{r.final_normalized_reward:.4f}", int(r.success)]
-                for r in results
-            )
+        write_scripted_csv(args.csv, results)
         print(f"wrote {args.csv}")
     return 0
 
@@ -158,48 +145,47 @@ def _print_report(paths: dict) -> None:
         print(f"{key}: {paths[key]}")
 
 
-def _experiment(args) -> int:
-    from atla_ms.eval.experiment import ExperimentConfig, run_experiment
+def _given(args, *names: str) -> dict:
+    """The options the user gave (the parser's defaults are suppressed: each default is the
+    config dataclass's own, written once)."""
+    return {name: getattr(args, name) for name in names if hasattr(args, name)}
 
-    exp = ExperimentConfig(
-        task=args.task,
-        methods=_split(args.methods),
-        seeds=args.seeds,
-        budget=args.budget,
-        ablation=args.ablation,
-        tools=_split(args.tools),
-        test_tools=_split(args.test_tools),
-        rollout_workers=args.rollout_workers,
-        eval_seeds=args.eval_seeds,
-    )
-    out = Path(args.out or f"runs/experiments/{args.task}-{args.budget}{'-' + args.ablation if args.ablation else ''}")
+
+def _experiment_config(args, **fixed):
+    from atla_ms.eval.experiment import ExperimentConfig
+
+    given = _given(args, "task", "seeds", "budget", "ablation", "rollout_workers", "eval_seeds", "obs")
+    for name in ("methods", "tools", "test_tools"):
+        if getattr(args, name, None):
+            given[name] = _split(getattr(args, name))
+    return ExperimentConfig(**{**given, **fixed})
+
+
+def _experiment(args) -> int:
+    from atla_ms.eval.experiment import run_experiment
+
+    exp = _experiment_config(args)
+    out = Path(args.out or f"runs/experiments/{exp.task}-{exp.budget}{'-' + exp.ablation if exp.ablation else ''}")
     _print_report(run_experiment(exp, out))
     return 0
 
 
 def _evaluate(args) -> int:
-    from atla_ms.eval.protocol import evaluate_run, log_curves, protocol_for, save_curves
-    from atla_ms.eval.report import markdown_table, plot_curves, write_results_csv
+    from atla_ms.eval.experiment import evaluate_runs
+    from atla_ms.eval.protocol import AdaptationProtocol
+    from atla_ms.runtime import RuntimeConfig
 
-    protocol = protocol_for(args.iterations, args.episodes, list(_split(args.tools) or []) or None, args.seeds)
-    curves = []
-    for run_dir in args.run_dirs:
-        run_curves = evaluate_run(run_dir, protocol, rollout_workers=args.rollout_workers)
-        save_curves(run_dir / "eval.json", run_curves, protocol)
-        log_curves(run_dir, run_curves)
-        curves += run_curves
-    out = Path(args.out or args.run_dirs[0] / "eval")
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "table.md").write_text(markdown_table(curves))
-    _print_report(
-        {
-            "table": out / "table.md",
-            "report": out / "table.md",
-            "results": write_results_csv(out / "results.csv", curves),
-            "curves": plot_curves(out / "curves.png", curves),
-            "training": args.run_dirs[0] / "metrics.csv",
-        }
+    if args.seeds < 1:
+        raise UserError(f"--seeds must be 1 or more, not {args.seeds}")
+    protocol = AdaptationProtocol(
+        **_given(args, "iterations"),
+        episodes_per_iteration=args.episodes,
+        tools=_split(args.tools),
+        eval_seeds=tuple(range(args.seeds)),
     )
+    out = Path(args.out or args.run_dirs[0] / "eval")
+    workers = getattr(args, "rollout_workers", RuntimeConfig.rollout_workers)
+    _print_report(evaluate_runs(args.run_dirs, protocol, out, workers))
     return 0
 
 
@@ -248,19 +234,12 @@ def _adapt(args) -> int:
 
 def _quickstart(args) -> int:
     """The main job: a short ATLA meta-training on pushing, then adaptation to the test tools."""
-    from atla_ms.eval.experiment import ExperimentConfig, run_experiment
+    from atla_ms.eval.experiment import run_experiment
 
+    exp = _experiment_config(args, task="push", methods=("atla",), seeds=1, budget=args.budget)
     print(
-        f"quickstart: ATLA meta-training on the pushing task (budget '{args.budget}'), then adaptation to each test tool; everything goes to {args.run_dir}/"
-    )
-    exp = ExperimentConfig(
-        task="push",
-        methods=("atla",),
-        seeds=1,
-        budget=args.budget,
-        tools=_split(args.tools),
-        test_tools=_split(args.test_tools),
-        rollout_workers=args.rollout_workers,
+        f"quickstart: ATLA meta-training on the pushing task (budget '{exp.budget}'), "
+        f"then adaptation to each test tool; everything goes to {args.run_dir}/"
     )
     _print_report(run_experiment(exp, Path(args.run_dir)))
     return 0
@@ -343,10 +322,11 @@ def _language_describe(args) -> int:
     return 0
 
 
-def _train(argv: list[str]) -> int:
-    from atla_ms.runtime.train_cli import main
+def _train(args) -> int:
+    """``atla-ms train``: its options are the typed TrainConfig and RuntimeConfig (tyro)."""
+    from atla_ms.train_command import train_command
 
-    return main(argv)
+    return train_command(args.train_args)
 
 
 def _doctor(args) -> int:
@@ -370,7 +350,7 @@ def build_parser() -> argparse.ArgumentParser:
     tools_dir_help = "user tool directory (default: $ATLA_MS_TOOLS_DIR or the user data dir)"
 
     p = tool_cmds.add_parser("list", help="list tools with split, size, mass and convex part count")
-    p.add_argument("--split", choices=("train", "test"), help="only tools of this split")
+    p.add_argument("--split", choices=options(Split), help="only tools of this split")
     p.add_argument("--tools-dir", type=Path, help=tools_dir_help)
     p.set_defaults(handler=_tools_list)
 
@@ -385,7 +365,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--name", required=True, help="tool name: lower-case letters, digits, '-', '_'")
     p.add_argument("--scale", type=float, default=1.0, help="metres per file unit (0.001 for a file in mm)")
     p.add_argument("--mass", type=float, default=0.3, help="real-world mass in kg (tasks may override)")
-    p.add_argument("--split", choices=("train", "test"), default="train")
+    p.add_argument("--split", choices=options(Split), default="train")
     p.add_argument(
         "--keep-orientation",
         action="store_true",
@@ -408,7 +388,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = task_cmds.add_parser("list", help="the tasks with their action dims, horizons and views")
     p.set_defaults(handler=_tasks_list)
     p = task_cmds.add_parser("demo", help="record one episode with a scripted or random policy")
-    p.add_argument("--task", required=True, choices=("push", "lift", "sweep", "hammer"))
+    p.add_argument("--task", required=True, choices=options(TaskName))
     p.add_argument("--tool", required=True)
     p.add_argument("--policy", choices=("scripted", "random"), default="scripted")
     p.add_argument("--seed", type=int, default=0)
@@ -417,8 +397,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(handler=_tasks_demo)
 
     p = task_cmds.add_parser("scripted", help="run the scripted policy over tools and report per-tool returns")
-    p.add_argument("--task", required=True, choices=("push", "lift", "sweep", "hammer"))
-    p.add_argument("--split", choices=("train", "test"), default="train")
+    p.add_argument("--task", required=True, choices=options(TaskName))
+    p.add_argument("--split", choices=options(Split), default="train")
     p.add_argument("--tools", help="comma-separated tool names (default: the whole split)")
     p.add_argument("--seeds", type=int, default=1)
     p.add_argument("--csv", type=Path, help="also write the per-episode figures here")
@@ -472,33 +452,33 @@ def build_parser() -> argparse.ArgumentParser:
     p = groups.add_parser(
         "train", help="meta-train (or train a baseline) on Ray or in-process; --help for every option", add_help=False
     )
-    p.set_defaults(handler=lambda args: _train(["--help"]))
+    p.set_defaults(handler=_train)
 
+    # Options whose default is a config dataclass's are suppressed here (argparse.SUPPRESS):
+    # the handler passes on what was given, and the dataclass supplies the rest.
+    unset = argparse.SUPPRESS
     p = groups.add_parser("evaluate", help="adapt runs to the test tools; results.csv, table, curves")
     p.add_argument("run_dirs", nargs="+", type=Path)
-    p.add_argument("--iterations", type=int, default=10, help="B_nu adaptation iterations")
+    p.add_argument("--iterations", type=int, default=unset, help="B_nu adaptation iterations (default: 10)")
     p.add_argument("--episodes", type=int, help="episodes per iteration (default: the run's)")
     p.add_argument("--tools", help="comma-separated tools (default: the test split)")
     p.add_argument("--seeds", type=int, default=1, help="adaptation seeds per run")
     p.add_argument("--out", type=Path, help="report folder (default: RUN_DIR/eval)")
-    p.add_argument(
-        "--rollout-workers",
-        type=int,
-        default=2,
-        help="Ray rollout workers (one tool each at a time); 0 adapts in-process",
-    )
+    workers_help = "Ray rollout workers (default: 2); 0 works in-process"
+    p.add_argument("--rollout-workers", type=int, default=unset, help=workers_help)
     p.set_defaults(handler=_evaluate)
 
     p = groups.add_parser("experiment", help="train and evaluate methods x seeds into one report (resumable)")
-    p.add_argument("--task", default="push", choices=("push", "lift", "sweep", "hammer"))
-    p.add_argument("--methods", default="atla,at,sac-la,sac")
-    p.add_argument("--seeds", type=int, default=3)
-    p.add_argument("--budget", default="small", help="tiny, quick, small or paper")
-    p.add_argument("--ablation", help="no-meta-buffer, crowbar-single-sentence, trowel-no-handle or random-language")
+    p.add_argument("--task", default=unset, choices=options(TaskName), help="(default: push)")
+    p.add_argument("--methods", help="comma-separated (default: atla,at,sac-la,sac)")
+    p.add_argument("--seeds", type=int, default=unset, help="training seeds per method (default: 3)")
+    p.add_argument("--budget", default=unset, choices=options(Budget), help="(default: small)")
+    p.add_argument("--ablation", default=unset, choices=options(Ablation))
+    p.add_argument("--obs", default=unset, choices=options(ObsMode), help="(default: state)")
     p.add_argument("--tools", help="training tools (default: the train split)")
     p.add_argument("--test-tools", help="adaptation tools (default: the test split)")
-    p.add_argument("--rollout-workers", type=int, default=2, help="0 trains and adapts in-process")
-    p.add_argument("--eval-seeds", type=int, default=1, help="adaptation runs per trained run and test tool")
+    p.add_argument("--rollout-workers", type=int, default=unset, help=workers_help)
+    p.add_argument("--eval-seeds", type=int, default=unset, help="adaptation runs per run and test tool (default: 1)")
     p.add_argument("--out", help="report folder (default: runs/experiments/TASK-BUDGET)")
     p.set_defaults(handler=_experiment)
 
@@ -537,10 +517,10 @@ def build_parser() -> argparse.ArgumentParser:
         "quickstart", help="the main job: short ATLA meta-training on pushing + adaptation to the test tools"
     )
     p.add_argument("--run-dir", default="runs/quickstart")
-    p.add_argument("--budget", default="quick", help="tiny, quick (default), small or paper")
+    p.add_argument("--budget", default="quick", choices=options(Budget), help="(default: quick)")
     p.add_argument("--tools", help="training tools (default: the train split)")
     p.add_argument("--test-tools", help="adaptation tools (default: the test split)")
-    p.add_argument("--rollout-workers", type=int, default=2, help="0 trains and adapts in-process")
+    p.add_argument("--rollout-workers", type=int, default=unset, help=workers_help)
     p.set_defaults(handler=_quickstart)
 
     p = groups.add_parser("doctor", help="print versions and check that SAPIEN can render here")
@@ -551,12 +531,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
-    if argv[:1] == ["train"]:
-        # `train` has its own typed parser (tyro); argparse would swallow its options.
-        args = argparse.Namespace(handler=lambda a: _train(argv[1:]))
-    else:
-        args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args, rest = parser.parse_known_args(sys.argv[1:] if argv is None else argv)
+    if args.handler is _train:
+        args.train_args = rest  # train's own typed parser (tyro) reads them
+    elif rest:
+        parser.error(f"unrecognized arguments: {' '.join(rest)}")
     try:
         return args.handler(args)
     except (UserFacingError, FileExistsError) as exc:

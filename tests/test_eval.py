@@ -8,6 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 import trimesh
 
@@ -28,7 +29,9 @@ def tiny_experiment(tmp_path_factory):
 
 def test_protocol_gives_numbers_for_all_nine_test_tools(tiny_experiment):
     _, out, paths = tiny_experiment
-    curves = evaluate_run(out / "runs" / "at-seed0", AdaptationProtocol(iterations=2, episodes_per_iteration=1), progress=False)
+    curves = evaluate_run(
+        out / "runs" / "at-seed0", AdaptationProtocol(iterations=2, episodes_per_iteration=1), progress=False
+    )
     assert sorted(c.tool for c in curves) == sorted(tool_names("test"))
     assert all(len(c.returns) == 2 and c.best >= c.final for c in curves)
     for key in ("results", "curves", "training", "table", "report"):
@@ -62,10 +65,34 @@ def test_report_combines_results_and_refuses_a_result_given_twice(tiny_experimen
     from atla_ms.eval.report import combine_reports
 
     _, out, paths = tiny_experiment
-    combined = subprocess.run([sys.executable, "-m", "atla_ms.cli", "report", str(out), "--out", str(tmp_path / "combined")], capture_output=True, text=True, timeout=300)
+    combined = subprocess.run(
+        [sys.executable, "-m", "atla_ms.cli", "report", str(out), "--out", str(tmp_path / "combined")],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert combined.returncode == 0, combined.stderr[-2000:]
-    assert (tmp_path / "combined" / "table.md").read_text() == Path(paths["table"]).read_text(), "results.csv round-trips to the same table"
+    assert (tmp_path / "combined" / "table.md").read_text() == Path(paths["table"]).read_text(), (
+        "results.csv round-trips to the same table"
+    )
     assert (tmp_path / "combined" / "curves.png").stat().st_size > 20_000
+    from atla_ms.eval.report import read_results_csv
+
+    curves = read_results_csv(Path(paths["results"]))
+    first_rows = {
+        line.strip("|").split("|")[0].strip(): line
+        for line in (tmp_path / "combined" / "table_first.md").read_text().strip().splitlines()[2:]
+    }
+    for method in ("at", "sac"):
+        per_seed = {}
+        for c in curves:
+            if c.method == method:
+                per_seed.setdefault((c.train_seed, c.eval_seed), []).append(c.returns[0])
+        expected = f"{np.mean([np.mean(v) for v in per_seed.values()]):.1f}"
+        mean_cell = first_rows[method].strip("|").split("|")[-1].strip().strip("*")
+        assert mean_cell.split(" ± ")[0] == expected, (
+            "the zero-shot table holds each curve's first return, averaged over tools then seeds"
+        )
     with pytest.raises(EvaluationError, match="give each result once"):
         combine_reports([out, out], tmp_path / "twice")
     with pytest.raises(EvaluationError, match="no results.csv"):
@@ -82,7 +109,9 @@ def test_restarted_experiment_skips_finished_runs_and_gives_the_same_report(tiny
 
 
 def test_interrupted_experiment_resumes_the_unfinished_run(tmp_path):
-    exp = ExperimentConfig(methods=("sac",), seeds=1, budget="tiny", tools=TOOLS, test_tools=("crowbar",), rollout_workers=0)
+    exp = ExperimentConfig(
+        methods=("sac",), seeds=1, budget="tiny", tools=TOOLS, test_tools=("crowbar",), rollout_workers=0
+    )
     run_experiment(exp, tmp_path, progress=False)
     run_dir = tmp_path / "runs" / "sac-seed0"
     metrics = run_dir / "metrics.csv"
@@ -103,8 +132,26 @@ def test_interrupted_experiment_resumes_the_unfinished_run(tmp_path):
 def test_main_job_runs_end_to_end_with_a_test_budget(tmp_path):
     env = dict(os.environ)
     result = subprocess.run(
-        [sys.executable, "-m", "atla_ms.cli", "quickstart", "--budget", "tiny", "--run-dir", str(tmp_path / "qs"), "--tools", ",".join(TOOLS), "--test-tools", "crowbar,trowel", "--rollout-workers", "1"],
-        capture_output=True, text=True, timeout=900, env=env,
+        [
+            sys.executable,
+            "-m",
+            "atla_ms.cli",
+            "quickstart",
+            "--budget",
+            "tiny",
+            "--run-dir",
+            str(tmp_path / "qs"),
+            "--tools",
+            ",".join(TOOLS),
+            "--test-tools",
+            "crowbar,trowel",
+            "--rollout-workers",
+            "1",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=900,
+        env=env,
     )
     assert result.returncode == 0, result.stdout[-2000:] + result.stderr[-3000:]
     assert "| atla | " in result.stdout and "curves: " in result.stdout
@@ -131,7 +178,12 @@ def test_adapt_to_a_users_own_mesh(tiny_experiment, tmp_path, monkeypatch):
     blade.apply_translation([0.1, 0, 0])
     handle = trimesh.creation.box(extents=[0.14, 0.02, 0.02])
     trimesh.boolean.union([blade, handle], engine="manifold").export(mesh)
-    result = adapt_user_tool(out / "runs" / "at-seed0", mesh, ["A paddle has a flat blade on a short handle.", "It is used to push things."], iterations=2)
+    result = adapt_user_tool(
+        out / "runs" / "at-seed0",
+        mesh,
+        ["A paddle has a flat blade on a short handle.", "It is used to push things."],
+        iterations=2,
+    )
     assert result.tool == "paddle" and len(result.curve.returns) == 2
     for path in (result.checkpoint, result.plot, result.before, result.after):
         assert path.stat().st_size > 0
@@ -152,6 +204,14 @@ def test_bad_input_gives_one_clear_error(tmp_path, tiny_experiment):
     assert method.returncode == 2 and "unknown method 'magic'" in method.stderr
     tool = cli("evaluate", str(out / "runs" / "at-seed0"), "--tools", "lightsaber")
     assert tool.returncode == 2 and "unknown tool 'lightsaber'" in tool.stderr
+    eval_seeds = cli(
+        "experiment", "--methods", "at", "--budget", "tiny", "--eval-seeds", "0", "--out", str(tmp_path / "y")
+    )
+    assert (
+        eval_seeds.returncode == 2
+        and "eval seeds must be 1 or more" in eval_seeds.stderr
+        and not (tmp_path / "y").exists()
+    )
     workers = cli("evaluate", str(out / "runs" / "at-seed0"), "--rollout-workers", "-1")
     assert workers.returncode == 2 and "rollout workers must be 0" in workers.stderr
     with pytest.raises(EvaluationError):

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 import torch
 
-from atla_ms.learners import METHODS, TrainConfig, Trainer, adapt
-from atla_ms.learners.adaptation import trained_sac_state
+from atla_ms.learners import METHODS, Learner, Mode, Run, TrainConfig, adapt, start_trainer
+from atla_ms.learners.rollout import make_collection_env
 from atla_ms.learners.buffers import Episode, NonFiniteError, ReplayBuffer, sample_mixed
 from atla_ms.learners.checkpoint import CheckpointError, load_checkpoint
 from atla_ms.learners.networks import ObsSpec
@@ -157,12 +157,13 @@ def test_alg1_sequencing_on_a_real_task(tmp_path):
         iterations=1,
         episodes_per_collect=1,
         tools=TOOLS,
-        reptile=ReptileConfig(meta_updates=2, base_iterations=3),
+        base_iterations=3,
+        reptile=ReptileConfig(meta_updates=2),
         save_buffers=False,
     )
-    trainer = Trainer(cfg, tmp_path / "run", progress=False)
+    trainer = start_trainer(Run.create(cfg, tmp_path / "run", progress=False), progress=False)
     try:
-        trainer.run()
+        trainer.train()
         assert trainer.episodes == 3, "episodes collected at m = 1 only"
         assert trainer.learner.reptile.meta_steps == 2
         assert trainer.learner.sac.updates == 2 * 3 * updates_for(25, 16, 128), (
@@ -178,11 +179,11 @@ def test_meta_buffer_capacity_and_base_reset():
     reptile, _ = _toy_reptile("sgd", 0.1)
     reptile.meta_buffer = ReplayBuffer(capacity=30)
     for i in range(4):
-        reptile.begin_tool("t")
+        reptile.begin_tool()
         reptile.add_episodes([episode(10, state_dim=2, value=i)])
         reptile.end_tool()
     assert len(reptile.meta_buffer) == 30 and [e.obs["state"][0, 0] for e in reptile.meta_buffer.episodes] == [1, 2, 3]
-    reptile.begin_tool("t")
+    reptile.begin_tool()
     assert 0 < len(reptile.base_buffer) <= 30 + 10, "base buffer starts from meta samples"
     reptile.end_tool()
     assert len(reptile.meta_buffer) == 30, "copied meta samples are not added back"
@@ -258,24 +259,21 @@ def test_method_trains_and_checkpoint_reproduces_actions(tmp_path, method):
         episodes_per_collect=1,
         tools=TOOLS,
         descriptions_per_tool=4,
-        reptile=ReptileConfig(base_iterations=2),
+        base_iterations=2,
         save_buffers=False,
     )
-    trainer = Trainer(cfg, tmp_path / method, progress=False)
+    run = Run.create(cfg, tmp_path / method, progress=False)
+    trainer = start_trainer(run, progress=False)
+    env = make_collection_env("push", "state", ["crowbar"])
     try:
-        best = trainer.run()
+        trainer.train()
         assert trainer.transitions == 2 * 25, "one meta iteration and its multi-task match collect the same"
         assert (tmp_path / method / "metrics.csv").read_text().count("\n") == 2
-        state = load_checkpoint(trainer.run_dir / "checkpoints" / "last.pt", expect=trainer.identity)
-        clone = SAC(
-            trainer.spec,
-            trainer.action_dim,
-            None if trainer.table is None else trainer.table.vectors,
-            trainer.learner.sac.config,
-        )
+        state = load_checkpoint(run.last_checkpoint, expect=run.identity)
+        clone = SAC(run.spec, run.action_dim, run.embeddings, trainer.learner.sac.config)
         clone.load_state_dict(state["learner"]["sac"])
-        obs = {"state": np.random.default_rng(0).standard_normal(trainer.spec.state_dim).astype(np.float32)}
-        row = -1 if trainer.table is None else int(trainer.table.rows("hammer")[0])
+        obs = {"state": np.random.default_rng(0).standard_normal(run.spec.state_dim).astype(np.float32)}
+        row = -1 if run.table is None else int(run.table.rows("hammer")[0])
         assert np.array_equal(
             clone.act(obs, row, deterministic=True), trainer.learner.sac.act(obs, row, deterministic=True)
         )
@@ -284,8 +282,8 @@ def test_method_trains_and_checkpoint_reproduces_actions(tmp_path, method):
         torch.manual_seed(7)
         assert np.array_equal(a, trainer.learner.sac.act(obs, row)), "stochastic actions too, given the same seed"
         before = trainer.learner.sac.policy.flat_weights()
-        trained = trained_sac_state(trainer, best)
-        result = adapt(trainer, trained, "crowbar", iterations=2, keep_state=True)
+        trained = run.trained_sac_state()
+        result = adapt(run, trained, "crowbar", env, iterations=2, keep_state=True)
         assert len(result.returns) == 2 and result.best >= result.final and result.transitions == 2 * 25
         assert result.sac_state["updates"] == trained["updates"] + 2 * updates_for(25, 16, 128), (
             "the replay ratio's updates per round"
@@ -294,33 +292,63 @@ def test_method_trains_and_checkpoint_reproduces_actions(tmp_path, method):
             "adaptation leaves the run's own networks alone"
         )
     finally:
+        env.close()
         trainer.close()
 
 
-def test_at_xl_has_more_parameters_than_atla(tmp_path):
-    counts = {}
-    for method in ("atla", "at-xl"):
-        trainer = Trainer(
-            TrainConfig(method=method, tools=TOOLS, descriptions_per_tool=4), tmp_path / method, progress=False
-        )
-        counts[method] = trainer.parameter_counts()["total"]
-        trainer.close()
-    assert counts["at-xl"] > counts["atla"]
+#: Parameter counts on state push, total (policy part), as docs/learners.md gives them.
+PARAMETERS = {
+    "atla": (205_704, 105_350),
+    "at-tinyla": (172_936, 72_582),
+    "at": (107_272, 39_686),
+    "at-xl": (307_208, 106_502),
+    "sac-la": (205_704, 105_350),
+    "sac": (107_272, 39_686),
+}
+
+
+@pytest.mark.parametrize("method", list(METHODS))
+def test_parameter_counts_are_those_the_docs_give(tmp_path, method):
+    run = Run.build(TrainConfig(method=method, tools=("hammer",), descriptions_per_tool=4), tmp_path, progress=False)
+    spec = run.learner_spec()
+    counts = Learner(spec, spec.training_mode).parameter_counts()
+    assert (counts["total"], counts["policy"]) == PARAMETERS[method]
+    assert run.config.sac.hidden == METHODS[method].hidden, "config.json records the width that ran"
+
+
+def test_a_step_of_another_mode_is_refused_by_name(tmp_path):
+    run = Run.build(TrainConfig(method="sac", tools=("hammer",)), tmp_path, progress=False)
+    learner = Learner(run.learner_spec(), Mode.MULTITASK)
+    with pytest.raises(RuntimeError, match=r"begin_tool\(\) is a meta step; this learner is in multi-task mode"):
+        learner.begin_tool()
+    with pytest.raises(ValueError, match="trains in multi-task mode, not meta"):
+        Learner(run.learner_spec(), Mode.META)
+    with pytest.raises(ValueError, match="needs the trained sac_state"):
+        Learner(run.learner_spec(), Mode.ADAPTING)
+
+
+def test_building_a_learner_leaves_the_global_torch_state_alone(tmp_path):
+    run = Run.build(TrainConfig(method="at", tools=("hammer",)), tmp_path, progress=False)
+    threads, rng = torch.get_num_threads(), torch.get_rng_state()
+    a = Learner(run.learner_spec(seed=3), Mode.META)
+    b = Learner(run.learner_spec(seed=3), Mode.META)
+    assert torch.equal(torch.get_rng_state(), rng) and torch.get_num_threads() == threads
+    assert np.array_equal(a.weights()[1], b.weights()[1]), "same seed, same weights"
+    assert not np.array_equal(a.weights()[1], Learner(run.learner_spec(seed=4), Mode.META).weights()[1])
 
 
 def test_resume_continues_exactly(tmp_path):
-    cfg = TrainConfig(
-        method="sac", iterations=2, episodes_per_collect=1, tools=TOOLS, reptile=ReptileConfig(base_iterations=1)
-    )
-    straight = Trainer(cfg, tmp_path / "straight", progress=False)
-    straight.run()
+    cfg = TrainConfig(method="sac", iterations=2, episodes_per_collect=1, tools=TOOLS, base_iterations=1)
+    straight = start_trainer(Run.create(cfg, tmp_path / "straight", progress=False), progress=False)
+    straight.train()
     straight.close()
-    first = Trainer(copy.deepcopy(cfg), tmp_path / "resumed", progress=False)
-    first.run(iterations=1)
+    first = start_trainer(Run.create(cfg, tmp_path / "resumed", progress=False), progress=False)
+    first.train(iterations=1)
     first.close()
-    resumed = Trainer(copy.deepcopy(cfg), tmp_path / "resumed", resume=True, progress=False)
+    torch.manual_seed(123)  # the driver's global RNG plays no part in training
+    resumed = start_trainer(Run.open(tmp_path / "resumed"), resume=True, progress=False)
     assert resumed.iteration == 1
-    resumed.run()
+    resumed.train()
     resumed.close()
     for a, b in zip(straight.learner.sac.policy.parameters(), resumed.learner.sac.policy.parameters()):
         assert torch.equal(a, b)
@@ -337,12 +365,9 @@ def test_embedding_table_of_the_wrong_size_is_refused():
 
 
 def test_checkpoint_of_another_method_or_task_is_refused(tmp_path):
-    trainer = Trainer(
-        TrainConfig(method="sac", iterations=1, tools=TOOLS, reptile=ReptileConfig(base_iterations=1)),
-        tmp_path / "sac",
-        progress=False,
-    )
-    trainer.run()
+    cfg = TrainConfig(method="sac", iterations=1, tools=TOOLS, base_iterations=1)
+    trainer = start_trainer(Run.create(cfg, tmp_path / "sac", progress=False), progress=False)
+    trainer.train()
     trainer.close()
     path = tmp_path / "sac" / "checkpoints" / "last.pt"
     with pytest.raises(CheckpointError, match="method: checkpoint has 'sac', expected 'at'"):

@@ -288,7 +288,7 @@ def test_adaptation_on_one_worker_matches_the_in_process_adaptation(ray_local, t
 
 
 def test_adaptation_jobs_run_concurrently_on_two_workers(ray_local, tmp_path):
-    from atla_ms.eval.protocol import protocol_for
+    from atla_ms.eval.protocol import AdaptationProtocol
     from atla_ms.runtime import RayAdaptation
 
     trainer, trained = _trained(tmp_path, "at")
@@ -298,7 +298,7 @@ def test_adaptation_jobs_run_concurrently_on_two_workers(ray_local, tmp_path):
         import ray
 
         pids = {ray.get(w.pid.remote()) for w in adaptation.workers}
-        protocol = protocol_for(iterations=2, episodes=1, tools=["crowbar", "trowel", "spatula"], seeds=1)
+        protocol = AdaptationProtocol(iterations=2, episodes_per_iteration=1, tools=("crowbar", "trowel", "spatula"))
         jobs = [(t, 0) for t in protocol.tools]
         try:
             results = adaptation.run(

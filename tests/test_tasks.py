@@ -185,11 +185,11 @@ def test_gym_make_in_a_fresh_interpreter():
 
 def test_scripted_push_and_lift_solve_the_tools_they_handle():
     """The scripted policies prove the tasks solvable; see docs/tasks.md for per-tool figures."""
-    from atla_ms.tasks.demo import run_episode
+    from atla_ms.tasks.demo import demo_episode
 
-    push = [run_episode("push", name, progress=False) for name in ("knife", "wrench", "spatula")]
+    push = [demo_episode("push", name) for name in ("knife", "wrench", "spatula")]
     assert np.mean([r.final_normalized_reward for r in push]) >= 0.6
-    lift = [run_episode("lift", name, progress=False) for name in ("knife", "wrench", "screwdriver")]
+    lift = [demo_episode("lift", name) for name in ("knife", "wrench", "screwdriver")]
     assert np.mean([r.final_normalized_reward for r in lift]) >= 0.8
 
 

@@ -13,11 +13,21 @@ import json
 import os
 import platform
 import time
+from contextlib import nullcontext
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from atla_ms.atomic import write_text_atomic
+from atla_ms.choices import Ablation, Budget, MethodName, ObsMode, TaskName, options
+from atla_ms.errors import ConfigError
 from atla_ms.eval.protocol import AdaptationProtocol, Curve, evaluate_run, load_curves, log_curves, save_curves
 from atla_ms.eval.report import markdown_table, plot_curves, plot_training, write_results_csv
+from atla_ms.learners.config import CorpusEdit, TrainConfig
+from atla_ms.learners.methods import get_method
+from atla_ms.learners.reptile import ReptileConfig
+from atla_ms.learners.run import Run
+from atla_ms.learners.trainer import start_trainer
+from atla_ms.runtime.ray_runtime import RayRuntime, RuntimeConfig, ray_session
 
 #: Budgets: meta iterations, episodes per collection, base iterations B, adaptation iterations B_nu, episodes per adaptation iteration.
 BUDGETS = {
@@ -36,13 +46,23 @@ ABLATIONS = {
 }
 
 
-@dataclass
+assert options(Budget) == tuple(BUDGETS) and options(Ablation) == tuple(ABLATIONS), "choices.py lists them"
+
+#: The paper's description ablations (Fig. 5) as corpus edits.
+CORPUS_EDITS: dict[str | None, tuple[CorpusEdit, ...]] = {
+    "crowbar-single-sentence": (CorpusEdit("replace", "crowbar", "A crowbar is a long and thin bar."),),
+    "trowel-no-handle": (CorpusEdit("remove", "trowel", "handle"),),
+}
+
+
+@dataclass(frozen=True)
 class ExperimentConfig:
-    task: str = "push"
-    methods: tuple[str, ...] = ("atla", "at", "sac-la", "sac")
+    task: TaskName = "push"
+    methods: tuple[MethodName, ...] = ("atla", "at", "sac-la", "sac")
     seeds: int = 3
-    budget: str = "small"
-    ablation: str | None = None
+    """Training seeds per method."""
+    budget: Budget = "small"
+    ablation: Ablation | None = None
     tools: tuple[str, ...] | None = None
     """Training tools (default: the train split)."""
     test_tools: tuple[str, ...] | None = None
@@ -52,37 +72,41 @@ class ExperimentConfig:
     eval_seeds: int = 1
     """Adaptation runs per trained run and test tool (each with its own seed): more of them
     average out the adaptation's own noise."""
-    obs: str = "state"
+    obs: ObsMode = "state"
     extra: dict = field(default_factory=dict)
+    """More TrainConfig fields for every run (tests and benchmarks)."""
+
+    def __post_init__(self):
+        for name, value, choice in (("budget", self.budget, Budget), ("task", self.task, TaskName)):
+            if value not in options(choice):
+                raise ConfigError(f"unknown {name} {value!r}: choose one of {', '.join(options(choice))}")
+        if self.ablation is not None and self.ablation not in ABLATIONS:
+            raise ConfigError(f"unknown ablation {self.ablation!r}: choose one of {', '.join(ABLATIONS)}")
+        for method in self.methods:
+            get_method(method)
+        if not self.methods:
+            raise ConfigError("methods is empty: name at least one (atla, at, sac-la, sac, ...)")
+        for name in ("seeds", "eval_seeds"):
+            if getattr(self, name) < 1:
+                raise ConfigError(f"{name.replace('_', ' ')} must be 1 or more, not {getattr(self, name)}")
+        if self.rollout_workers < 0:
+            raise ConfigError(f"rollout workers must be 0 (in-process) or more, not {self.rollout_workers}")
 
 
-def _train_config(exp: ExperimentConfig, method: str, seed: int):
-    from atla_ms.learners.methods import ConfigError, get_method
-    from atla_ms.learners.reptile import ReptileConfig
-    from atla_ms.learners.trainer import TrainConfig
-
-    get_method(method)
-    if exp.budget not in BUDGETS:
-        raise ConfigError(f"unknown budget {exp.budget!r}: choose one of {', '.join(BUDGETS)}")
-    if exp.ablation is not None and exp.ablation not in ABLATIONS:
-        raise ConfigError(f"unknown ablation {exp.ablation!r}: choose one of {', '.join(ABLATIONS)}")
+def _train_config(exp: ExperimentConfig, method: str, seed: int) -> TrainConfig:
     b = BUDGETS[exp.budget]
-    reptile = ReptileConfig(base_iterations=b["base_iterations"], use_meta_buffer=exp.ablation != "no-meta-buffer")
-    edits = {
-        "crowbar-single-sentence": ["replace:crowbar:A crowbar is a long and thin bar."],
-        "trowel-no-handle": ["remove:trowel:handle"],
-    }.get(exp.ablation or "", [])
     return TrainConfig(
         task=exp.task,
         method=method,
         obs=exp.obs,
         iterations=b["iterations"],
+        base_iterations=b["base_iterations"],
         episodes_per_collect=b["episodes_per_collect"],
         seed=seed,
-        tools=list(exp.tools) if exp.tools else None,
-        reptile=reptile,
+        tools=exp.tools,
+        reptile=ReptileConfig(use_meta_buffer=exp.ablation != "no-meta-buffer"),
         language="random" if exp.ablation == "random-language" else "text",
-        corpus_edits=edits,
+        corpus_edits=CORPUS_EDITS.get(exp.ablation, ()),
         **exp.extra,
     )
 
@@ -104,46 +128,65 @@ def _add_time(run_dir: Path, key: str, seconds: float, replace: bool = False) ->
     path = run_dir / "timing.json"
     timing = json.loads(path.read_text()) if path.exists() else {}
     timing[key] = seconds if replace else timing.get(key, 0.0) + seconds
-    path.write_text(json.dumps(timing))
+    write_text_atomic(path, json.dumps(timing))
 
 
-def train_run(config, run_dir: Path, rollout_workers: int, progress: bool = True) -> None:
-    from contextlib import nullcontext
-
-    from atla_ms.learners.trainer import Trainer
-
+def train_run(config: TrainConfig, run_dir: Path, rollout_workers: int, progress: bool = True) -> None:
+    """Train one run to its budget, resuming it from ``last.pt`` if it was interrupted."""
     runtime, session = None, nullcontext()
     if rollout_workers > 0:
-        from atla_ms.runtime import RayRuntime, RuntimeConfig
-        from atla_ms.runtime.ray_runtime import ray_session
-
         runtime = RayRuntime(RuntimeConfig(rollout_workers=rollout_workers))
         session = ray_session(runtime.config)
     start = time.perf_counter()
     resume = (run_dir / "checkpoints" / "last.pt").is_file()
+    run = Run.open(run_dir, progress) if resume else Run.create(config, run_dir, progress)
     with session:
-        trainer = Trainer(config, run_dir, resume=resume, progress=progress, runtime=runtime)
+        trainer = start_trainer(run, runtime, resume=resume, progress=progress)
         try:
-            trainer.run()
-            counts = trainer.parameter_counts()
-            (run_dir / "parameters.json").write_text(json.dumps(counts))
+            trainer.train()
+            write_text_atomic(run_dir / "parameters.json", json.dumps(trainer.learner.parameter_counts()))
         finally:
             trainer.close()
     _add_time(run_dir, "train_s", time.perf_counter() - start)
 
 
+def evaluate_and_record(
+    run_dir: Path, protocol: AdaptationProtocol, rollout_workers: int, progress: bool = True
+) -> list[Curve]:
+    """Evaluate one run and keep the result beside it: ``eval.json`` (reused while the
+    protocol is the same), TensorBoard curves under ``tb/eval`` and the time it took."""
+    start = time.perf_counter()
+    curves = evaluate_run(run_dir, protocol, progress, rollout_workers=rollout_workers)
+    save_curves(run_dir / "eval.json", curves, protocol)
+    log_curves(run_dir, curves)
+    _add_time(run_dir, "eval_s", time.perf_counter() - start, replace=True)
+    return curves
+
+
+def evaluate_runs(
+    run_dirs: list[Path], protocol: AdaptationProtocol, out: Path, rollout_workers: int, progress: bool = True
+) -> dict[str, Path]:
+    """``atla-ms evaluate``: each run evaluated and recorded, one table, results.csv and plot."""
+    curves = [c for run_dir in run_dirs for c in evaluate_and_record(run_dir, protocol, rollout_workers, progress)]
+    out.mkdir(parents=True, exist_ok=True)
+    table = write_text_atomic(out / "table.md", markdown_table(curves))
+    return {
+        "table": table,
+        "report": table,
+        "results": write_results_csv(out / "results.csv", curves),
+        "curves": plot_curves(out / "curves.png", curves),
+        "training": run_dirs[0] / "metrics.csv",
+    }
+
+
 def run_experiment(exp: ExperimentConfig, report_dir: str | Path, progress: bool = True) -> dict[str, Path]:
     report_dir = Path(report_dir)
-    b = BUDGETS.get(exp.budget)
+    b = BUDGETS[exp.budget]
     configs = [(m, s, _train_config(exp, m, s)) for m in exp.methods for s in range(exp.seeds)]  # validates first
-    if exp.eval_seeds < 1:
-        from atla_ms.learners.methods import ConfigError
-
-        raise ConfigError(f"eval seeds must be 1 or more, not {exp.eval_seeds}")
     protocol = AdaptationProtocol(
         iterations=b["adapt_iterations"],
         episodes_per_iteration=b["adapt_episodes"],
-        tools=tuple(exp.test_tools) if exp.test_tools else None,
+        tools=exp.test_tools,
         eval_seeds=tuple(range(exp.eval_seeds)),
     )
     started = time.perf_counter()
@@ -160,11 +203,7 @@ def run_experiment(exp: ExperimentConfig, report_dir: str | Path, progress: bool
         cached = load_curves(run_dir / "eval.json", protocol)
         if cached is None:
             print(f"[experiment] adapting {run_dir.name} to {len(protocol.tools or ()) or 'the test'} tools")
-            start = time.perf_counter()
-            cached = evaluate_run(run_dir, protocol, progress, rollout_workers=exp.rollout_workers)
-            save_curves(run_dir / "eval.json", cached, protocol)
-            log_curves(run_dir, cached)
-            _add_time(run_dir, "eval_s", time.perf_counter() - start, replace=True)
+            cached = evaluate_and_record(run_dir, protocol, exp.rollout_workers, progress)
         else:
             print(f"[experiment] {run_dir.name}: evaluated already, skipping")
         curves.extend(cached)

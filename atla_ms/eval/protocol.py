@@ -11,17 +11,20 @@ reward is reported beside it. Mean and std are over training seeds (and evaluati
 from __future__ import annotations
 
 import json
+import shutil
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
+from torch.utils.tensorboard import SummaryWriter
+from tqdm import tqdm
 
-from atla_ms.errors import UserFacingError
-from atla_ms.learners.adaptation import RewardCurve
-
-
-class EvaluationError(ValueError, UserFacingError):
-    """A run that cannot be evaluated (missing, no checkpoint, unknown tool)."""
+from atla_ms.atomic import write_text_atomic
+from atla_ms.errors import CheckpointError, EvaluationError
+from atla_ms.learners.adaptation import AdaptationResult, RewardCurve, adapt
+from atla_ms.learners.rollout import make_collection_env
+from atla_ms.learners.run import Run
+from atla_ms.tools import get_tool, tool_names
 
 
 @dataclass(frozen=True)
@@ -35,14 +38,13 @@ class AdaptationProtocol:
     eval_seeds: tuple[int, ...] = (0,)
     """Seeds of the adaptation runs (each gives one curve per tool)."""
 
-
-def protocol_for(iterations: int, episodes: int | None, tools: list[str] | None, seeds: int) -> AdaptationProtocol:
-    return AdaptationProtocol(
-        iterations=iterations,
-        episodes_per_iteration=episodes,
-        tools=tuple(tools) if tools else None,
-        eval_seeds=tuple(range(seeds)),
-    )
+    def __post_init__(self):
+        if self.iterations < 1:
+            raise EvaluationError(f"adaptation iterations must be 1 or more, not {self.iterations}")
+        if self.episodes_per_iteration is not None and self.episodes_per_iteration < 1:
+            raise EvaluationError(f"episodes per iteration must be 1 or more, not {self.episodes_per_iteration}")
+        if not self.eval_seeds:
+            raise EvaluationError("eval seeds must be 1 or more")
 
 
 @dataclass
@@ -55,18 +57,17 @@ class Curve(RewardCurve):
     successes: list[float] = field(default_factory=list)
 
 
-def _open_run(run_dir: Path):
-    from atla_ms.learners.trainer import TrainConfig, Trainer
-
-    if not run_dir.is_dir():
-        raise EvaluationError(f"run directory {run_dir} does not exist")
-    config_path, best = run_dir / "config.json", run_dir / "checkpoints" / "best.pt"
-    if not config_path.is_file() or not best.is_file():
-        raise EvaluationError(
-            f"{run_dir} has no {'config.json' if not config_path.is_file() else 'checkpoints/best.pt'}: train it first ('atla-ms train --run-dir {run_dir}')"
-        )
-    config = TrainConfig.from_dict(json.loads(config_path.read_text()))
-    return Trainer(config, run_dir, progress=False, read_only=True), best
+def open_trained_run(run_dir: str | Path) -> Run:
+    """A run to evaluate: its ``config.json`` and the presence of ``best.pt``, nothing else
+    (neither ``last.pt`` nor the replay buffers are read)."""
+    run_dir = Path(run_dir)
+    try:
+        run = Run.open(run_dir)
+    except CheckpointError as exc:
+        raise EvaluationError(str(exc)) from None
+    if not run.best_checkpoint.is_file():
+        raise EvaluationError(f"{run_dir} has no checkpoints/best.pt: train it first ('atla-ms train --run-dir {run_dir}')")
+    return run
 
 
 def evaluate_run(
@@ -77,54 +78,48 @@ def evaluate_run(
 ) -> list[Curve]:
     """Adaptation curves of one run, one per (tool, evaluation seed), in that order.
     ``rollout_workers`` > 0 adapts on Ray with that many workers; 0 in this process."""
-    from tqdm import tqdm
-
-    from atla_ms.learners.adaptation import adapt, trained_sac_state
-    from atla_ms.tools import get_tool, tool_names
-
-    run_dir = Path(run_dir)
     if rollout_workers < 0:
         raise EvaluationError(f"rollout workers must be 0 (in-process) or more, not {rollout_workers}")
     tools = list(protocol.tools or tool_names("test"))
     for name in tools:
         get_tool(name)  # an unknown tool fails here, before any work
-    trainer, best = _open_run(run_dir)
+    run = open_trained_run(run_dir)
+    sac_state = run.trained_sac_state()
     jobs = [(t, s) for t in tools for s in protocol.eval_seeds]
-    bar = tqdm(total=len(jobs), desc=f"adapting {run_dir.name}", unit="tool", disable=not progress)
-    try:
-        sac_state = trained_sac_state(trainer, best)
+    with tqdm(total=len(jobs), desc=f"adapting {run.run_dir.name}", unit="tool", disable=not progress) as bar:
+
+        def done(result: AdaptationResult) -> None:
+            bar.update(1)
+            bar.set_postfix(tool=result.tool, best=f"{result.best:.2f}")
+
         if rollout_workers > 0:
-            results = _adapt_on_ray(trainer, sac_state, jobs, protocol, rollout_workers, bar)
+            results = _adapt_on_ray(run, sac_state, jobs, protocol, rollout_workers, done)
         else:
-            results = []
-            for tool, seed in jobs:
-                results.append(
-                    adapt(trainer, sac_state, tool, protocol.iterations, protocol.episodes_per_iteration, seed)
-                )
-                bar.update(1)
+            results = _adapt_here(run, sac_state, jobs, protocol, done)
+    return [Curve(run.method.name, run.config.seed, r.seed, r.tool, r.returns, r.successes) for r in results]
+
+
+def _adapt_here(run: Run, sac_state: dict, jobs: list, protocol: AdaptationProtocol, done) -> list[AdaptationResult]:
+    env = make_collection_env(run.config.task, run.config.obs, [jobs[0][0]])
+    try:
+        results = []
+        for tool, seed in jobs:
+            results.append(adapt(run, sac_state, tool, env, protocol.iterations, protocol.episodes_per_iteration, seed))
+            done(results[-1])
+        return results
     finally:
-        bar.close()
-        trainer.close()
-    return [Curve(trainer.method.name, trainer.config.seed, r.seed, r.tool, r.returns, r.successes) for r in results]
+        env.close()
 
 
-def _adapt_on_ray(
-    trainer, sac_state: dict, jobs: list[tuple[str, int]], protocol: AdaptationProtocol, rollout_workers: int, bar
-) -> list:
+def _adapt_on_ray(run: Run, sac_state: dict, jobs: list, protocol: AdaptationProtocol, workers: int, done) -> list:
     from atla_ms.runtime.ray_adaptation import RayAdaptation
     from atla_ms.runtime.ray_runtime import RuntimeConfig, ray_session
 
-    config = RuntimeConfig(rollout_workers=min(rollout_workers, len(jobs)))
+    config = RuntimeConfig(rollout_workers=min(workers, len(jobs)))
     with ray_session(config):
-        adaptation = RayAdaptation(trainer, config)
+        adaptation = RayAdaptation(run, config)
         try:
-            return adaptation.run(
-                sac_state,
-                jobs,
-                protocol.iterations,
-                protocol.episodes_per_iteration,
-                on_done=lambda r: (bar.update(1), bar.set_postfix(tool=r.tool, best=f"{r.best:.2f}")),
-            )
+            return adaptation.run(sac_state, jobs, protocol.iterations, protocol.episodes_per_iteration, on_done=done)
         finally:
             adaptation.close()
 
@@ -134,10 +129,6 @@ def log_curves(run_dir: Path, curves: list[Curve]) -> Path:
     (``tb/eval``): ``eval/<tool>/return`` per adaptation iteration (mean over evaluation
     seeds), and the mean over tools of the best and final rewards. A new evaluation replaces
     the last one's events."""
-    import shutil
-
-    from torch.utils.tensorboard import SummaryWriter
-
     directory = Path(run_dir) / "tb" / "eval"
     shutil.rmtree(directory, ignore_errors=True)
     writer = SummaryWriter(str(directory))
@@ -154,11 +145,7 @@ def log_curves(run_dir: Path, curves: list[Curve]) -> Path:
 
 
 def save_curves(path: Path, curves: list[Curve], protocol: AdaptationProtocol) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.partial")
-    tmp.write_text(json.dumps({"protocol": asdict(protocol), "curves": [asdict(c) for c in curves]}, indent=1))
-    tmp.replace(path)
-    return path
+    return write_text_atomic(path, json.dumps({"protocol": asdict(protocol), "curves": [asdict(c) for c in curves]}, indent=1))
 
 
 def load_curves(path: Path, protocol: AdaptationProtocol | None = None) -> list[Curve] | None:

@@ -16,25 +16,20 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 import re
-import tempfile
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
-from atla_ms.errors import UserFacingError
+from atla_ms.atomic import write_text_atomic
+from atla_ms.errors import LanguageError
 from atla_ms.language.authored import FEATURES
 from atla_ms.paths import user_path
 
 SHAPE_FEATURES = ("shape", "geometry")
 USE_FEATURES = ("common use", "purpose")
 CODES = {"shape": "s", "geometry": "g", "common use": "u", "purpose": "p"}
-
-
-class LanguageError(ValueError, UserFacingError):
-    """Bad language input (a tool without descriptions, an unknown feature, ...)."""
 
 
 def builtin_corpus_dir() -> Path:
@@ -225,18 +220,7 @@ def _read_dir(directory: Path) -> dict[str, ToolText]:
 
 def write_tool_text(text: ToolText, directory: Path) -> Path:
     """Write one tool's corpus file atomically (temporary file, then rename)."""
-    directory.mkdir(parents=True, exist_ok=True)
-    path = directory / f"{text.tool}.json"
-    fd, tmp = tempfile.mkstemp(prefix=f".{text.tool}.", suffix=".partial", dir=directory)
-    try:
-        with os.fdopen(fd, "w") as f:
-            json.dump(text.to_json(), f, indent=2, ensure_ascii=False)
-            f.write("\n")
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    return write_text_atomic(directory / f"{text.tool}.json", json.dumps(text.to_json(), indent=2, ensure_ascii=False) + "\n")
 
 
 def add_paragraphs(tool: str, feature: str, paragraphs: list[str], directory: Path, name: str | None = None) -> Path:

@@ -10,14 +10,12 @@ write leaves no partial cache.
 from __future__ import annotations
 
 import json
-import os
-import shutil
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from atla_ms.atomic import atomic_dir
 from atla_ms.language.corpus import Corpus, LanguageError
 from atla_ms.paths import user_path
 
@@ -40,7 +38,6 @@ class EmbeddingTable:
         self._rows: dict[str, np.ndarray] = {}
         for tool in dict.fromkeys(self.tools):
             self._rows[tool] = np.array([i for i, t in enumerate(self.tools) if t == tool], dtype=np.int64)
-        self._row_of_id = {d: i for i, d in enumerate(self.ids)}
 
     @property
     def dim(self) -> int:
@@ -54,24 +51,12 @@ class EmbeddingTable:
             )
         return self._rows[tool]
 
-    def row_of(self, description_id: str) -> int:
-        return self._row_of_id[description_id]
-
     def save(self, directory: Path) -> Path:
         """Write atomically: stage in a hidden folder beside ``directory``, then rename."""
-        directory.parent.mkdir(parents=True, exist_ok=True)
-        staging = Path(tempfile.mkdtemp(prefix=f".{directory.name}.", suffix=".partial", dir=directory.parent))
-        try:
+        with atomic_dir(directory, keep_existing=True) as staging:  # kept: someone else finished it first
             np.save(staging / VECTORS_FILE, self.vectors.astype(np.float32))
             index = {"encoder": self.encoder_key, "corpus": self.corpus_digest, "ids": self.ids, "tools": self.tools}
             (staging / INDEX_FILE).write_text(json.dumps(index))
-            if directory.exists():
-                shutil.rmtree(staging)  # someone else finished the same table first
-            else:
-                os.replace(staging, directory)
-        except BaseException:
-            shutil.rmtree(staging, ignore_errors=True)
-            raise
         return directory
 
     @classmethod

@@ -16,11 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from atla_ms.errors import UserFacingError
-
-
-class NonFiniteError(ValueError, UserFacingError):
-    """NaN or infinity in collected data; the message says where it came from."""
+from atla_ms.errors import NonFiniteError
 
 
 @dataclass

@@ -8,38 +8,22 @@ observation spec, embedding size). Replay buffers optionally go beside it as ``.
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 import torch
 
-from atla_ms.errors import UserFacingError
+from atla_ms.atomic import atomic_file
+from atla_ms.errors import CheckpointError
 from atla_ms.learners.buffers import Episode, ReplayBuffer
 
 FORMAT = 1
 
 
-class CheckpointError(ValueError, UserFacingError):
-    """A checkpoint that is missing, broken or made for something else."""
-
-
-def _atomic(path: Path, write) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".partial", dir=path.parent)
-    os.close(fd)
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
-
-
 def save_checkpoint(path: Path, state: dict) -> Path:
-    return _atomic(Path(path), lambda tmp: torch.save({"format": FORMAT, **state}, tmp))
+    with atomic_file(path) as tmp:
+        torch.save({"format": FORMAT, **state}, tmp)
+    return Path(path)
 
 
 def load_checkpoint(path: Path, expect: dict | None = None) -> dict:
@@ -87,11 +71,9 @@ def save_buffer(path: Path, buffer: ReplayBuffer) -> Path:
         tools.append(e.tool)
     arrays["tools"] = np.array(tools, dtype=str)
 
-    def write(tmp):
-        with open(tmp, "wb") as f:
-            np.savez(f, **arrays)
-
-    return _atomic(Path(path), write)
+    with atomic_file(path) as tmp, open(tmp, "wb") as f:
+        np.savez(f, **arrays)  # a file object: np.savez would append .npz to a path
+    return Path(path)
 
 
 def load_buffer(path: Path, buffer: ReplayBuffer) -> ReplayBuffer:

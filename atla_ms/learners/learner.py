@@ -1,89 +1,127 @@
-"""The learning side of a run: SAC plus Reptile (meta methods) or the multi-task replay
-buffer (baselines), their state and the weights they publish. Test-time adaptation (Alg. 2)
-uses the same class: built from a checkpoint's SAC with ``adapt_from``, it updates on a
-fresh buffer of the new tool's episodes only, through :meth:`Learner.add_and_update`.
+"""The learning side of a run, in one of three explicit modes:
 
-Plain Python with no Ray inside: the in-process driver calls it directly, the Ray runtime
-wraps it in an actor with the same methods. What crosses a process boundary is small:
+- ``META``: SAC wrapped by Reptile (Alg. 1): ``begin_tool``, ``begin_adaptation``,
+  ``add_episodes``, ``base_update``, ``meta_update``, ``end_tool``.
+- ``MULTITASK``: the baselines' SAC on one replay buffer of every tool: ``add_and_update``.
+- ``ADAPTING``: Alg. 2 from a trained SAC state, on a fresh unbounded buffer of the new
+  tool's episodes only: ``add_and_update``.
+
+A step that does not belong to the learner's mode is refused with a message that names both.
+Plain Python with no Ray inside: the in-process driver calls it directly; the Ray runtime
+serves a subclass of it as the learner actor (:mod:`atla_ms.runtime.learner_actor`), so both
+have the same methods. What crosses a process boundary is small: a :class:`LearnerSpec`,
 episodes in, metrics and a versioned flat weight vector out.
 """
 
 from __future__ import annotations
 
-from dataclasses import asdict
+from dataclasses import dataclass
+from enum import Enum
 
 import numpy as np
-import torch
 
 from atla_ms.learners.buffers import Episode, ReplayBuffer, sample_mixed
 from atla_ms.learners.checkpoint import load_buffer, save_buffer
-from atla_ms.learners.methods import MethodSpec
-from atla_ms.learners.networks import ObsSpec
+from atla_ms.learners.networks import ObsSpec, count_parameters
 from atla_ms.learners.reptile import Reptile, ReptileConfig, updates_for
 from atla_ms.learners.sac import SAC, SACConfig
 
 
+class Mode(str, Enum):
+    META = "meta"
+    MULTITASK = "multi-task"
+    ADAPTING = "adapting"
+
+
+@dataclass(frozen=True)
+class LearnerSpec:
+    """Everything a :class:`Learner` is built from (a :class:`~atla_ms.learners.run.Run`
+    makes it with ``run.learner_spec(seed)``); picklable, so it travels to a learner actor."""
+
+    obs: ObsSpec
+    action_dim: int
+    embeddings: np.ndarray | None
+    """The run's embedding table (rows x dim), or None for methods without language."""
+    meta: bool
+    """Whether the method meta-learns (its training mode is META, else MULTITASK)."""
+    sac: SACConfig
+    """With the head width resolved."""
+    reptile: ReptileConfig
+    multitask_capacity: int
+    seed: int
+
+    @property
+    def training_mode(self) -> Mode:
+        return Mode.META if self.meta else Mode.MULTITASK
+
+
 class Learner:
-    def __init__(
-        self,
-        spec: ObsSpec,
-        action_dim: int,
-        embeddings: np.ndarray | None,
-        method: MethodSpec,
-        sac: SACConfig,
-        reptile: ReptileConfig,
-        multitask_capacity: int,
-        seed: int,
-        torch_threads: int = 1,
-        adapt_from: dict | None = None,
-    ):
-        torch.set_num_threads(torch_threads)
-        torch.manual_seed(seed)  # before any network is built: same seed, same weights
-        self.method = method
-        self.sac = SAC(spec, action_dim, embeddings, SACConfig(**{**asdict(sac), "hidden": method.hidden}))
-        adapting = adapt_from is not None
-        if adapting:  # Alg. 2: the trained SAC, an unbounded buffer of the new tool's episodes, no meta samples
-            self.sac.load_state_dict(adapt_from)
-        meta = method.meta and not adapting
-        self.reptile = Reptile(self.sac, reptile, seed=seed) if meta else None
-        self.buffer = None if meta else ReplayBuffer(None if adapting else multitask_capacity)
-        self.replay_ratio = reptile.replay_ratio
-        self.rng = np.random.default_rng(seed)
+    def __init__(self, spec: LearnerSpec, mode: Mode, sac_state: dict | None = None):
+        """``sac_state``: the trained SAC to adapt (ADAPTING mode only). Networks are built
+        from ``spec.seed`` without touching torch's global RNG or thread count."""
+        if (mode is Mode.ADAPTING) != (sac_state is not None):
+            raise ValueError("an ADAPTING learner needs the trained sac_state, and only it takes one")
+        if mode is not Mode.ADAPTING and mode is not spec.training_mode:
+            raise ValueError(f"this method trains in {spec.training_mode.value} mode, not {mode.value}")
+        self.mode = mode
+        self.sac = SAC(spec.obs, spec.action_dim, spec.embeddings, spec.sac, seed=spec.seed)
+        if sac_state is not None:
+            self.sac.load_state_dict(sac_state)
+        self.reptile = Reptile(self.sac, spec.reptile, seed=spec.seed) if mode is Mode.META else None
+        self.buffer = {
+            Mode.META: None,
+            Mode.MULTITASK: ReplayBuffer(spec.multitask_capacity),
+            Mode.ADAPTING: ReplayBuffer(None),  # Alg. 2: the new tool's episodes only, no meta samples
+        }[mode]
+        self.rng = np.random.default_rng(spec.seed)
         self.version = 0
         """Bumped by every change of the weights; workers refetch when theirs is older."""
 
+    def _require(self, mode: Mode, step: str) -> None:
+        if self.mode is not mode:
+            raise RuntimeError(f"{step}() is a {mode.value} step; this learner is in {self.mode.value} mode")
+
     # --- meta-learning (Alg. 1) --------------------------------------------------------------
 
-    def begin_tool(self, tool: str) -> None:
-        self.reptile.begin_tool(tool)
+    def begin_tool(self) -> None:
+        self._require(Mode.META, "begin_tool")
+        self.reptile.begin_tool()
 
     def begin_adaptation(self) -> None:
+        self._require(Mode.META, "begin_adaptation")
         self.reptile.begin_adaptation()
 
     def add_episodes(self, episodes: list[Episode]) -> int:
+        self._require(Mode.META, "add_episodes")
         self.reptile.add_episodes(episodes)
         return sum(len(e) for e in episodes)
 
     def base_update(self) -> dict[str, float]:
+        self._require(Mode.META, "base_update")
         self.version += 1
         return self.reptile.base_update()
 
     def meta_update(self) -> dict[str, float]:
+        self._require(Mode.META, "meta_update")
         self.version += 1
         return self.reptile.meta_update()
 
     def end_tool(self) -> None:
+        self._require(Mode.META, "end_tool")
         self.reptile.end_tool()
 
-    # --- multi-task baselines ----------------------------------------------------------------
+    # --- multi-task baselines and adaptation (Alg. 2) ------------------------------------------
 
     def add_and_update(self, episodes: list[Episode]) -> dict[str, float]:
         """Add a collection round to the buffer and do the replay ratio's updates."""
+        if self.mode is Mode.META:
+            raise RuntimeError("add_and_update() is a multi-task or adapting step; this learner is in meta mode")
         for e in episodes:
             self.buffer.add(e)
+        config = self.sac.config
         metrics: dict[str, float] = {}
-        for _ in range(updates_for(sum(len(e) for e in episodes), self.replay_ratio, self.sac.config.batch_size)):
-            metrics = self.sac.update(sample_mixed(self.buffer, None, self.sac.config.batch_size, 0.0, self.rng))
+        for _ in range(updates_for(sum(len(e) for e in episodes), config.replay_ratio, config.batch_size)):
+            metrics = self.sac.update(sample_mixed(self.buffer, None, config.batch_size, 0.0, self.rng))
         self.version += 1
         return metrics
 
@@ -112,6 +150,7 @@ class Learner:
         self.version = int(state["version"])
 
     def _persistent_buffer(self) -> ReplayBuffer:
+        """What a resumed run needs again: the meta buffer, or the multi-task replay."""
         return self.reptile.meta_buffer if self.reptile is not None else self.buffer
 
     def save_buffer(self, path) -> None:
@@ -126,7 +165,5 @@ class Learner:
         return {"replay": len(self.buffer)}
 
     def parameter_counts(self) -> dict[str, int]:
-        from atla_ms.learners.networks import count_parameters
-
         policy, critic = count_parameters(self.sac.policy), count_parameters(self.sac.critic)
         return {"policy": policy, "critic": critic, "total": policy + critic}

@@ -17,11 +17,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from atla_ms.errors import UserFacingError
-
-
-class ConfigError(ValueError, UserFacingError):
-    """A training configuration that cannot run (unknown method, task, mode, ...)."""
+from atla_ms.choices import MethodName, options
+from atla_ms.errors import ConfigError
 
 
 @dataclass(frozen=True)
@@ -30,6 +27,7 @@ class MethodSpec:
     meta: bool
     encoder: str | None
     hidden: int = 128
+    """Width of the actor and critic heads."""
 
     @property
     def uses_language(self) -> bool:
@@ -53,3 +51,6 @@ def get_method(name: str) -> MethodSpec:
     if name not in METHODS:
         raise ConfigError(f"unknown method {name!r}: choose one of {', '.join(METHODS)}")
     return METHODS[name]
+
+
+assert tuple(METHODS) == options(MethodName), "choices.MethodName lists the methods of METHODS"

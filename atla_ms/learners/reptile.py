@@ -8,7 +8,7 @@ paper's "meta learning rate 1e-3" reads naturally.
 The learner exposes the algorithm's steps so that a driver, in-process or on Ray, sequences
 them::
 
-    begin_tool(tool)              # reset the base buffer from meta samples
+    begin_tool()                  # reset the base buffer from meta samples
     for m in range(M):
         begin_adaptation()        # theta' <- theta
         for b in range(B):
@@ -21,6 +21,7 @@ them::
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 import torch
@@ -33,22 +34,34 @@ from atla_ms.learners.sac import SAC
 class ReptileConfig:
     meta_lr: float = 1e-3
     """Learning rate of the meta optimiser."""
-    meta_optimizer: str = "adam"
+    meta_optimizer: Literal["adam", "sgd"] = "adam"
     """``adam`` (default) or ``sgd`` (the paper's equation exactly)."""
     meta_updates: int = 2
     """M: meta updates per adaptation to one tool."""
-    base_iterations: int = 5
-    """B: base iterations (collect + update) per meta update."""
     meta_fraction: float = 0.3
     """Share of each base batch drawn from the meta buffer during meta-training."""
     meta_capacity: int = 30000
     """Meta buffer capacity in transitions."""
     base_init_transitions: int = 1000
     """Transitions copied from the meta buffer into a fresh base buffer (Alg. 1 line 3)."""
-    replay_ratio: float = 16.0
-    """Sample reuse: updates per collection = max(1, int(ratio * new transitions / batch))."""
     use_meta_buffer: bool = True
     """False for the ablation without a meta buffer."""
+
+    def __post_init__(self):
+        from atla_ms.errors import ConfigError
+
+        if self.meta_optimizer not in ("adam", "sgd"):
+            raise ConfigError(f"unknown meta optimiser {self.meta_optimizer!r}: use 'adam' or 'sgd'")
+        checks = {
+            "reptile.meta_lr > 0": self.meta_lr > 0,
+            "reptile.meta_updates >= 1": self.meta_updates >= 1,
+            "reptile.meta_fraction in [0, 1]": 0 <= self.meta_fraction <= 1,
+            "reptile.meta_capacity >= 1": self.meta_capacity >= 1,
+            "reptile.base_init_transitions >= 0": self.base_init_transitions >= 0,
+        }
+        for rule, ok in checks.items():
+            if not ok:
+                raise ConfigError(f"{rule.split()[0]} must satisfy {rule}; see 'atla-ms train --help'")
 
 
 def updates_for(new_transitions: int, replay_ratio: float, batch_size: int) -> int:
@@ -60,12 +73,8 @@ class Reptile:
     def __init__(self, sac: SAC, config: ReptileConfig = ReptileConfig(), seed: int = 0):
         self.sac, self.config = sac, config
         self.params = [p for m in sac.online_modules().values() for p in m.parameters()]
-        if config.meta_optimizer == "adam":
-            self.meta_opt = torch.optim.Adam(self.params, lr=config.meta_lr)
-        elif config.meta_optimizer == "sgd":
-            self.meta_opt = torch.optim.SGD(self.params, lr=config.meta_lr)
-        else:
-            raise ValueError(f"unknown meta optimiser {config.meta_optimizer!r}: use 'adam' or 'sgd'")
+        optimizer = torch.optim.Adam if config.meta_optimizer == "adam" else torch.optim.SGD
+        self.meta_opt = optimizer(self.params, lr=config.meta_lr)
         self.meta_buffer = ReplayBuffer(config.meta_capacity)
         self.base_buffer = ReplayBuffer(None)
         self.rng = np.random.default_rng(seed)
@@ -73,14 +82,12 @@ class Reptile:
         self._new_episodes: list[Episode] = []
         self._pending_transitions = 0
         self._updates_per_collection = 1
-        self.tool: str | None = None
         self.meta_steps = 0
 
     # --- the algorithm's steps -------------------------------------------------------------
 
-    def begin_tool(self, tool: str) -> None:
-        """Start adapting to ``tool``: a fresh base buffer seeded with meta samples."""
-        self.tool = tool
+    def begin_tool(self) -> None:
+        """Start adapting to the next tool: a fresh base buffer seeded with meta samples."""
         self.base_buffer.clear()
         self._new_episodes = []
         if self.config.use_meta_buffer and len(self.meta_buffer):
@@ -104,7 +111,7 @@ class Reptile:
         if n_updates is None:
             if self._pending_transitions:
                 self._updates_per_collection = updates_for(
-                    self._pending_transitions, self.config.replay_ratio, self.sac.config.batch_size
+                    self._pending_transitions, self.sac.config.replay_ratio, self.sac.config.batch_size
                 )
             n_updates = self._updates_per_collection
         self._pending_transitions = 0
@@ -146,7 +153,6 @@ class Reptile:
             for episode in self._new_episodes:
                 self.meta_buffer.add(episode)
         self._new_episodes = []
-        self.tool = None
 
     # --- state -----------------------------------------------------------------------------
 

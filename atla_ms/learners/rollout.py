@@ -1,38 +1,37 @@
-"""Collecting episodes from a tool task: the loop both the in-process driver and the Ray
-rollout workers run. Observations become numpy frames (float32 state or uint8 images), each
-episode is conditioned on one description drawn from the tool's rows of the embedding table.
+"""Collecting episodes from a tool task: what both the in-process driver and the Ray rollout
+workers run. Observations become numpy frames (float32 state or uint8 images), each episode
+is conditioned on one description drawn from the tool's rows of the embedding table.
+
+A collection request is (tool, episodes, seed): everything random in it (resets,
+descriptions, action noise) comes from the seed, so any process that serves it returns the
+same episodes.
 """
 
 from __future__ import annotations
 
 import gc
-from collections.abc import Callable
+from dataclasses import dataclass
+from functools import cache
 
-import gymnasium as gym
 import numpy as np
+import torch
 
 from atla_ms.learners.buffers import Episode
-from atla_ms.learners.networks import ObsSpec
+from atla_ms.learners.networks import ObsSpec, Policy
+from atla_ms.learners.sac import policy_action
+from atla_ms.tasks.episode import make_task_env, run_episode
 
-ActFn = Callable[[dict[str, np.ndarray], int], np.ndarray]
 
-
-def make_task_env(task: str, obs_mode: str, tools: list[str] | None = None):
-    from atla_ms.learners.methods import ConfigError
-    from atla_ms.tasks import TASKS
-
-    if task not in TASKS:
-        raise ConfigError(f"unknown task {task!r}: choose one of {', '.join(TASKS)}")
-    if obs_mode not in ("state", "rgb"):
-        raise ConfigError(f"unknown observation mode {obs_mode!r}: use 'state' or 'rgb'")
-    return gym.make(f"atla_ms.tasks:{TASKS[task][0]}", obs_mode=obs_mode, tools=tools)
+def draw_seed(rng: np.random.Generator) -> int:
+    """A seed for one request or reset, drawn from a run's generator."""
+    return int(rng.integers(2**31 - 1))
 
 
 _heap_frozen = False
 
 
 def make_collection_env(task: str, obs_mode: str, tools: list[str] | None = None):
-    """:func:`make_task_env` for a process that collects episodes.
+    """:func:`~atla_ms.tasks.episode.make_task_env` for a process that collects episodes.
 
     Every tool change builds a new scene, and ManiSkill then runs a full ``gc.collect()``. In
     a process that holds torch, ManiSkill and a policy, that pass scans about 300k objects:
@@ -50,11 +49,24 @@ def make_collection_env(task: str, obs_mode: str, tools: list[str] | None = None
     return make_task_env(task, obs_mode, tools)
 
 
-def obs_spec_of(env, obs_mode: str) -> ObsSpec:
-    unwrapped = env.unwrapped
-    if obs_mode == "state":
-        return ObsSpec("state", state_dim=int(env.observation_space.shape[-1]))
-    return ObsSpec("rgb", views=tuple(unwrapped.task_spec.views), image_size=128)
+@cache
+def task_shapes(task: str, obs_mode: str) -> tuple[ObsSpec, int]:
+    """What a task's policy observes and how many action dimensions it has, read from a
+    short-lived state env (0.9 s; an rgb env would start the renderer). Image sizes come from
+    the task's camera configs."""
+    env = make_task_env(task, "state")
+    try:
+        action_dim = int(env.action_space.shape[-1])
+        if obs_mode == "state":
+            return ObsSpec("state", state_dim=int(env.observation_space.shape[-1])), action_dim
+        cameras = env.unwrapped._sensor_configs
+        views = tuple(env.unwrapped.task_spec.views)
+        sizes = {(cameras[v].width, cameras[v].height) for v in views}
+        if len(sizes) != 1 or len({*next(iter(sizes))}) != 1:
+            raise ValueError(f"the {task} task's views must share one square image size, not {sorted(sizes)}")
+        return ObsSpec("rgb", views=views, image_size=next(iter(sizes))[0]), action_dim
+    finally:
+        env.close()
 
 
 def obs_arrays(obs, spec: ObsSpec) -> dict[str, np.ndarray]:
@@ -65,37 +77,70 @@ def obs_arrays(obs, spec: ObsSpec) -> dict[str, np.ndarray]:
 
 
 def collect(
-    env, spec: ObsSpec, act: ActFn, tool: str, episodes: int, language_rows: np.ndarray | None, rng: np.random.Generator
+    env,
+    spec: ObsSpec,
+    policy: Policy,
+    embeddings: torch.Tensor | None,
+    language_rows: np.ndarray | None,
+    tool: str,
+    episodes: int,
+    seed: int,
 ) -> list[Episode]:
-    """``episodes`` full episodes with ``tool``; each draws one description row (or -1)."""
+    """One collection request: ``episodes`` full episodes of ``policy`` (stochastic) with
+    ``tool``; each draws one description row of ``language_rows`` (or -1 without language)."""
+    generator = torch.Generator().manual_seed(seed)
+    rng = np.random.default_rng(seed)
     out = []
     for _ in range(episodes):
-        obs, info = env.reset(seed=int(rng.integers(2**31 - 1)), options={"tool": tool})
+        reset_seed = draw_seed(rng)
         language = int(rng.choice(language_rows)) if language_rows is not None and len(language_rows) else -1
-        frames = [obs_arrays(obs, spec)]
-        actions, rewards, terminated, truncated = [], [], [], []
-        success = False
-        while True:
-            action = np.asarray(act(frames[-1], language), np.float32)
-            obs, reward, term, trunc, info = env.step(action)
-            frames.append(obs_arrays(obs, spec))
-            actions.append(action)
-            rewards.append(float(reward))
-            terminated.append(bool(term))
-            truncated.append(bool(trunc))
-            success = success or bool(info["success"][0])
-            if terminated[-1] or truncated[-1]:
-                break
+        steps = run_episode(
+            env,
+            lambda frame, language=language: policy_action(policy, embeddings, frame, language, generator=generator),
+            reset_seed,
+            options={"tool": tool},
+            observe=lambda obs: obs_arrays(obs, spec),
+        )
+        frames = steps.observations
         out.append(
             Episode(
                 obs={k: np.stack([f[k] for f in frames]) for k in frames[0]},
-                actions=np.stack(actions),
-                rewards=np.array(rewards, np.float32),
-                terminated=np.array(terminated, bool),
-                truncated=np.array(truncated, bool),
-                language=np.full(len(actions), language, np.int64),
+                actions=np.stack(steps.actions),
+                rewards=np.array(steps.rewards, np.float32),
+                terminated=np.array(steps.terminated, bool),
+                truncated=np.array(steps.truncated, bool),
+                language=np.full(len(steps.actions), language, np.int64),
                 tool=tool,
-                info={"success": success},
+                info={"success": steps.succeeded_at_some_step},
             )
         )
     return out
+
+
+class LocalCollector:
+    """Collects in this process with a learner's live policy (the in-process driver's case).
+    It owns its env."""
+
+    def __init__(self, env, spec: ObsSpec, policy: Policy, embeddings: torch.Tensor | None, table):
+        self.env, self.spec, self.policy, self.embeddings, self.table = env, spec, policy, embeddings, table
+
+    def collect(self, tool: str, episodes: int, seed: int) -> list[Episode]:
+        rows = None if self.table is None else self.table.rows(tool)
+        return collect(self.env, self.spec, self.policy, self.embeddings, rows, tool, episodes, seed)
+
+    def submit(self, tool: str, episodes: int, seed: int) -> Collected:
+        """Collects now, with the weights of now: what a remote collector submitted now returns."""
+        return Collected(self.collect(tool, episodes, seed))
+
+    def close(self) -> None:
+        self.env.close()
+
+
+@dataclass
+class Collected:
+    """A collection already made (the in-process counterpart of a pending Ray collection)."""
+
+    episodes: list[Episode]
+
+    def result(self) -> list[Episode]:
+        return self.episodes

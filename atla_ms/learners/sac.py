@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import copy
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 import torch
@@ -17,6 +17,8 @@ from torch.nn import functional as F
 
 from atla_ms.learners.buffers import Batch, NonFiniteError
 from atla_ms.learners.networks import ObsSpec, Policy, TwinCritic
+
+DEFAULT_HIDDEN = 128
 
 
 @dataclass(frozen=True)
@@ -32,10 +34,29 @@ class SACConfig:
     """Tune the entropy coefficient towards a target entropy of -|A|."""
     tau: float = 0.01
     """Soft-update rate of the target networks."""
-    hidden: int = 128
-    """Width of the actor and critic heads (256 for AT-XL)."""
+    hidden: int | None = None
+    """Width of the actor and critic heads; None: the method's (128, 256 for AT-XL)."""
+    replay_ratio: float = 16.0
+    """Sample reuse: updates per collection = max(1, int(ratio * new transitions / batch))."""
     actor_update_period: int = 1
     """Actor (and target) updates every this many critic updates."""
+
+    def __post_init__(self):
+        from atla_ms.errors import ConfigError
+
+        checks = {
+            "sac.gamma in [0, 1]": 0 <= self.gamma <= 1,
+            "sac.lr > 0": self.lr > 0,
+            "sac.batch_size >= 1": self.batch_size >= 1,
+            "sac.alpha > 0": self.alpha > 0,
+            "sac.tau in (0, 1]": 0 < self.tau <= 1,
+            "sac.hidden >= 1": self.hidden is None or self.hidden >= 1,
+            "sac.replay_ratio > 0": self.replay_ratio > 0,
+            "sac.actor_update_period >= 1": self.actor_update_period >= 1,
+        }
+        for rule, ok in checks.items():
+            if not ok:
+                raise ConfigError(f"{rule.split()[0]} must satisfy {rule}; see 'atla-ms train --help'")
 
 
 def soft_update(target: torch.nn.Module, source: torch.nn.Module, tau: float) -> None:
@@ -60,9 +81,11 @@ def policy_action(
     deterministic: bool = False,
     generator: torch.Generator | None = None,
 ) -> np.ndarray:
-    """One action of ``policy`` for one observation; shared by the learner and rollout workers."""
-    batch = {k: torch.as_tensor(v[None]) for k, v in obs.items()}
-    language = None if embeddings is None else embeddings[torch.tensor([language_row])]
+    """One action of ``policy`` for one observation; shared by the learner and rollout workers.
+    Runs on the policy's device (a GPU learner acts on its GPU); ``generator`` lives there too."""
+    device = next(policy.parameters()).device
+    batch = {k: torch.as_tensor(v[None], device=device) for k, v in obs.items()}
+    language = None if embeddings is None else embeddings[torch.tensor([language_row], device=embeddings.device)]
     return policy.act(batch, language, deterministic, generator)[0].cpu().numpy()
 
 
@@ -74,14 +97,22 @@ class SAC:
         embeddings: np.ndarray | None,
         config: SACConfig = SACConfig(),
         device: str = "cpu",
+        seed: int = 0,
     ):
+        """Networks are initialised from ``seed`` without touching torch's global RNG, and the
+        updates' action noise comes from a generator of SAC's own (saved in its state)."""
+        if config.hidden is None:  # no method decided: the paper's width
+            config = replace(config, hidden=DEFAULT_HIDDEN)
         self.spec, self.action_dim, self.config, self.device = spec, action_dim, config, device
+        self.generator = torch.Generator(device=device).manual_seed(seed)
         self.embeddings = (
             None if embeddings is None else torch.as_tensor(np.asarray(embeddings, np.float32), device=device)
         )
         embed_dim = None if embeddings is None else int(self.embeddings.shape[1])
-        self.policy = Policy(spec, embed_dim, action_dim, config.hidden).to(device)
-        self.critic = TwinCritic(self.policy.encoder.out_dim, action_dim, config.hidden).to(device)
+        with torch.random.fork_rng(devices=[]):  # same seed, same weights; the caller's RNG untouched
+            torch.manual_seed(seed)
+            self.policy = Policy(spec, embed_dim, action_dim, config.hidden).to(device)
+            self.critic = TwinCritic(self.policy.encoder.out_dim, action_dim, config.hidden).to(device)
         self.target_encoder = copy.deepcopy(self.policy.encoder).requires_grad_(False)
         self.target_critic = copy.deepcopy(self.critic).requires_grad_(False)
         # The critic optimiser owns the encoder and language head: they learn from the critic loss only.
@@ -154,7 +185,9 @@ class SAC:
         not_done = 1.0 - torch.as_tensor(batch.terminated, device=self.device)  # truncation still bootstraps
         language = self.language(batch.language)
         with torch.no_grad():
-            next_action, next_log_prob = self.policy.actor(self.policy.encoder(next_obs, language))
+            next_action, next_log_prob = self.policy.actor(
+                self.policy.encoder(next_obs, language), generator=self.generator
+            )
             tq1, tq2 = self.target_critic(self.target_encoder(next_obs, language), next_action)
             target = rewards + cfg.gamma * not_done * (torch.min(tq1, tq2) - self.alpha * next_log_prob)
         features = self.policy.encoder(obs, language)
@@ -169,7 +202,7 @@ class SAC:
     def actor_step(self, features: torch.Tensor) -> dict[str, float]:
         """Actor loss -> actor head only (and the entropy coefficient when tuned)."""
         detached = features.detach()  # gradient contract: the actor never trains the encoder or language head
-        action, log_prob = self.policy.actor(detached)
+        action, log_prob = self.policy.actor(detached, generator=self.generator)
         q1, q2 = self.critic(detached, action)
         actor_loss = (self.alpha * log_prob - torch.min(q1, q2)).mean()
         self._check(actor_loss, "actor loss")
@@ -205,6 +238,7 @@ class SAC:
             "log_alpha": self.log_alpha.detach().clone(),
             "alpha_opt": None if self.alpha_opt is None else self.alpha_opt.state_dict(),
             "updates": self.updates,
+            "generator": self.generator.get_state(),
             "config": asdict(self.config),
         }
 
@@ -223,3 +257,5 @@ class SAC:
         if self.alpha_opt is not None and state["alpha_opt"] is not None:
             self.alpha_opt.load_state_dict(state["alpha_opt"])
         self.updates = int(state["updates"])
+        if "generator" in state:  # checkpoints of the first cut drew from torch's global RNG
+            self.generator.set_state(state["generator"])

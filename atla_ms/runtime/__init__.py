@@ -1,5 +1,5 @@
 """Distributed runtime on Ray: rollout actors, the central learner actor, weight broadcast,
-fault-tolerant collection, and the ``atla-ms train`` entry point."""
+fault-tolerant collection, adaptation jobs."""
 
 from atla_ms.runtime.ray_adaptation import RayAdaptation
 from atla_ms.runtime.ray_runtime import RayRuntime, RuntimeConfig, init_ray, ray_session

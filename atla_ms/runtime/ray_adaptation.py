@@ -2,7 +2,7 @@
 evaluation seed) collect on rollout workers and update in learner actors, like training.
 
 Each job gets one rollout worker and a fresh learner built from the trained SAC
-(``Learner(..., adapt_from=...)``) in the learner actor paired with that worker (the actor
+(a Learner in ADAPTING mode) in the learner actor paired with that worker (the actor
 process is reused from job to job), and runs the same loop as the in-process path
 (:func:`atla_ms.learners.adaptation.run_adaptation`). Jobs run concurrently, one per worker,
 so that one job's updates overlap another's collection. The trained SAC state is put into the
@@ -18,18 +18,23 @@ import threading
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 
+import ray
+
 from atla_ms.learners.adaptation import AdaptationResult, run_adaptation
-from atla_ms.runtime.ray_runtime import RayCollector, RayRuntime, RuntimeConfig, init_ray
+from atla_ms.learners.learner import Mode
+from atla_ms.learners.run import Run
+from atla_ms.runtime.collector import RayCollector
+from atla_ms.runtime.ray_runtime import RayRuntime, RuntimeConfig, init_ray
 
 
 class RayAdaptation:
     """Rollout workers of one trained run, serving any number of adaptation jobs."""
 
-    def __init__(self, trainer, config: RuntimeConfig = RuntimeConfig()):
+    def __init__(self, run: Run, config: RuntimeConfig = RuntimeConfig()):
         init_ray(config)
-        self.trainer = trainer
+        self.trained_run = run
         self.runtime = RayRuntime(config)
-        self.workers = self.runtime.start_workers(trainer)
+        self.workers = self.runtime.start_workers(run)
         self.slots: list[tuple] = [(w, None) for w in self.workers]
         """Each worker with the learner actor its jobs reuse (started with the first job)."""
         self.reissued = 0
@@ -44,9 +49,7 @@ class RayAdaptation:
         on_done: Callable[[AdaptationResult], None] | None = None,
     ) -> list[AdaptationResult]:
         """Adapt ``sac_state`` to each (tool, seed) in ``jobs``; results in the order of ``jobs``."""
-        import ray
-
-        episodes = episodes or self.trainer.config.episodes_per_collect
+        episodes = episodes or self.trained_run.config.episodes_per_collect
         state_ref = ray.put(sac_state)
         free: queue.Queue = queue.Queue()  # (worker, its learner actor once it has one)
         for pair in self.slots:
@@ -57,7 +60,7 @@ class RayAdaptation:
             tool, seed = job
             worker, actor = free.get()
             try:
-                learner = self.runtime.start_learner(self.trainer.learner_args(seed), actor=actor, adapt_from=state_ref)
+                learner = self.runtime.start_learner(self.trained_run.learner_spec(seed), Mode.ADAPTING, state_ref, actor)
                 actor = learner.actor
                 collector = RayCollector([worker], learner, self.runtime.table_ref)
                 result = run_adaptation(learner, collector, tool, iterations, episodes, seed, keep_state)
@@ -76,8 +79,6 @@ class RayAdaptation:
             self.slots = [free.get() for _ in self.workers]
 
     def close(self) -> None:
-        import ray
-
         for worker, actor in self.slots:
             ray.kill(worker, no_restart=True)
             if actor is not None:

@@ -11,7 +11,9 @@ from pathlib import Path
 
 import numpy as np
 
-from atla_ms.tasks import TASKS
+from atla_ms.atomic import atomic_file
+from atla_ms.errors import ConfigError
+from atla_ms.tasks.episode import make_task_env, run_episode
 
 
 @dataclass
@@ -29,74 +31,47 @@ class EpisodeResult:
     image: Path | None
 
 
-def make_env(task: str, tool: str, obs_mode: str = "state", render: bool = False, tools=None):
-    import gymnasium as gym
-
-    if task not in TASKS:
-        from atla_ms.learners.methods import ConfigError
-
-        raise ConfigError(f"unknown task {task!r}: choose one of {', '.join(TASKS)}")
-    env_id, _ = TASKS[task]
-    kwargs = dict(obs_mode=obs_mode, tools=tools or [tool], tool=tool)
-    if render:
-        kwargs["render_mode"] = "rgb_array"
-    return gym.make(f"atla_ms.tasks:{env_id}", **kwargs)
-
-
-def run_episode(
+def demo_episode(
     task: str,
     tool: str,
     policy: str = "scripted",
     seed: int = 0,
     video: Path | None = None,
     image: Path | None = None,
-    progress: bool = True,
 ) -> EpisodeResult:
     """One episode; ``video``/``image`` paths switch recording on."""
-    from tqdm import tqdm
-
     from atla_ms.tasks.scripted import scripted_policy
 
     if policy not in ("scripted", "random"):
-        from atla_ms.learners.methods import ConfigError
-
         raise ConfigError(f"unknown policy {policy!r}: use 'scripted' or 'random'")
     record = video is not None or image is not None
-    env = make_env(task, tool, render=record)
+    env = make_task_env(task, tools=[tool], tool=tool, render=record)
     try:
         unwrapped = env.unwrapped
         spec = unwrapped.task_spec
-        env.reset(seed=seed)
         env.action_space.seed(seed)
         actor = scripted_policy(task, unwrapped) if policy == "scripted" else None
-        if actor is not None:
-            actor.reset()
-        frames = [_frame(env)] if record else []
-        total, normalized, info = 0.0, [], {}
-        for _ in tqdm(
-            range(spec.horizon), desc=f"{task}/{tool}/{policy}", unit="step", disable=not progress, leave=False
-        ):
-            action = actor.act() if actor is not None else env.action_space.sample()
-            _, reward, terminated, truncated, info = env.step(action)
-            total += float(reward)
-            normalized.append(float(unwrapped.compute_normalized_dense_reward(None, None, info)[0]))
-            if record:
-                frames.append(_frame(env))
-            if bool(terminated) or bool(truncated):
-                break
+        steps = run_episode(
+            env,
+            (lambda _: actor.act()) if actor is not None else (lambda _: env.action_space.sample()),
+            seed,
+            record=record,
+            on_reset=actor.reset if actor is not None else None,
+        )
+        normalized = [float(unwrapped.compute_normalized_dense_reward(None, None, info)[0]) for info in steps.infos]
         if video is not None:
-            _write_video(frames, Path(video))
+            write_video(steps.frames, Path(video))
         if image is not None:
-            _write_image(frames[-1], Path(image))
+            write_image(steps.frames[-1], Path(image))
         return EpisodeResult(
             task,
             tool,
             policy,
             len(normalized),
-            total,
+            steps.episode_return,
             float(np.sum(normalized) / spec.horizon),
             normalized[-1],
-            bool(info["success"][0]),
+            steps.succeeded_at_end,
             video,
             image,
         )
@@ -104,30 +79,19 @@ def run_episode(
         env.close()
 
 
-def _frame(env) -> np.ndarray:
-    frame = env.render()
-    frame = frame.cpu().numpy() if hasattr(frame, "cpu") else np.asarray(frame)
-    return frame[0] if frame.ndim == 4 else frame
-
-
-def _write_video(frames: list[np.ndarray], path: Path, fps: int = 5) -> None:
+def write_video(frames: list[np.ndarray], path: Path, fps: int = 5) -> None:
     import imageio.v2 as imageio
 
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.partial{path.suffix}")
-    with imageio.get_writer(tmp, fps=fps, macro_block_size=16) as writer:
+    with atomic_file(path) as tmp, imageio.get_writer(tmp, fps=fps, macro_block_size=16) as writer:
         for frame in frames:
             writer.append_data(frame)
-    tmp.replace(path)
 
 
-def _write_image(frame: np.ndarray, path: Path) -> None:
+def write_image(frame: np.ndarray, path: Path) -> None:
     import imageio.v2 as imageio
 
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.partial{path.suffix}")
-    imageio.imwrite(tmp, frame)
-    tmp.replace(path)
+    with atomic_file(path) as tmp:
+        imageio.imwrite(tmp, frame)
 
 
 def evaluate_scripted(task: str, tools: list[str], seeds: int = 1, progress: bool = True) -> list[EpisodeResult]:
@@ -136,6 +100,18 @@ def evaluate_scripted(task: str, tools: list[str], seeds: int = 1, progress: boo
 
     jobs = [(tool, seed) for tool in tools for seed in range(seeds)]
     return [
-        run_episode(task, tool, seed=seed, progress=False)
+        demo_episode(task, tool, seed=seed)
         for tool, seed in tqdm(jobs, desc=f"scripted {task}", unit="episode", disable=not progress)
     ]
+
+
+def write_scripted_csv(path: Path, results: list[EpisodeResult]) -> Path:
+    """The per-episode figures of :func:`evaluate_scripted` as CSV."""
+    import csv
+
+    with atomic_file(path) as tmp, open(tmp, "w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(["task", "tool", "normalized_return", "final_normalized_reward", "success"])
+        for r in results:
+            writer.writerow([r.task, r.tool, f"{r.normalized_return:.4f}", f"{r.final_normalized_reward:.4f}", int(r.success)])
+    return Path(path)

@@ -22,17 +22,13 @@ from pathlib import Path
 
 import numpy as np
 
-from atla_ms.errors import UserFacingError
+from atla_ms.errors import ToolError
 from atla_ms.paths import user_path
 
 SPLITS = ("train", "test")
 VISUAL_FILE = "visual.obj"
 COLLISION_FILE = "collision.obj"
 META_FILE = "tool.json"
-
-
-class ToolError(ValueError, UserFacingError):
-    """Bad tool input (unknown name, unreadable mesh, ...): the message says what to do."""
 
 
 def assets_dir() -> Path:

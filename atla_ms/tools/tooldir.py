@@ -11,15 +11,13 @@ from __future__ import annotations
 import colorsys
 import hashlib
 import json
-import os
-import shutil
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 import trimesh
 
+from atla_ms.atomic import atomic_dir
 from atla_ms.tools.convex import DecompositionConfig, decompose
 from atla_ms.tools.library import COLLISION_FILE, META_FILE, VISUAL_FILE, Tool
 
@@ -92,21 +90,9 @@ def write_tool(
         **(extra_meta or {}),
     }
 
-    staging = Path(tempfile.mkdtemp(prefix=f".{name}.", suffix=".partial", dir=root))
-    try:
+    with atomic_dir(final) as staging:
         write_obj(staging / VISUAL_FILE, [mesh])
         write_obj(staging / COLLISION_FILE, parts, object_prefix="part")
         (staging / META_FILE).write_text(json.dumps(meta, indent=2, sort_keys=True) + "\n")
         Tool.from_directory(staging)  # fails loudly on anything we could not read back
-        os.chmod(staging, 0o755)
-        if final.exists():
-            retired = Path(tempfile.mkdtemp(prefix=f".{name}.", suffix=".old", dir=root))
-            os.replace(final, retired / name)
-            os.replace(staging, final)
-            shutil.rmtree(retired)
-        else:
-            os.replace(staging, final)
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
     return Tool.from_directory(final)

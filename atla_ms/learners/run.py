@@ -1,0 +1,173 @@
+"""A run: what one training run is, apart from training it.
+
+A :class:`Run` holds the resolved config, the method, the training tools, the observation
+spec and action size of its task, the embedding table and the run directory. Training
+(:mod:`.trainer`), the Ray runtime, adaptation, evaluation and videos all take a Run;
+none of them needs a trainer to know what a run is.
+
+    run = Run.create(config, "runs/push-atla")   # a new run: writes config.json
+    run = Run.open("runs/push-atla")             # an existing one: reads config.json only
+    run.learner_spec(seed)                       # what builds its learners
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from atla_ms.atomic import write_text_atomic
+from atla_ms.errors import CheckpointError, ConfigError, UserFacingError
+from atla_ms.learners.checkpoint import load_checkpoint
+from atla_ms.learners.config import TrainConfig
+from atla_ms.learners.learner import LearnerSpec
+from atla_ms.learners.methods import MethodSpec, get_method
+from atla_ms.learners.networks import ObsSpec
+from atla_ms.learners.rollout import task_shapes
+
+CONFIG_FILE = "config.json"
+RANDOM_LANGUAGE_SEED = 1234
+
+
+def build_language(config: TrainConfig, method: MethodSpec, tools: list[str], progress: bool = True):
+    """The embedding table of the run's tools plus the test split (for adaptation), or None
+    for a method without language."""
+    if not method.uses_language:
+        return None
+    from atla_ms.language.corpus import Corpus
+    from atla_ms.language.embeddings import embed_corpus
+    from atla_ms.language.encoder import TextEncoder
+    from atla_ms.tools import tool_names
+
+    corpus = Corpus.load()
+    for edit in config.corpus_edits:
+        corpus = edit.apply(corpus)
+    wanted = list(dict.fromkeys([*tools, *tool_names("test")]))
+    for tool in wanted:
+        corpus.descriptions(tool)  # a tool without descriptions fails here, naming the fix
+    subset = corpus.subsample(config.descriptions_per_tool, seed=0, tools=wanted)
+    table = embed_corpus(subset, TextEncoder(method.encoder), progress=progress)
+    if config.language == "random":
+        # Control: same shapes and table, but the vectors carry no meaning.
+        rng = np.random.default_rng(RANDOM_LANGUAGE_SEED)
+        table.vectors = rng.standard_normal(table.vectors.shape).astype(np.float32)
+    return table
+
+
+@dataclass(frozen=True)
+class Run:
+    config: TrainConfig
+    """Resolved: the head width the method decides is written out."""
+    method: MethodSpec
+    tools: tuple[str, ...]
+    spec: ObsSpec
+    action_dim: int
+    table: object | None
+    """The :class:`~atla_ms.language.embeddings.EmbeddingTable`, or None without language."""
+    run_dir: Path
+
+    # --- making and opening ------------------------------------------------------------------
+
+    @classmethod
+    def build(cls, config: TrainConfig, run_dir: str | Path, progress: bool = True) -> Run:
+        """The run of ``config`` in ``run_dir``, touching no file there."""
+        from atla_ms.tools import get_tool, tool_names
+
+        config = config.resolved()
+        method = get_method(config.method)
+        tools = tuple(config.tools or tool_names("train"))
+        for name in tools:
+            get_tool(name)  # an unknown tool fails before the corpus is embedded
+        spec, action_dim = task_shapes(config.task, config.obs)
+        table = build_language(config, method, list(tools), progress)
+        return cls(config, method, tools, spec, action_dim, table, Path(run_dir))
+
+    @classmethod
+    def create(cls, config: TrainConfig, run_dir: str | Path, progress: bool = True) -> Run:
+        """A new run: refuses a directory that holds one, then writes ``config.json``."""
+        run_dir = Path(run_dir)
+        if (run_dir / "checkpoints" / "last.pt").exists():
+            raise CheckpointError(
+                f"{run_dir} already holds a run; resume it with --resume or choose another run directory"
+            )
+        run = cls.build(config, run_dir, progress)
+        write_text_atomic(run_dir / CONFIG_FILE, json.dumps(run.config.to_dict(), indent=2) + "\n")
+        return run
+
+    @classmethod
+    def open(cls, run_dir: str | Path, progress: bool = False) -> Run:
+        """An existing run, from its ``config.json`` alone (no checkpoint or buffer is read)."""
+        run_dir = Path(run_dir)
+        path = run_dir / CONFIG_FILE
+        if not run_dir.is_dir():
+            raise CheckpointError(f"run directory {run_dir} does not exist")
+        if not path.is_file():
+            raise CheckpointError(f"{run_dir} has no {CONFIG_FILE}: is it a run directory? ('atla-ms train' makes one)")
+        try:
+            config = TrainConfig.from_dict(json.loads(path.read_text()))
+        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+            raise CheckpointError(f"{path} is damaged ({exc}); restore it or train the run again") from None
+        except UserFacingError as exc:
+            raise CheckpointError(f"{path} is not a valid run config: {exc}") from None
+        return cls.build(config, run_dir, progress)
+
+    def with_tools(self, extra: list[str], progress: bool = False) -> Run:
+        """This run with more tools known to its embedding table (a user's imported tool),
+        the table re-embedded from the corpus as it is now."""
+        if self.table is None:
+            return self
+        table = build_language(self.config, self.method, [*self.tools, *extra], progress)
+        if table.dim != self.table.dim:
+            raise ConfigError(f"the new table is {table.dim}-d, the run's {self.table.dim}-d")
+        return replace(self, table=table)
+
+    # --- what it is ------------------------------------------------------------------------
+
+    @property
+    def identity(self) -> dict:
+        """What a checkpoint of this run must have been made for."""
+        return {
+            "method": self.method.name,
+            "task": self.config.task,
+            "obs": self.spec.to_dict(),
+            "embed_dim": None if self.table is None else self.table.dim,
+            "encoder": None if self.table is None else self.table.encoder_key,
+        }
+
+    @property
+    def embeddings(self) -> np.ndarray | None:
+        return None if self.table is None else self.table.vectors
+
+    @property
+    def last_checkpoint(self) -> Path:
+        return self.run_dir / "checkpoints" / "last.pt"
+
+    @property
+    def best_checkpoint(self) -> Path:
+        """The checkpoint with the highest running-average training return."""
+        return self.run_dir / "checkpoints" / "best.pt"
+
+    @property
+    def buffer_path(self) -> Path:
+        return self.run_dir / "checkpoints" / "buffer.npz"
+
+    def learner_spec(self, seed: int | None = None) -> LearnerSpec:
+        """What builds this run's learners: its trainer's (``seed`` None: the run's) or an
+        adaptation's (the evaluation seed)."""
+        c = self.config
+        return LearnerSpec(
+            obs=self.spec,
+            action_dim=self.action_dim,
+            embeddings=self.embeddings,
+            meta=self.method.meta,
+            sac=c.sac,
+            reptile=c.reptile,
+            multitask_capacity=c.multitask_capacity,
+            seed=c.seed if seed is None else seed,
+        )
+
+    def trained_sac_state(self, checkpoint: Path | None = None) -> dict:
+        """The SAC state of one of this run's checkpoints (default: the best), identity checked."""
+        return load_checkpoint(checkpoint or self.best_checkpoint, expect=self.identity)["learner"]["sac"]
