@@ -37,7 +37,8 @@ def _tools_show(args) -> int:
     tool = get_tool(args.name, tools_dir=args.tools_dir)
     out = render_preview(tool, Path(args.out or f"{tool.name}.png"))
     print(
-        f"{tool.name}: {tool.split}, {tool.source}, {tool.num_convex_parts} convex parts, {tool.mass:g} kg, in {tool.directory}"
+        f"{tool.name}: {tool.split}, {tool.source}, {tool.num_convex_parts} convex parts, {tool.mass:g} kg, "
+        f"in {tool.directory}"
     )
     print(f"wrote {out}")
     return 0
@@ -66,7 +67,8 @@ def _tools_import(args) -> int:
     )
     dims = " x ".join(f"{d * 100:.1f}" for d in tool.dimensions)
     print(
-        f"imported {tool.name} ({dims} cm, {tool.num_convex_parts} convex parts, {tool.mass:g} kg) into {tool.directory}"
+        f"imported {tool.name} ({dims} cm, {tool.num_convex_parts} convex parts, {tool.mass:g} kg) "
+        f"into {tool.directory}"
     )
     if texts:
         path = add_free_descriptions(tool.name, texts, args.corpus_dir or user_corpus_dir())
@@ -99,8 +101,9 @@ def _tasks_list(args) -> int:
 
 def _print_episode(result) -> None:
     print(
-        f"{result.task} with {result.tool} ({result.policy} policy): return {result.episode_return:.3f} over {result.steps} steps, "
-        f"normalised return {result.normalized_return:.3f}, final normalised reward {result.final_normalized_reward:.3f}, success {result.success}"
+        f"{result.task} with {result.tool} ({result.policy} policy): return {result.episode_return:.3f} "
+        f"over {result.steps} steps, normalised return {result.normalized_return:.3f}, "
+        f"final normalised reward {result.final_normalized_reward:.3f}, success {result.success}"
     )
     for label, path in (("video", result.video), ("image", result.image)):
         if path is not None:
@@ -111,7 +114,9 @@ def _tasks_demo(args) -> int:
     from atla_ms.tasks.demo import demo_episode
 
     image = args.image or (args.video.with_suffix(".png") if args.video else None)
-    _print_episode(demo_episode(args.task, args.tool, policy=args.policy, seed=args.seed, video=args.video, image=image))
+    _print_episode(
+        demo_episode(args.task, args.tool, policy=args.policy, seed=args.seed, video=args.video, image=image)
+    )
     return 0
 
 
@@ -264,7 +269,8 @@ def _language_embed(args):
     hit = path.exists()
     table = embed_corpus(corpus, encoder, cache_dir=args.cache_dir, batch_size=args.batch_size)
     print(
-        f"{'cache hit' if hit else 'embedded'}: {len(table.ids)} descriptions of {len(set(table.tools))} tools, {table.dim}-d ({encoder.key}) in {path}"
+        f"{'cache hit' if hit else 'embedded'}: {len(table.ids)} descriptions of {len(set(table.tools))} tools, "
+        f"{table.dim}-d ({encoder.key}) in {path}"
     )
     return table
 
@@ -287,7 +293,9 @@ def _language_stats(args) -> int:
         f"descriptions per tool: min {min(counts.values())}, max {max(counts.values())}, total {sum(counts.values())}"
     )
     print(
-        f"encoder: {spec.model} ({spec.pooling} pooling{', %d layers' % spec.layers if spec.layers else ''}{', projected to %d-d' % spec.project_to if spec.project_to else ''})"
+        f"encoder: {spec.model} ({spec.pooling} pooling"
+        f"{f', {spec.layers} layers' if spec.layers else ''}"
+        f"{f', projected to {spec.project_to}-d' if spec.project_to else ''})"
     )
     print(f"corpus digest: {corpus.digest()}")
     print(f"cache: {path} ({'present' if path.exists() else 'not built yet: run atla-ms language embed'})")
@@ -301,6 +309,14 @@ def _language_tsne(args) -> int:
     table = _language_embed(args)
     out = plot_tsne(table, args.out, per_tool=args.per_tool, test_tools=set(tool_names("test")))
     print(f"wrote {out}")
+    return 0
+
+
+def _language_generate(args) -> int:
+    from atla_ms.language.corpus import build_builtin_corpus
+
+    paths = build_builtin_corpus()
+    print(f"wrote {len(paths)} corpus files under {paths[0].parent if paths else '-'}")
     return 0
 
 
@@ -415,7 +431,8 @@ def build_parser() -> argparse.ArgumentParser:
             p.add_argument(
                 "--encoder",
                 default="minilm",
-                help="minilm (default, offline), minilm-tiny (offline BERT-Tiny stand-in), bert-base, bert-tiny, or a Hugging Face id / local folder",
+                help="minilm (default, offline), minilm-tiny (offline BERT-Tiny stand-in), bert-base, bert-tiny, "
+                "or a Hugging Face id / local folder",
             )
             p.add_argument("--pooling", choices=("mean", "cls"), help="override the encoder's pooling")
             p.add_argument(
@@ -436,6 +453,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, default=Path("tsne.png"))
     p.add_argument("--per-tool", type=int, default=100, help="descriptions drawn per tool (seeded)")
     p.set_defaults(handler=_language_tsne)
+    p = lang_cmds.add_parser("generate", help="rewrite assets/descriptions from the authored facts (developers)")
+    p.set_defaults(handler=_language_generate)
     p = lang_cmds.add_parser("describe", help="ask an OpenAI-compatible endpoint for descriptions (the paper's prompt)")
     p.add_argument("--tool", required=True)
     p.add_argument("--name", help='how to name the tool in the prompt (default: the corpus\'s, or "a TOOL")')

@@ -3,8 +3,10 @@ can raise them without importing another layer.
 
 Every error bad input can cause derives from :class:`UserFacingError`; the CLI prints it as
 one ``error:`` line (the message names the problem and the fix) and exits with status 2.
-Errors that mean a bug or a broken install (``ToolLoadError``, ``DecompositionError``) are
-plain exceptions and keep their traceback.
+Errors that mean a bug or a broken install (``ToolLoadError`` in tools/loader.py,
+``DecompositionError`` in tools/convex.py) are plain ``RuntimeError``s beside their code and
+keep their traceback; ``GeneratorError`` (language/describe.py) refines ``LanguageError`` for
+the description generator's endpoint.
 """
 
 

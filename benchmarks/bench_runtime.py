@@ -15,9 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
-from atla_ms.learners import TrainConfig, Trainer
-from atla_ms.learners.reptile import ReptileConfig
-from atla_ms.learners.rollout import make_task_env
+from atla_ms.learners import Run, TrainConfig, start_trainer
+from atla_ms.learners.rollout import make_collection_env
+from atla_ms.tasks.episode import make_task_env
 from benchmarks.common import Figure
 
 TOOLS = ["hammer", "wrench"]
@@ -78,19 +78,19 @@ def distributed(workers: int, iterations: int, base: float) -> list[Figure]:
         iterations=iterations,
         episodes_per_collect=2 * workers,
         tools=TOOLS,
-        reptile=ReptileConfig(base_iterations=2),
+        base_iterations=2,
         save_buffers=False,
         checkpoint_every=10**6,
     )
     with tempfile.TemporaryDirectory() as tmp:
-        trainer = Trainer(cfg, Path(tmp) / "run", runtime=runtime, progress=False)
-        trainer.run(iterations=1)  # warm up: workers built, weights fetched
+        trainer = start_trainer(Run.create(cfg, Path(tmp) / "run", progress=False), runtime, progress=False)
+        trainer.train(iterations=1)  # warm up: workers built, weights fetched
         used_early = _store_used()
         t0, transitions0 = time.perf_counter(), trainer.transitions
         collect_s = update_s = 0.0
         while trainer.iteration < iterations:
             start = time.perf_counter()
-            episodes = trainer.collect(TOOLS[trainer.iteration % 2], cfg.episodes_per_collect)
+            episodes = trainer.receive(trainer.submit(TOOLS[trainer.iteration % 2]))
             collect_s += time.perf_counter() - start
             start = time.perf_counter()
             trainer.learner.add_and_update(episodes)
@@ -157,16 +157,16 @@ def _training_rate(workers: int, iterations: int, overlap: bool) -> float:
         iterations=iterations,
         episodes_per_collect=workers,
         tools=TOOLS,
-        reptile=ReptileConfig(base_iterations=5),
+        base_iterations=5,
         save_buffers=False,
         checkpoint_every=10**6,
         overlap_collection=overlap,
     )
     with tempfile.TemporaryDirectory() as tmp:
-        trainer = Trainer(cfg, Path(tmp) / "run", runtime=runtime, progress=False)
-        trainer.run(iterations=1)
+        trainer = start_trainer(Run.create(cfg, Path(tmp) / "run", progress=False), runtime, progress=False)
+        trainer.train(iterations=1)
         start, transitions = time.perf_counter(), trainer.transitions
-        trainer.run()
+        trainer.train()
         rate = (trainer.transitions - transitions) / (time.perf_counter() - start)
         trainer.close()
     import ray
@@ -187,7 +187,7 @@ def overlap(workers: int, iterations: int) -> list[Figure]:
 
 def adaptation(workers: int, tools: list[str], iterations: int) -> list[Figure]:
     """Adaptation jobs per second: on ``workers`` Ray workers (one job each at a time) vs in-process."""
-    from atla_ms.learners.adaptation import adapt, trained_sac_state
+    from atla_ms.learners.adaptation import adapt
     from atla_ms.runtime import RayAdaptation, RuntimeConfig, ray_session
 
     cfg = TrainConfig(
@@ -196,19 +196,22 @@ def adaptation(workers: int, tools: list[str], iterations: int) -> list[Figure]:
         episodes_per_collect=2,
         tools=TOOLS,
         descriptions_per_tool=8,
-        reptile=ReptileConfig(base_iterations=1),
+        base_iterations=1,
         save_buffers=False,
     )
     with tempfile.TemporaryDirectory() as tmp:
-        trainer = Trainer(cfg, Path(tmp) / "run", progress=False)
-        state = trained_sac_state(trainer, trainer.run())
+        trainer = start_trainer(Run.create(cfg, Path(tmp) / "run", progress=False), progress=False)
+        trainer.train()
+        run, state = trainer.run, trainer.run.trained_sac_state()
+        env = make_collection_env(cfg.task, cfg.obs, tools[:1])
         start = time.perf_counter()
         for tool in tools:
-            adapt(trainer, state, tool, iterations=iterations)
+            adapt(run, state, tool, env, iterations=iterations)
         local = len(tools) / (time.perf_counter() - start)
+        env.close()
         config = RuntimeConfig(rollout_workers=workers, num_cpus=2, object_store_mb=256)
         with ray_session(config):
-            ray_adaptation = RayAdaptation(trainer, config)
+            ray_adaptation = RayAdaptation(run, config)
             ray_adaptation.run(
                 state, [(tools[0], 0)] * workers, iterations=1
             )  # warm up: every worker and its learner actor started

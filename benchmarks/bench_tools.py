@@ -58,7 +58,9 @@ def bench_steps(tools, steps: int = 2000) -> list[Figure]:
     box_rate = steps_per_second(_box)
     figures = []
     for tool in tools:
-        rate = steps_per_second(lambda s: build_tool(s, tool, mass=0.2, pose=sapien.Pose([0, 0, tool.rest_height])))
+        rate = steps_per_second(
+            lambda s, tool=tool: build_tool(s, tool, mass=0.2, pose=sapien.Pose([0, 0, tool.rest_height]))
+        )
         figures.append(
             Figure(f"physics steps/s with {tool.name} ({tool.num_convex_parts} parts)", rate, box_rate, "steps/s")
         )

@@ -1,4 +1,4 @@
-"""Shared helpers for benchmarks: timing and printing figures as ratios to a same-run baseline.
+"""Shared helper for benchmarks: a figure printed as a ratio to a same-run baseline.
 
 This machine is noisy, so an absolute time means little: every benchmark measures its
 baseline in the same run, interleaved with the candidate, and reports the ratio.
@@ -6,9 +6,6 @@ baseline in the same run, interleaved with the candidate, and reports the ratio.
 
 from __future__ import annotations
 
-import statistics
-import time
-from collections.abc import Callable
 from dataclasses import dataclass
 
 
@@ -31,14 +28,7 @@ class Figure:
         if self.target is not None:
             ok = self.ratio >= self.target if self.higher_is_better else self.ratio <= self.target
             verdict = f"  target {'>=' if self.higher_is_better else '<='} {self.target:g}: {'ok' if ok else 'MISSED'}"
-        return f"{self.name:<48} {self.value:>10.4g} {self.unit:<10} baseline {self.baseline:>10.4g}  ratio {self.ratio:6.3f}{verdict}"
-
-
-def best_of(fn: Callable[[], None], repeats: int = 3) -> float:
-    """Median wall time of ``fn`` over ``repeats`` runs (seconds)."""
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+        return (
+            f"{self.name:<48} {self.value:>10.4g} {self.unit:<10} "
+            f"baseline {self.baseline:>10.4g}  ratio {self.ratio:6.3f}{verdict}"
+        )

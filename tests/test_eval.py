@@ -216,3 +216,37 @@ def test_bad_input_gives_one_clear_error(tmp_path, tiny_experiment):
     assert workers.returncode == 2 and "rollout workers must be 0" in workers.stderr
     with pytest.raises(EvaluationError):
         evaluate_run(tmp_path / "empty")
+
+
+def test_evaluation_reads_only_the_config_and_the_best_checkpoint(tmp_path, tiny_experiment):
+    """last.pt and the replay buffer are junk here: evaluating must not touch them."""
+    import shutil
+
+    _, out, _ = tiny_experiment
+    run_dir = tmp_path / "run"
+    shutil.copytree(out / "runs" / "at-seed0", run_dir)
+    (run_dir / "checkpoints" / "last.pt").write_bytes(b"junk")
+    (run_dir / "checkpoints" / "buffer.npz").write_bytes(b"junk")
+    protocol = AdaptationProtocol(iterations=1, episodes_per_iteration=1, tools=("crowbar",))
+    (curve,) = evaluate_run(run_dir, protocol, progress=False)
+    assert curve.tool == "crowbar" and len(curve.returns) == 1
+
+
+def test_a_damaged_run_directory_gives_one_clear_error(tmp_path, tiny_experiment):
+    import shutil
+
+    _, out, _ = tiny_experiment
+    run_dir = tmp_path / "run"
+    shutil.copytree(out / "runs" / "at-seed0", run_dir)
+    (run_dir / "config.json").write_text('{"task": "push", "method": ')
+    damaged = subprocess.run(
+        [sys.executable, "-m", "atla_ms.cli", "evaluate", str(run_dir), "--rollout-workers", "0"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert damaged.returncode == 2 and "config.json is damaged" in damaged.stderr, damaged.stderr[-2000:]
+    assert "Traceback" not in damaged.stderr
+    (run_dir / "config.json").write_text('{"task": "push", "method": "magic"}')
+    with pytest.raises(EvaluationError, match="not a valid run config: unknown method 'magic'"):
+        evaluate_run(run_dir, AdaptationProtocol(iterations=1, tools=("crowbar",)), progress=False)

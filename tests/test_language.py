@@ -76,6 +76,17 @@ def test_descriptions_pair_a_shape_type_and_a_use_type_paragraph_in_either_order
     assert firsts == {"shape": 400, "use": 400}
 
 
+def test_the_shipped_corpus_is_what_the_authored_facts_generate(tmp_path):
+    """assets/descriptions is generated ('atla-ms language generate'): a hand edit there would be
+    lost at the next generation, so the shipped files must equal a fresh generation."""
+    from atla_ms.language.corpus import build_builtin_corpus, builtin_corpus_dir
+
+    written = build_builtin_corpus(tmp_path)
+    assert len(written) == 36
+    for path in written:
+        assert path.read_bytes() == (builtin_corpus_dir() / path.name).read_bytes(), path.name
+
+
 def test_no_paragraph_repeats_within_a_tool(corpus):
     for tool in corpus.tools():
         paragraphs = [p for ps in corpus.text(tool).paragraphs.values() for p in ps]

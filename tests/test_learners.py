@@ -10,11 +10,11 @@ import pytest
 import torch
 
 from atla_ms.learners import METHODS, Learner, Mode, Run, TrainConfig, adapt, start_trainer
-from atla_ms.learners.rollout import make_collection_env
 from atla_ms.learners.buffers import Episode, NonFiniteError, ReplayBuffer, sample_mixed
 from atla_ms.learners.checkpoint import CheckpointError, load_checkpoint
 from atla_ms.learners.networks import ObsSpec
 from atla_ms.learners.reptile import Reptile, ReptileConfig, updates_for
+from atla_ms.learners.rollout import make_collection_env
 from atla_ms.learners.sac import SAC, SACConfig
 
 TOOLS = ["hammer", "wrench", "spatula"]

@@ -16,8 +16,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from atla_ms.learners import TrainConfig, Trainer
-from atla_ms.learners.reptile import ReptileConfig
+from atla_ms.learners import Mode, Run, TrainConfig, start_trainer
 from atla_ms.runtime import RayRuntime, RuntimeConfig
 
 TOOLS = ["hammer", "wrench"]
@@ -31,9 +30,13 @@ def config(method: str = "atla", **kw) -> TrainConfig:
         episodes_per_collect=2,
         tools=TOOLS,
         descriptions_per_tool=4,
-        reptile=ReptileConfig(base_iterations=2),
+        base_iterations=2,
         **kw,
     )
+
+
+def new_trainer(cfg: TrainConfig, run_dir: Path, runtime: RayRuntime | None = None):
+    return start_trainer(Run.create(cfg, run_dir, progress=False), runtime, progress=False)
 
 
 def buffer_arrays(run_dir: Path) -> dict[str, np.ndarray]:
@@ -49,8 +52,9 @@ def _free_port() -> int:
 
 def test_ray_job_submit_end_to_end(tmp_path):
     """First in this module, before the shared local instance starts (seen here: with that
-    instance alive in the test process the head's job agent did not come up). A head of its own (own temp dir and process group, so that stopping it touches no
-    other Ray instance), a job submitted through the real CLI, SUCCEEDED, the run on disk."""
+    instance alive in the test process the head's job agent did not come up). A head of its own
+    (own temp dir and process group, so that stopping it touches no other Ray instance), a job
+    submitted through the real CLI, SUCCEEDED, the run on disk."""
     ray_bin = str(Path(sys.executable).with_name("ray"))
     port, dashboard = _free_port(), _free_port()
     env = dict(os.environ, RAY_API_SERVER_ADDRESS=f"http://127.0.0.1:{dashboard}")
@@ -73,7 +77,7 @@ def test_ray_job_submit_end_to_end(tmp_path):
             f"--temp-dir={ray_tmp}",
             "--disable-usage-stats",
         ],
-        stdout=open(log, "w"),
+        stdout=open(log, "w"),  # noqa: SIM115 - the head outlives this call; the file is its log for the whole test
         stderr=subprocess.STDOUT,
         env=env,
         start_new_session=True,
@@ -92,7 +96,10 @@ def test_ray_job_submit_end_to_end(tmp_path):
             time.sleep(1)
         env["RAY_API_SERVER_ADDRESS"] = f"http://127.0.0.1:{dashboard}"
         run_dir = tmp_path / "job-run"
-        entry = f"{sys.executable} -m atla_ms.cli train --task push --method at --iterations 1 --episodes-per-collect 1 --tools hammer --reptile.base-iterations 1 --rollout-workers 1 --run-dir {run_dir}"
+        entry = (
+            f"{sys.executable} -m atla_ms.cli train --task push --method at --iterations 1 --episodes-per-collect 1 "
+            f"--tools hammer --base-iterations 1 --rollout-workers 1 --run-dir {run_dir}"
+        )
         command = [
             ray_bin,
             "job",
@@ -132,23 +139,33 @@ def test_ray_job_submit_end_to_end(tmp_path):
         shutil.rmtree(ray_tmp, ignore_errors=True)
 
 
-def test_learner_actor_serves_every_public_learner_method():
-    from atla_ms.learners.learner import Learner
-    from atla_ms.runtime.ray_runtime import RemoteLearner
+def test_the_learner_actor_serves_the_learners_own_methods(ray_local, tmp_path):
+    """Ray serves inherited methods: the actor class adds only publishing, no forwarding list."""
+    import pytest
+    import ray
 
-    public = {n for n, v in vars(Learner).items() if callable(v) and not n.startswith("_")} - {
-        "weights"
-    }  # weights: via publish
-    assert public <= set(dir(RemoteLearner)), f"add {sorted(public - set(dir(RemoteLearner)))} to FORWARDED"
+    run = Run.build(config("at"), tmp_path, progress=False)
+    learner = RayRuntime(RuntimeConfig(rollout_workers=0)).start_learner(run.learner_spec(), Mode.META)
+    try:
+        learner.begin_tool()
+        learner.begin_adaptation()
+        assert learner.buffer_sizes() == {"meta": 0, "base": 0}
+        assert learner.parameter_counts()["total"] == 107_272
+        (lineage, version), ref = learner.published()
+        assert version == 0 and ray.get(ref[0]).shape == (39_686,)
+        with pytest.raises(AttributeError, match="has no method 'magic'"):
+            learner.magic()
+    finally:
+        ray.kill(learner.actor, no_restart=True)
 
 
 def test_distributed_run_matches_the_in_process_driver(ray_local, tmp_path):
-    local = Trainer(config(), tmp_path / "local", progress=False)
-    local.run()
+    local = new_trainer(config(), tmp_path / "local")
+    local.train()
     local.close()
     runtime = RayRuntime(RuntimeConfig(rollout_workers=1))
-    remote = Trainer(config(), tmp_path / "ray", runtime=runtime, progress=False)
-    remote.run()
+    remote = new_trainer(config(), tmp_path / "ray", runtime)
+    remote.train()
     remote.close()
     for name in ("config.json", "metrics.csv", "checkpoints/last.pt", "checkpoints/best.pt", "checkpoints/buffer.npz"):
         assert (tmp_path / "ray" / name).is_file(), name
@@ -162,8 +179,8 @@ def test_distributed_run_matches_the_in_process_driver(ray_local, tmp_path):
 
 def test_two_workers_complete_a_run_with_exact_counts(ray_local, tmp_path):
     runtime = RayRuntime(RuntimeConfig(rollout_workers=2))
-    trainer = Trainer(config("sac-la"), tmp_path / "run", runtime=runtime, progress=False)
-    trainer.run()
+    trainer = new_trainer(config("sac-la"), tmp_path / "run", runtime)
+    trainer.train()
     assert trainer.episodes == 2 * 2 * 2
     assert trainer.transitions == sum(1 for _ in range(trainer.episodes)) * 25
     rows = (tmp_path / "run" / "metrics.csv").read_text().strip().splitlines()
@@ -175,7 +192,7 @@ def test_workers_never_act_with_stale_weights_and_fetch_only_when_stale(ray_loca
     import ray
 
     runtime = RayRuntime(RuntimeConfig(rollout_workers=1))
-    trainer = Trainer(config("at"), tmp_path / "run", runtime=runtime, progress=False)
+    trainer = new_trainer(config("at"), tmp_path / "run", runtime)
     try:
         collector, learner = runtime.collector, trainer.learner
         worker = collector.workers[0]
@@ -183,7 +200,7 @@ def test_workers_never_act_with_stale_weights_and_fetch_only_when_stale(ray_loca
         assert collector.weight_fetches == 1
         collector.collect("hammer", 1, seed=2)
         assert collector.weight_fetches == 1, "no fetch while the version is current"
-        learner.begin_tool("hammer")
+        learner.begin_tool()
         learner.begin_adaptation()
         learner.add_episodes(collector.collect("hammer", 1, seed=3))
         learner.base_update()
@@ -198,20 +215,20 @@ def test_overlapped_collection_uses_weights_one_round_stale_and_matches_in_proce
     """Multi-task baselines with overlap: round r+1 is in flight while the learner updates on
     round r, so it carries the weights from before that update. Two rounds per iteration and
     two iterations: versions 0, 0 | 2, 2 (two fetches) instead of 0, 1 | 2, 3 (four)."""
-    local = Trainer(config("sac", overlap_collection=True), tmp_path / "local", progress=False)
-    local.run()
+    local = new_trainer(config("sac", overlap_collection=True), tmp_path / "local")
+    local.train()
     local.close()
     runtime = RayRuntime(RuntimeConfig(rollout_workers=1))
-    remote = Trainer(config("sac", overlap_collection=True), tmp_path / "ray", runtime=runtime, progress=False)
-    remote.run()
+    remote = new_trainer(config("sac", overlap_collection=True), tmp_path / "ray", runtime)
+    remote.train()
     remote.close()
     assert runtime.collector.weight_fetches == 2
     a, b = buffer_arrays(tmp_path / "local"), buffer_arrays(tmp_path / "ray")
     assert a.keys() == b.keys() and all(np.array_equal(a[k], b[k]) for k in a), (
         "the in-process driver overlaps the same way"
     )
-    sequential = Trainer(config("sac"), tmp_path / "sequential", progress=False)
-    sequential.run()
+    sequential = new_trainer(config("sac"), tmp_path / "sequential")
+    sequential.train()
     sequential.close()
     c = buffer_arrays(tmp_path / "sequential")
     assert any(not np.array_equal(a[k], c[k]) for k in a if k.endswith("actions")), "stale weights act differently"
@@ -220,11 +237,11 @@ def test_overlapped_collection_uses_weights_one_round_stale_and_matches_in_proce
 def test_killing_a_rollout_worker_mid_run_loses_and_duplicates_nothing(ray_local, tmp_path):
     import ray
 
-    reference = Trainer(config("at", iterations=3), tmp_path / "reference", progress=False)
-    reference.run()
+    reference = new_trainer(config("at", iterations=3), tmp_path / "reference")
+    reference.train()
     reference.close()
     runtime = RayRuntime(RuntimeConfig(rollout_workers=1))
-    trainer = Trainer(config("at", iterations=3), tmp_path / "killed", runtime=runtime, progress=False)
+    trainer = new_trainer(config("at", iterations=3), tmp_path / "killed", runtime)
     collector = runtime.collector
     pid = ray.get(collector.workers[0].pid.remote())
     submit, submitted, killers = collector.submit, [], []
@@ -240,7 +257,7 @@ def test_killing_a_rollout_worker_mid_run_loses_and_duplicates_nothing(ray_local
         return pending
 
     collector.submit = submit_then_kill
-    trainer.run()
+    trainer.train()
     killers[0].join()
     trainer.close()
     assert runtime.collector.reissued >= 1, "the kill must have cost a request"
@@ -252,12 +269,11 @@ def test_killing_a_rollout_worker_mid_run_loses_and_duplicates_nothing(ray_local
     assert all(np.array_equal(a[k], b[k]) for k in a if k.endswith("/language"))
 
 
-def _trained(tmp_path, method: str = "atla") -> tuple[Trainer, dict]:
-    from atla_ms.learners.adaptation import trained_sac_state
-
-    trainer = Trainer(config(method, iterations=1), tmp_path / method, progress=False)
-    best = trainer.run()
-    return trainer, trained_sac_state(trainer, best)
+def _trained(tmp_path, method: str = "atla") -> tuple[Run, dict]:
+    trainer = new_trainer(config(method, iterations=1), tmp_path / method)
+    trainer.train()
+    trainer.close()
+    return trainer.run, trainer.run.trained_sac_state()
 
 
 def test_adaptation_on_one_worker_matches_the_in_process_adaptation(ray_local, tmp_path):
@@ -265,19 +281,21 @@ def test_adaptation_on_one_worker_matches_the_in_process_adaptation(ray_local, t
     the same adapted networks as in-process. The second job's learner starts again at
     version 0, so a worker that went by version numbers alone would act with the first job's weights."""
     from atla_ms.learners.adaptation import adapt
+    from atla_ms.learners.rollout import make_collection_env
     from atla_ms.runtime import RayAdaptation
 
-    trainer, trained = _trained(tmp_path)
+    run, trained = _trained(tmp_path)
     jobs = [("crowbar", 0), ("trowel", 1)]
+    env = make_collection_env("push", "state", ["crowbar"])
     try:
-        local = [adapt(trainer, trained, tool, iterations=2, seed=seed, keep_state=True) for tool, seed in jobs]
-        adaptation = RayAdaptation(trainer, RuntimeConfig(rollout_workers=1))
-        try:
-            remote = adaptation.run(trained, jobs, iterations=2, keep_state=True)
-        finally:
-            adaptation.close()
+        local = [adapt(run, trained, tool, env, iterations=2, seed=seed, keep_state=True) for tool, seed in jobs]
     finally:
-        trainer.close()
+        env.close()
+    adaptation = RayAdaptation(run, RuntimeConfig(rollout_workers=1))
+    try:
+        remote = adaptation.run(trained, jobs, iterations=2, keep_state=True)
+    finally:
+        adaptation.close()
     for a, b in zip(local, remote):
         assert (a.tool, a.seed, a.transitions) == (b.tool, b.seed, b.transitions) == (a.tool, a.seed, 2 * 2 * 25)
         assert a.returns == b.returns and a.successes == b.successes
@@ -288,26 +306,23 @@ def test_adaptation_on_one_worker_matches_the_in_process_adaptation(ray_local, t
 
 
 def test_adaptation_jobs_run_concurrently_on_two_workers(ray_local, tmp_path):
+    import ray
+
     from atla_ms.eval.protocol import AdaptationProtocol
     from atla_ms.runtime import RayAdaptation
 
-    trainer, trained = _trained(tmp_path, "at")
-    done, pids = [], set()
+    run, trained = _trained(tmp_path, "at")
+    done = []
+    adaptation = RayAdaptation(run, RuntimeConfig(rollout_workers=2))
+    pids = {ray.get(w.pid.remote()) for w in adaptation.workers}
+    protocol = AdaptationProtocol(iterations=2, episodes_per_iteration=1, tools=("crowbar", "trowel", "spatula"))
+    jobs = [(t, 0) for t in protocol.tools]
     try:
-        adaptation = RayAdaptation(trainer, RuntimeConfig(rollout_workers=2))
-        import ray
-
-        pids = {ray.get(w.pid.remote()) for w in adaptation.workers}
-        protocol = AdaptationProtocol(iterations=2, episodes_per_iteration=1, tools=("crowbar", "trowel", "spatula"))
-        jobs = [(t, 0) for t in protocol.tools]
-        try:
-            results = adaptation.run(
-                trained, jobs, protocol.iterations, protocol.episodes_per_iteration, on_done=done.append
-            )
-        finally:
-            adaptation.close()
+        results = adaptation.run(
+            trained, jobs, protocol.iterations, protocol.episodes_per_iteration, on_done=done.append
+        )
     finally:
-        trainer.close()
+        adaptation.close()
     assert len(pids) == 2
     assert [r.tool for r in results] == ["crowbar", "trowel", "spatula"], "results in job order"
     assert sorted(r.tool for r in done) == sorted(r.tool for r in results), "each job reported once"
@@ -320,31 +335,28 @@ def test_adaptation_survives_a_killed_rollout_worker(ray_local, tmp_path, monkey
     import ray
 
     from atla_ms.runtime import RayAdaptation
-    from atla_ms.runtime.ray_runtime import RayCollector
+    from atla_ms.runtime.collector import RayCollector
 
-    trainer, trained = _trained(tmp_path, "atla")
+    run, trained = _trained(tmp_path, "atla")
+    adaptation = RayAdaptation(run, RuntimeConfig(rollout_workers=1))
+    pid = ray.get(adaptation.workers[0].pid.remote())
+    submit, submitted, killers = RayCollector.submit, [], []
+
+    def submit_then_kill(self, *args, **kwargs):
+        pending = submit(self, *args, **kwargs)
+        submitted.append(pending)
+        if len(submitted) == 3:
+            killers.append(threading.Timer(0.2, os.kill, (pid, signal.SIGKILL)))
+            killers[0].start()
+        return pending
+
+    monkeypatch.setattr(RayCollector, "submit", submit_then_kill)
     try:
-        adaptation = RayAdaptation(trainer, RuntimeConfig(rollout_workers=1))
-        pid = ray.get(adaptation.workers[0].pid.remote())
-        submit, submitted, killers = RayCollector.submit, [], []
-
-        def submit_then_kill(self, *args, **kwargs):
-            pending = submit(self, *args, **kwargs)
-            submitted.append(pending)
-            if len(submitted) == 3:
-                killers.append(threading.Timer(0.2, os.kill, (pid, signal.SIGKILL)))
-                killers[0].start()
-            return pending
-
-        monkeypatch.setattr(RayCollector, "submit", submit_then_kill)
-        try:
-            (result,) = adaptation.run(trained, [("crowbar", 0)], iterations=8)
-        finally:
-            for killer in killers:
-                killer.join()
-            adaptation.close()
+        (result,) = adaptation.run(trained, [("crowbar", 0)], iterations=8)
     finally:
-        trainer.close()
+        for killer in killers:
+            killer.join()
+        adaptation.close()
     assert adaptation.reissued >= 1, "the kill must have cost a request"
     assert len(result.returns) == 8 and result.transitions == 8 * 2 * 25, "every iteration's episodes, once"
 
@@ -353,15 +365,15 @@ def test_a_worker_that_cannot_start_fails_the_collection_with_its_reason(ray_loc
     import pytest
     import ray
 
-    from atla_ms.runtime.ray_runtime import RayCollector, RolloutWorker
+    from atla_ms.runtime.collector import RayCollector
+    from atla_ms.runtime.rollout_worker import RolloutWorker
 
-    trainer = Trainer(config("at"), tmp_path / "run", progress=False)
-    runtime = RayRuntime(RuntimeConfig(rollout_workers=1))
-    learner = runtime.start_learner(trainer.learner_args(0))
+    run = Run.build(config("at"), tmp_path / "run", progress=False)
+    learner = RayRuntime(RuntimeConfig(rollout_workers=1)).start_learner(run.learner_spec(), Mode.META)
     broken = (
         ray.remote(RolloutWorker)
         .options(num_cpus=0, max_restarts=-1)
-        .remote("nope", "state", TOOLS, trainer.spec.to_dict(), None, trainer.action_dim, 128)
+        .remote("nope", "state", TOOLS, run.spec, None, run.action_dim, 128)
     )
     try:
         with pytest.raises(RuntimeError, match="kept dying.*unknown task 'nope'"):
@@ -369,7 +381,6 @@ def test_a_worker_that_cannot_start_fails_the_collection_with_its_reason(ray_loc
     finally:
         ray.kill(broken, no_restart=True)
         ray.kill(learner.actor, no_restart=True)
-        trainer.close()
 
 
 def _cli(*args: str, env=None, **kw) -> subprocess.Popen:
@@ -398,7 +409,7 @@ def test_killed_driver_resumes_from_its_last_checkpoint(tmp_path):
         "1",
         "--tools",
         *TOOLS,
-        "--reptile.base-iterations",
+        "--base-iterations",
         "1",
         "--rollout-workers",
         "0",
@@ -425,20 +436,22 @@ def test_killed_driver_resumes_from_its_last_checkpoint(tmp_path):
 MULTINODE = r"""
 import json, sys, ray
 from ray.cluster_utils import Cluster
-from atla_ms.learners import TrainConfig, Trainer
-from atla_ms.learners.reptile import ReptileConfig
+from atla_ms.learners import Run, TrainConfig, start_trainer
 from atla_ms.runtime import RayRuntime, RuntimeConfig
 cluster = Cluster(initialize_head=True, head_node_args={"num_cpus": 1, "resources": {"learner": 1}})
 cluster.add_node(num_cpus=2, resources={"rollout": 2})
 ray.init(address=cluster.address, log_to_driver=False)
-runtime = RayRuntime(RuntimeConfig(rollout_workers=2, worker_resources={"rollout": 1}, learner_resources={"learner": 1}))
-cfg = TrainConfig(method="at", iterations=1, episodes_per_collect=2, tools=["hammer"], reptile=ReptileConfig(base_iterations=1))
-trainer = Trainer(cfg, sys.argv[1], runtime=runtime, progress=False)
-trainer.run()
+runtime_cfg = RuntimeConfig(rollout_workers=2, worker_resources={"rollout": 1}, learner_resources={"learner": 1})
+runtime = RayRuntime(runtime_cfg)
+cfg = TrainConfig(method="at", iterations=1, episodes_per_collect=2, tools=("hammer",), base_iterations=1)
+trainer = start_trainer(Run.create(cfg, sys.argv[1], progress=False), runtime, progress=False)
+trainer.train()
 head = ray.get_runtime_context().get_node_id()
-worker_nodes = {ray.get(w.__ray_call__.remote(lambda self: ray.get_runtime_context().get_node_id())) for w in runtime.collector.workers}
-learner_node = ray.get(trainer.learner.actor.__ray_call__.remote(lambda self: ray.get_runtime_context().get_node_id()))
-print(json.dumps({"transitions": trainer.transitions, "workers_on_head": head in worker_nodes, "learner_on_head": learner_node == head, "worker_nodes": len(worker_nodes)}))
+node_id = lambda self: ray.get_runtime_context().get_node_id()
+worker_nodes = {ray.get(w.__ray_call__.remote(node_id)) for w in runtime.collector.workers}
+learner_node = ray.get(trainer.learner.actor.__ray_call__.remote(node_id))
+placement = {"workers_on_head": head in worker_nodes, "learner_on_head": learner_node == head}
+print(json.dumps({"transitions": trainer.transitions, **placement, "worker_nodes": len(worker_nodes)}))
 trainer.close(); ray.shutdown(); cluster.shutdown()
 """
 

@@ -177,7 +177,10 @@ def test_rgb_observations_have_the_papers_views(task):
 
 
 def test_gym_make_in_a_fresh_interpreter():
-    code = "import gymnasium as gym; env = gym.make('atla_ms.tasks:ToolHammer-v1', tools=['hammer']); obs, info = env.reset(seed=0); print(info['tool'], tuple(env.action_space.shape))"
+    code = (
+        "import gymnasium as gym; env = gym.make('atla_ms.tasks:ToolHammer-v1', tools=['hammer']); "
+        "obs, info = env.reset(seed=0); print(info['tool'], tuple(env.action_space.shape))"
+    )
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip().splitlines()[-1] == "hammer (4,)"

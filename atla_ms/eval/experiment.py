@@ -29,7 +29,8 @@ from atla_ms.learners.run import Run
 from atla_ms.learners.trainer import start_trainer
 from atla_ms.runtime.ray_runtime import RayRuntime, RuntimeConfig, ray_session
 
-#: Budgets: meta iterations, episodes per collection, base iterations B, adaptation iterations B_nu, episodes per adaptation iteration.
+#: Budgets: meta iterations, episodes per collection, base iterations B, adaptation iterations
+#: B_nu, episodes per adaptation iteration.
 BUDGETS = {
     "tiny": dict(iterations=2, episodes_per_collect=1, base_iterations=2, adapt_iterations=2, adapt_episodes=1),
     "quick": dict(iterations=30, episodes_per_collect=2, base_iterations=5, adapt_iterations=10, adapt_episodes=2),
@@ -227,7 +228,7 @@ def write_report(
         "training": plot_training(report_dir / "training.png", run_dirs),
     }
     best, final, first = (markdown_table(curves, metric) for metric in ("best", "final", "first"))
-    (report_dir / "table.md").write_text(best)
+    write_text_atomic(report_dir / "table.md", best)
     paths["table"] = report_dir / "table.md"
     timing = {d.name: json.loads((d / "timing.json").read_text()) for d in run_dirs if (d / "timing.json").exists()}
     params = {
@@ -239,10 +240,14 @@ def write_report(
     lines = [
         f"# {exp.task}: {', '.join(exp.methods)}{' (' + exp.ablation + ')' if exp.ablation else ''}",
         "",
-        f"- budget `{exp.budget}`: {b['iterations']} meta iterations x B={b['base_iterations']} collections x {b['episodes_per_collect']} episodes "
-        f"= {episodes} training episodes per run (multi-task methods: the same number); adaptation B_nu={protocol.iterations} iterations x {protocol.episodes_per_iteration} episodes per test tool",
-        f"- seeds: {exp.seeds} training x {len(protocol.eval_seeds)} adaptation; observation: {exp.obs}; rollout workers: {exp.rollout_workers}",
-        f"- machine: {platform.node()}, {platform.machine()}, {os.cpu_count()} CPUs; wall time of all runs: {total / 60:.1f} min (this invocation: {session_s / 60:.1f} min)",
+        f"- budget `{exp.budget}`: {b['iterations']} meta iterations x B={b['base_iterations']} collections "
+        f"x {b['episodes_per_collect']} episodes = {episodes} training episodes per run (multi-task methods: "
+        f"the same number); adaptation B_nu={protocol.iterations} iterations "
+        f"x {protocol.episodes_per_iteration} episodes per test tool",
+        f"- seeds: {exp.seeds} training x {len(protocol.eval_seeds)} adaptation; observation: {exp.obs}; "
+        f"rollout workers: {exp.rollout_workers}",
+        f"- machine: {platform.node()}, {platform.machine()}, {os.cpu_count()} CPUs; wall time of all runs: "
+        f"{total / 60:.1f} min (this invocation: {session_s / 60:.1f} min)",
         "- parameters: " + ", ".join(f"{k}: {v['total']}" for k, v in params.items()),
         "",
         "## Highest reward reached during adaptation (the paper's metric), mean ± std over seeds",
@@ -251,7 +256,8 @@ def write_report(
         "## Reward at the last adaptation iteration",
         "",
         final,
-        "## Reward before any adaptation update (zero-shot: the trained policy, given the new tool's descriptions if it reads them)",
+        "## Reward before any adaptation update (zero-shot: the trained policy, given the new tool's "
+        "descriptions if it reads them)",
         "",
         first,
         "## Adaptation curves",
@@ -264,6 +270,6 @@ def write_report(
         "",
         "Per-iteration figures: `results.csv`; runs: `runs/`.",
     ]
-    (report_dir / "report.md").write_text("\n".join(lines) + "\n")
+    write_text_atomic(report_dir / "report.md", "\n".join(lines) + "\n")
     paths["report"] = report_dir / "report.md"
     return paths

@@ -66,7 +66,9 @@ def open_trained_run(run_dir: str | Path) -> Run:
     except CheckpointError as exc:
         raise EvaluationError(str(exc)) from None
     if not run.best_checkpoint.is_file():
-        raise EvaluationError(f"{run_dir} has no checkpoints/best.pt: train it first ('atla-ms train --run-dir {run_dir}')")
+        raise EvaluationError(
+            f"{run_dir} has no checkpoints/best.pt: train it first ('atla-ms train --run-dir {run_dir}')"
+        )
     return run
 
 
@@ -145,7 +147,9 @@ def log_curves(run_dir: Path, curves: list[Curve]) -> Path:
 
 
 def save_curves(path: Path, curves: list[Curve], protocol: AdaptationProtocol) -> Path:
-    return write_text_atomic(path, json.dumps({"protocol": asdict(protocol), "curves": [asdict(c) for c in curves]}, indent=1))
+    return write_text_atomic(
+        path, json.dumps({"protocol": asdict(protocol), "curves": [asdict(c) for c in curves]}, indent=1)
+    )
 
 
 def load_curves(path: Path, protocol: AdaptationProtocol | None = None) -> list[Curve] | None:

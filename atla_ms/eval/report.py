@@ -168,7 +168,9 @@ def combine_reports(dirs: list[Path], out: Path, title: str = "") -> dict[str, P
             key = (c.method, c.train_seed, c.eval_seed, c.tool)
             if key in seen:
                 raise EvaluationError(
-                    f"{seen[key]} and {directory} both hold {c.method} (train seed {c.train_seed}, eval seed {c.eval_seed}) on {c.tool}: give each result once"
+                    f"{seen[key]} and {directory} both hold {c.method} "
+                    f"(train seed {c.train_seed}, eval seed {c.eval_seed}) "
+                    f"on {c.tool}: give each result once"
                 )
             seen[key] = Path(directory)
             curves.append(c)

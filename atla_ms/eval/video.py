@@ -48,7 +48,9 @@ def _adapted_state(run: Run, state: dict, tool: str, iterations: int, seed: int)
         env.close()
 
 
-def video(run_dir: Path, tool: str, out: Path, adapted: bool = False, iterations: int = 10, seed: int = 0) -> tuple[Path, float]:
+def video(
+    run_dir: Path, tool: str, out: Path, adapted: bool = False, iterations: int = 10, seed: int = 0
+) -> tuple[Path, float]:
     get_tool(tool)
     run = open_trained_run(run_dir)
     state = run.trained_sac_state()
@@ -99,7 +101,9 @@ def adapt_user_tool(
         out / "adapted.pt",
         {"identity": run.identity, "tool": tool.name, "sac": result.sac_state, "returns": result.returns},
     )
-    after, after_return = record_policy(run, sac_from_state(run, result.sac_state), tool.name, out / "after.mp4", seed=seed)
+    after, after_return = record_policy(
+        run, sac_from_state(run, result.sac_state), tool.name, out / "after.mp4", seed=seed
+    )
     curve = Curve(run.method.name, run.config.seed, seed, tool.name, result.returns, result.successes)
     plot = plot_curves(out / "curve.png", [curve], f"adapting to {tool.name}")
     return UserToolResult(tool.name, curve, checkpoint, plot, before, after, before_return, after_return)

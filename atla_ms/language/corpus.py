@@ -220,7 +220,9 @@ def _read_dir(directory: Path) -> dict[str, ToolText]:
 
 def write_tool_text(text: ToolText, directory: Path) -> Path:
     """Write one tool's corpus file atomically (temporary file, then rename)."""
-    return write_text_atomic(directory / f"{text.tool}.json", json.dumps(text.to_json(), indent=2, ensure_ascii=False) + "\n")
+    return write_text_atomic(
+        directory / f"{text.tool}.json", json.dumps(text.to_json(), indent=2, ensure_ascii=False) + "\n"
+    )
 
 
 def add_paragraphs(tool: str, feature: str, paragraphs: list[str], directory: Path, name: str | None = None) -> Path:

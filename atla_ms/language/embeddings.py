@@ -1,10 +1,10 @@
 """The embedding table: every corpus description encoded once and cached on disk.
 
 The table (float32 vectors plus an index of tool and description id per row) is what the
-learner broadcasts; transitions store a row index, never a vector. The cache folder's name
-holds the encoder's key and the corpus digest, so a changed corpus or encoder simply misses;
-a table is written into a hidden staging folder and renamed into place, so an interrupted
-write leaves no partial cache.
+runtime puts into the object store once for the rollout workers; transitions store a row
+index, never a vector. The cache folder's name holds the encoder's key and the corpus
+digest, so a changed corpus or encoder simply misses; a table is written into a hidden
+staging folder and renamed into place, so an interrupted write leaves no partial cache.
 """
 
 from __future__ import annotations
@@ -47,7 +47,8 @@ class EmbeddingTable:
         """Row indices of ``tool``'s descriptions."""
         if tool not in self._rows:
             raise LanguageError(
-                f"tool {tool!r} has no descriptions in the embedding table; add descriptions, then run 'atla-ms language embed'"
+                f"tool {tool!r} has no descriptions in the embedding table; "
+                "add descriptions, then run 'atla-ms language embed'"
             )
         return self._rows[tool]
 

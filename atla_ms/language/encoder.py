@@ -89,7 +89,8 @@ class TextEncoder:
             self.model = AutoModel.from_pretrained(path)
         except (OSError, ValueError) as exc:
             raise LanguageError(
-                f"cannot load the language model {self.spec.model!r} ({type(exc).__name__}); on a machine without network "
+                f"cannot load the language model {self.spec.model!r} ({type(exc).__name__}); "
+                "on a machine without network "
                 "use the bundled encoders 'minilm' or 'minilm-tiny', or pass a local model folder"
             ) from exc
         if self.spec.layers is not None:

@@ -39,8 +39,8 @@ class Episode:
     def episode_return(self) -> float:
         return float(self.rewards.sum())
 
-    def check_finite(self, origin: str = "") -> None:
-        where = f" (tool {self.tool}{', ' + origin if origin else ''})"
+    def check_finite(self) -> None:
+        where = f" (tool {self.tool})"
         for name, array in [
             *(("obs/" + k, v) for k, v in self.obs.items()),
             ("actions", self.actions),

@@ -2,8 +2,8 @@
 
 A checkpoint is one ``torch.save`` file of tensors and plain Python values (loadable with
 ``weights_only=True``): networks, target networks, optimisers including the meta optimiser,
-RNG states, counters, the run's config and what the networks were built for (method, task,
-observation spec, embedding size). Replay buffers optionally go beside it as ``.npz``.
+generator states, counters, the run's config and what the networks were built for (method, task,
+observation spec, embedding size, encoder). Replay buffers optionally go beside it as ``.npz``.
 """
 
 from __future__ import annotations
@@ -49,15 +49,6 @@ def load_checkpoint(path: Path, expect: dict | None = None) -> dict:
     if mismatches:
         raise CheckpointError(f"checkpoint {path} was made for something else ({'; '.join(mismatches)})")
     return state
-
-
-def rng_state(rng: np.random.Generator) -> dict:
-    return {"numpy": rng.bit_generator.state, "torch": torch.get_rng_state()}
-
-
-def restore_rng(rng: np.random.Generator, state: dict) -> None:
-    rng.bit_generator.state = state["numpy"]
-    torch.set_rng_state(state["torch"])
 
 
 def save_buffer(path: Path, buffer: ReplayBuffer) -> Path:

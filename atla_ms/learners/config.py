@@ -111,7 +111,9 @@ class TrainConfig:
         ):
             _at_least(name, getattr(self, name), low)
         if self.descriptions_per_tool > MAX_DESCRIPTIONS_PER_TOOL:
-            raise ConfigError(f"descriptions_per_tool is at most {MAX_DESCRIPTIONS_PER_TOOL}, not {self.descriptions_per_tool}")
+            raise ConfigError(
+                f"descriptions_per_tool is at most {MAX_DESCRIPTIONS_PER_TOOL}, not {self.descriptions_per_tool}"
+            )
         if self.tools is not None and not self.tools:
             raise ConfigError("tools is empty: give at least one tool name (see 'atla-ms tools list')")
         if self.overlap_collection and method.meta:

@@ -16,7 +16,7 @@ episodes in, metrics and a versioned flat weight vector out.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from enum import Enum
+from enum import StrEnum
 
 import numpy as np
 
@@ -27,7 +27,7 @@ from atla_ms.learners.reptile import Reptile, ReptileConfig, updates_for
 from atla_ms.learners.sac import SAC, SACConfig
 
 
-class Mode(str, Enum):
+class Mode(StrEnum):
     META = "meta"
     MULTITASK = "multi-task"
     ADAPTING = "adapting"

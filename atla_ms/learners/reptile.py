@@ -5,8 +5,8 @@ pseudo-gradient for a meta optimiser: plain SGD with learning rate alpha is exac
 paper's ``theta <- theta + alpha (theta' - theta)``; Adam (lr 1e-3, the default) is how the
 paper's "meta learning rate 1e-3" reads naturally.
 
-The learner exposes the algorithm's steps so that a driver, in-process or on Ray, sequences
-them::
+The learner exposes the algorithm's steps so that ``Trainer.meta_iteration`` sequences
+them, through a ``Learner`` in this process or a learner actor on Ray::
 
     begin_tool()                  # reset the base buffer from meta samples
     for m in range(M):
@@ -106,7 +106,7 @@ class Reptile:
 
     def base_update(self, n_updates: int | None = None) -> dict[str, float]:
         """SAC updates on the base buffer. By default as many as the replay ratio asks for the
-        transitions added since the last base update; a pass without collection (m > 1)
+        transitions added since the last base update; a pass without collection (m >= 1)
         repeats the count of the last pass that collected."""
         if n_updates is None:
             if self._pending_transitions:

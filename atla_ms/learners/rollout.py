@@ -118,8 +118,9 @@ def collect(
 
 
 class LocalCollector:
-    """Collects in this process with a learner's live policy (the in-process driver's case).
-    It owns its env."""
+    """Collects in this process with a learner's live policy. :meth:`close` closes its env
+    (the trainer's case); :func:`~atla_ms.learners.adaptation.adapt` leaves the caller's env
+    to the caller."""
 
     def __init__(self, env, spec: ObsSpec, policy: Policy, embeddings: torch.Tensor | None, table):
         self.env, self.spec, self.policy, self.embeddings, self.table = env, spec, policy, embeddings, table

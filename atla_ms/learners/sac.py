@@ -138,7 +138,8 @@ class SAC:
         got = None if embeddings is None else int(np.asarray(embeddings).shape[1])
         if expected != got:
             raise ValueError(
-                f"embedding table is {got}-d but the network's language head takes {expected}-d; use the encoder the run was trained with"
+                f"embedding table is {got}-d but the network's language head takes {expected}-d; "
+                "use the encoder the run was trained with"
             )
         self.embeddings = (
             None if embeddings is None else torch.as_tensor(np.asarray(embeddings, np.float32), device=self.device)

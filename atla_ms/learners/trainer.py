@@ -108,7 +108,10 @@ class Trainer:
                 bar.update(1)
                 rate = (row["updates"] - updates_at_start) / (time.perf_counter() - started)
                 bar.set_postfix(
-                    ret=f"{row['train/episode_return']:.2f}", avg=f"{running:.2f}", episodes=self.episodes, upd_s=f"{rate:.1f}"
+                    ret=f"{row['train/episode_return']:.2f}",
+                    avg=f"{running:.2f}",
+                    episodes=self.episodes,
+                    upd_s=f"{rate:.1f}",
                 )
 
     # --- collection ------------------------------------------------------------------------

@@ -21,7 +21,9 @@ CHUNK_SEED_STRIDE = 1_000_003
 
 
 class RayCollector:
-    def __init__(self, workers: list, learner, table: list | None = None, retry_wait_s: float = 0.5, max_retries: int = 20):
+    def __init__(
+        self, workers: list, learner, table: list | None = None, retry_wait_s: float = 0.5, max_retries: int = 20
+    ):
         """``learner``: a :class:`~atla_ms.runtime.learner_actor.LearnerHandle` whose published
         weights the requests carry; ``table``: the embedding table's ref, in a list."""
         self.workers, self.learner, self.table = workers, learner, table
@@ -79,7 +81,8 @@ class PendingCollection:
                     lines = [line.strip() for line in str(error).splitlines() if line.strip()]
                     reason = lines[-1] if lines else type(error).__name__
                     raise RuntimeError(
-                        f"rollout worker {i} kept dying ({attempts[i]} attempts at one request); Ray's last word: {reason}"
+                        f"rollout worker {i} kept dying ({attempts[i]} attempts at one request); "
+                        f"Ray's last word: {reason}"
                     ) from error
                 c.reissued += 1
                 time.sleep(c.retry_wait_s)  # let Ray restart the actor

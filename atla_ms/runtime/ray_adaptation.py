@@ -60,7 +60,9 @@ class RayAdaptation:
             tool, seed = job
             worker, actor = free.get()
             try:
-                learner = self.runtime.start_learner(self.trained_run.learner_spec(seed), Mode.ADAPTING, state_ref, actor)
+                learner = self.runtime.start_learner(
+                    self.trained_run.learner_spec(seed), Mode.ADAPTING, state_ref, actor
+                )
                 actor = learner.actor
                 collector = RayCollector([worker], learner, self.runtime.table_ref)
                 result = run_adaptation(learner, collector, tool, iterations, episodes, seed, keep_state)

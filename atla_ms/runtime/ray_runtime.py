@@ -103,7 +103,11 @@ class RayRuntime:
         cfg = self.config
         if actor is None:
             options = _options(cfg.learner_cpus, cfg.learner_resources)
-            actor = ray.remote(LearnerActor).options(**options, max_restarts=0).remote(spec, mode, sac_state, cfg.learner_threads)
+            actor = (
+                ray.remote(LearnerActor)
+                .options(**options, max_restarts=0)
+                .remote(spec, mode, sac_state, cfg.learner_threads)
+            )
         else:
             ray.get(actor.rebuild.remote(spec, mode, sac_state))
         return LearnerHandle(actor)  # a new handle: a new lineage for the new learner's weights
@@ -119,7 +123,9 @@ class RayRuntime:
         embed_dim = None if run.table is None else run.table.dim
         c = run.config
         return [
-            worker_cls.remote(c.task, c.obs, list(run.tools), run.spec, embed_dim, run.action_dim, c.sac.hidden, cfg.worker_threads)
+            worker_cls.remote(
+                c.task, c.obs, list(run.tools), run.spec, embed_dim, run.action_dim, c.sac.hidden, cfg.worker_threads
+            )
             for _ in range(cfg.rollout_workers)
         ]
 

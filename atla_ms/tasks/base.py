@@ -3,7 +3,14 @@ heuristic, tool loading and switching, reward normalisation and the workspace li
 
 Positions in the task specs are given in the frame of the original environments, whose robot
 base was at the origin; ManiSkill's ``TableSceneBuilder`` puts the Panda base at
-``x = ROBOT_BASE_X``, so every spec position is shifted by that much in x (:func:`world`).
+``x = ROBOT_BASE_X``. The env converts its spec to the world frame once
+(:meth:`TaskSpec.in_world`, ``self.world_spec``); task files convert their constants with
+:func:`world`.
+
+Each task file states its own rules: ``evaluate`` (distances and success),
+``compute_dense_reward`` and ``_get_obs_extra``. What they share is here: tool loading and
+switching, the gripper heuristic, distances normalised by their start values
+(:meth:`ToolTaskEnv._normalize`), the workspace limit, the state round trip, the cameras.
 
 All task code is batched (torch, leading env dimension). On the CPU backend ``num_envs`` is 1;
 on the GPU backend each sub-scene can hold a different tool (``Actor.merge``), assigned
@@ -13,7 +20,7 @@ round-robin from the ``tools`` list, see :meth:`ToolTaskEnv._assign_tools`.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import sapien
@@ -22,6 +29,7 @@ from gymnasium import spaces
 from mani_skill.envs.sapien_env import BaseEnv
 from mani_skill.sensors.camera import CameraConfig
 from mani_skill.utils import common, sapien_utils
+from mani_skill.utils.geometry.rotation_conversions import axis_angle_to_quaternion, quaternion_raw_multiply
 from mani_skill.utils.scene_builder.table import TableSceneBuilder
 from mani_skill.utils.structs import Actor, Pose
 from mani_skill.utils.structs.types import GPUMemoryConfig, SimConfig
@@ -36,6 +44,8 @@ SIM_FREQ = 100
 #: Options ``reset`` accepts: ManiSkill's own plus ``tool``.
 RESET_OPTIONS = frozenset({"tool", "env_idx", "reconfigure", "reset_to_env_states"})
 AXES = {"vx": 0, "vy": 1, "vz": 2, "yaw": 5}
+IMAGE_SIZE = 128
+"""Side of the square RGB observations, as in the paper (its conv stack's input)."""
 
 
 def world(x: float, y: float, z: float) -> list[float]:
@@ -45,7 +55,8 @@ def world(x: float, y: float, z: float) -> list[float]:
 
 @dataclass(frozen=True)
 class TaskSpec:
-    """The constants of one task (DESIGN.md section 4), in the original frame."""
+    """The constants of one task (from the paper and the authors' original environments, see
+    docs/tasks.md), in the original frame."""
 
     horizon: int
     axes: tuple[str, ...]
@@ -59,7 +70,7 @@ class TaskSpec:
     tool_spawn: dict[str, tuple[float, float]]
     """Ranges of the tool's start: x, y (m) and yaw (rad)."""
     reward_weights: dict[str, float]
-    """Weight of each ``max(0, 1 - d / d0)`` term, keyed by distance name."""
+    """Weight of each ``max(0, 1 - d / d0)`` term of the reward, keyed by distance name."""
     views: tuple[str, ...]
     workspace: dict[str, tuple[float, float]]
     """End-effector bounds; leaving them ends the episode (``fail``), as in the original."""
@@ -77,6 +88,31 @@ class TaskSpec:
     @property
     def max_reward(self) -> float:
         return float(sum(self.reward_weights.values()))
+
+    def in_world(self) -> TaskSpec:
+        """This spec with its x ranges (hand start, tool spawn, workspace) in ManiSkill's frame."""
+
+        def shifted(ranges: dict[str, tuple[float, float]]) -> dict[str, tuple[float, float]]:
+            return {
+                k: (lo + ROBOT_BASE_X, hi + ROBOT_BASE_X) if k == "x" else (lo, hi) for k, (lo, hi) in ranges.items()
+            }
+
+        return replace(
+            self,
+            ee_start=shifted(self.ee_start),
+            tool_spawn=shifted(self.tool_spawn),
+            workspace=shifted(self.workspace),
+        )
+
+
+def closeness(normalized_distance: torch.Tensor) -> torch.Tensor:
+    """A reward term of the paper: ``max(0, 1 - d / d0)``."""
+    return (1.0 - normalized_distance).clamp_min(0.0)
+
+
+def yaw_quaternion(yaw: torch.Tensor) -> torch.Tensor:
+    """Quaternions (wxyz) of rotations by ``yaw`` about world z."""
+    return axis_angle_to_quaternion(torch.stack([torch.zeros_like(yaw), torch.zeros_like(yaw), yaw], -1))
 
 
 class ToolTaskEnv(BaseEnv):
@@ -101,11 +137,13 @@ class ToolTaskEnv(BaseEnv):
         control_mode = kwargs.setdefault("control_mode", CONTROL_MODE)
         if control_mode != CONTROL_MODE:
             raise ValueError(
-                f"tool tasks take {len(self.task_spec.axes)}-D Cartesian velocity actions; control_mode must be {CONTROL_MODE!r}, not {control_mode!r}"
+                f"tool tasks take {len(self.task_spec.axes)}-D Cartesian velocity actions; "
+                f"control_mode must be {CONTROL_MODE!r}, not {control_mode!r}"
             )
         if "render_backend" not in kwargs and not torch.cuda.is_available():
             kwargs["render_backend"] = "cpu"  # what ManiSkill falls back to anyway, minus its warning
         self._tools_dir = tools_dir
+        self.world_spec = self.task_spec.in_world()
         names = list(tools) if tools is not None else tool_names("train", tools_dir=tools_dir)
         if not names:
             raise ToolError("tools is empty: give at least one tool name (see 'atla-ms tools list')")
@@ -130,7 +168,9 @@ class ToolTaskEnv(BaseEnv):
         size = max(tool.dimensions)
         if size > self.task_spec.max_tool_size:
             raise ToolError(
-                f"tool {name!r} is {size:.2f} m long; {type(self).__name__} accepts tools up to {self.task_spec.max_tool_size} m (re-import it with a smaller --scale)"
+                f"tool {name!r} is {size:.2f} m long; "
+                f"{type(self).__name__} accepts tools up to {self.task_spec.max_tool_size} m "
+                "(re-import it with a smaller --scale)"
             )
         return tool
 
@@ -148,7 +188,8 @@ class ToolTaskEnv(BaseEnv):
         unknown = sorted(set(options) - RESET_OPTIONS)
         if unknown:
             raise ValueError(
-                f"unknown reset option(s) {', '.join(map(repr, unknown))}; {type(self).__name__} accepts {', '.join(sorted(RESET_OPTIONS))}"
+                f"unknown reset option(s) {', '.join(map(repr, unknown))}; "
+                f"{type(self).__name__} accepts {', '.join(sorted(RESET_OPTIONS))}"
             )
         if "tool" in options:
             requested = options.pop("tool")
@@ -224,13 +265,11 @@ class ToolTaskEnv(BaseEnv):
     def _place_end_effector(self, env_idx: torch.Tensor):
         """Solve IK for the sampled start pose of the fingertip centre (TCP), gripper down."""
         b = len(env_idx)
-        s = self.task_spec.ee_start
-        xyz = torch.stack(
-            [self._uniform(b, s["x"]) + ROBOT_BASE_X, self._uniform(b, s["y"]), self._uniform(b, s["z"])], 1
-        )
+        s = self.world_spec.ee_start
+        xyz = torch.stack([self._uniform(b, s["x"]), self._uniform(b, s["y"]), self._uniform(b, s["z"])], 1)
         yaw = self._uniform(b, s["yaw"])
         q_down = torch.tensor([0.0, 1.0, 0.0, 0.0]).expand(b, 4)  # rest orientation: fingers down
-        q = _quat_mul(_quat_z(yaw), q_down)
+        q = quaternion_raw_multiply(yaw_quaternion(yaw), q_down)
         rest = torch.as_tensor(ToolPanda.keyframes["rest"].qpos, dtype=torch.float32)
         qpos = rest.repeat(b, 1)
         kinematics = self.agent.controller.controllers["arm"].kinematics
@@ -248,12 +287,13 @@ class ToolTaskEnv(BaseEnv):
         """Put the tool in its resting pose at a random position and yaw.
 
         ``keep_out=(axis, bound)`` shifts the tool along +axis until its rotated footprint
-        lies beyond ``bound`` (so that it cannot start inside the hand or the cylinder).
+        lies beyond ``bound`` (world frame; so that it cannot start inside the hand or the
+        cylinder).
         """
         b = len(env_idx)
-        s = self.task_spec.tool_spawn
+        s = self.world_spec.tool_spawn
         yaw = self._uniform(b, s["yaw"])
-        xy = torch.stack([self._uniform(b, s["x"]) + ROBOT_BASE_X, self._uniform(b, s["y"])], 1)
+        xy = torch.stack([self._uniform(b, s["x"]), self._uniform(b, s["y"])], 1)
         if keep_out is not None:
             axis, bound = keep_out
             k = 0 if axis == "x" else 1
@@ -263,7 +303,7 @@ class ToolTaskEnv(BaseEnv):
             lowest = rotated[..., k].min(1).values
             xy[:, k] = torch.maximum(xy[:, k], bound - lowest)
         z = self._tool_rest_height[env_idx] + 1e-3
-        self.tool.set_pose(Pose.create_from_pq(torch.cat([xy, z[:, None]], 1), _quat_z(yaw)))
+        self.tool.set_pose(Pose.create_from_pq(torch.cat([xy, z[:, None]], 1), yaw_quaternion(yaw)))
         self.tool.set_linear_velocity(torch.zeros(b, 3))
         self.tool.set_angular_velocity(torch.zeros(b, 3))
 
@@ -281,7 +321,10 @@ class ToolTaskEnv(BaseEnv):
             a = a[None]
         if a.shape != (self.num_envs, len(self.task_spec.axes)):
             raise ValueError(
-                f"action has shape {tuple(a.shape)}; {type(self).__name__} takes ({self.num_envs}, {len(self.task_spec.axes)}) or ({len(self.task_spec.axes)},): {', '.join(self.task_spec.axes)} in [-1, 1]"
+                f"action has shape {tuple(a.shape)}; "
+                f"{type(self).__name__} takes ({self.num_envs}, {len(self.task_spec.axes)}) "
+                f"or ({len(self.task_spec.axes)},): "
+                f"{', '.join(self.task_spec.axes)} in [-1, 1]"
             )
         if not torch.isfinite(a).all():
             raise ValueError("action contains NaN or infinity")
@@ -314,55 +357,50 @@ class ToolTaskEnv(BaseEnv):
         # Success does not end an episode: the paper's tasks run for a fixed horizon.
         return obs, reward, info["fail"].clone(), truncated, info
 
-    # --- evaluation and reward ---------------------------------------------------------------
+    # --- evaluation and reward: what every task's evaluate() and reward build on ---------
 
-    def _distances(self) -> dict[str, torch.Tensor]:
-        """Hook: the task's distances, keyed like ``task_spec.reward_weights``."""
-        raise NotImplementedError
-
-    def _is_success(self, normalized: dict[str, torch.Tensor]) -> torch.Tensor:
-        main = list(self.task_spec.reward_weights)[-1]
-        return normalized[main] <= 1.0 - self.task_spec.success_fraction
-
-    def evaluate(self) -> dict:
-        distances = self._distances()
-        stacked = torch.stack([distances[k] for k in self.task_spec.reward_weights], 1)
+    def _normalize(self, distances: dict[str, torch.Tensor]) -> dict:
+        """The info every task reports: its distances (``dist_*``), each divided by its value
+        at the start of the episode (``norm_dist_*``), ``fail`` once the hand leaves the
+        workspace, whether the tool is grasped and the gripper state. The task adds ``success``."""
+        names = list(self.task_spec.reward_weights)
+        stacked = torch.stack([distances[k] for k in names], 1)
         if self._needs_reference.any():
-            # Rewards are normalised by each distance's value at the start of the episode.
             fresh = self._needs_reference
             self._reference[fresh] = stacked[fresh].clamp_min(1e-3)
             self._needs_reference[:] = False
-        normalized = {k: stacked[:, i] / self._reference[:, i] for i, k in enumerate(self.task_spec.reward_weights)}
-        tcp = self.agent.tcp.pose.p
-        bounds = self.task_spec.workspace
-        inside = torch.ones(self.num_envs, dtype=torch.bool, device=self.device)
-        for axis, k in (("x", 0), ("y", 1), ("z", 2)):
-            if axis in bounds:
-                lo, hi = bounds[axis]
-                lo = lo + (ROBOT_BASE_X if axis == "x" else 0.0)
-                hi = hi + (ROBOT_BASE_X if axis == "x" else 0.0)
-                inside &= (tcp[:, k] >= lo) & (tcp[:, k] <= hi)
         info = {f"dist_{k}": v for k, v in distances.items()}
-        info.update({f"norm_dist_{k}": v for k, v in normalized.items()})
-        info["success"] = self._is_success(normalized)
+        info.update({f"norm_dist_{k}": stacked[:, i] / self._reference[:, i] for i, k in enumerate(names)})
+        tcp = self.agent.tcp.pose.p
+        inside = torch.ones(self.num_envs, dtype=torch.bool, device=self.device)
+        for k, axis in enumerate("xyz"):
+            if axis in self.world_spec.workspace:
+                lo, hi = self.world_spec.workspace[axis]
+                inside &= (tcp[:, k] >= lo) & (tcp[:, k] <= hi)
         info["fail"] = ~inside
         info["is_grasped"] = self._held = self.agent.is_grasping(self.tool)
         info["gripper_closed"] = self._gripper_closed.clone()
         return info
 
+    def _closed_enough(self, info: dict, distance: str) -> torch.Tensor:
+        """Success: ``distance`` has closed by the spec's fraction of its start value."""
+        return info[f"norm_dist_{distance}"] <= 1.0 - self.task_spec.success_fraction
+
+    def _weighted_reward(self, info: dict) -> torch.Tensor:
+        """The paper's reward: sum over the spec's weights of ``w * max(0, 1 - d / d0)``."""
+        return sum(w * closeness(info[f"norm_dist_{k}"]) for k, w in self.task_spec.reward_weights.items())
+
+    def compute_normalized_dense_reward(self, obs, action, info):
+        return self.compute_dense_reward(obs, action, info) / self.task_spec.max_reward
+
+    def _hand_obs(self) -> dict[str, torch.Tensor]:
+        """What every task observes of the robot besides its joints: hand pose and gripper state."""
+        return dict(tcp_pose=self.agent.tcp.pose.raw_pose, gripper_closed=self._gripper_closed.float()[:, None])
+
     def get_info(self):
         info = super().get_info()
         info["tool"] = self._scene_tools[0] if self.num_envs == 1 else list(self._scene_tools)
         return info
-
-    def compute_dense_reward(self, obs, action, info):
-        reward = torch.zeros(self.num_envs, device=self.device)
-        for k, w in self.task_spec.reward_weights.items():
-            reward += w * (1.0 - info[f"norm_dist_{k}"]).clamp_min(0.0)
-        return reward
-
-    def compute_normalized_dense_reward(self, obs, action, info):
-        return self.compute_dense_reward(obs, action, info) / self.task_spec.max_reward
 
     # --- state -------------------------------------------------------------------------------
     # ManiSkill's flat set_state restores only the simulator; the end-effector controller's
@@ -394,33 +432,19 @@ class ToolTaskEnv(BaseEnv):
         state = common.to_tensor(state, device=self.device)
         self.set_state_dict(_unflatten_like(self.get_state_dict(), state), env_idx)
 
-    # --- observations ------------------------------------------------------------------------
-
-    def _get_obs_extra(self, info: dict):
-        obs = dict(tcp_pose=self.agent.tcp.pose.raw_pose, gripper_closed=self._gripper_closed.float()[:, None])
-        if "state" in self.obs_mode:
-            # Privileged state: poses only. The tool's shape is never observed; language carries it.
-            obs["tool_pose"] = self.tool.pose.raw_pose
-            obs.update(self._task_state())
-        return obs
-
-    def _task_state(self) -> dict[str, torch.Tensor]:
-        """Hook: poses of the task objects for ``obs_mode='state'``."""
-        return {}
-
     # --- cameras -----------------------------------------------------------------------------
 
     def _camera(self, name: str) -> CameraConfig:
         if name == "overhead":
             pose = sapien_utils.look_at(eye=world(0.95, 0.0, 0.45), target=world(0.5, 0.0, 0.0))
-            return CameraConfig("overhead", pose, 128, 128, fov=math.radians(65), near=0.01, far=10)
+            return CameraConfig("overhead", pose, IMAGE_SIZE, IMAGE_SIZE, fov=math.radians(65), near=0.01, far=10)
         if name == "wrist":
             pose = sapien_utils.look_at(eye=[0.05, 0.0, 0.0], target=[0.0, 0.0, 0.2])
             return CameraConfig(
                 "wrist",
                 pose,
-                128,
-                128,
+                IMAGE_SIZE,
+                IMAGE_SIZE,
                 fov=math.radians(80),
                 near=0.01,
                 far=10,
@@ -431,8 +455,8 @@ class ToolTaskEnv(BaseEnv):
             return CameraConfig(
                 "side",
                 sapien_utils.look_at(eye=world(*eye), target=world(*target)),
-                128,
-                128,
+                IMAGE_SIZE,
+                IMAGE_SIZE,
                 fov=math.radians(65),
                 near=0.01,
                 far=10,
@@ -477,24 +501,3 @@ def _footprint(tool: Tool, points: int = 48) -> np.ndarray:
     hull = xy[ConvexHull(xy).vertices]
     idx = np.linspace(0, len(hull), points, endpoint=False).astype(int)
     return hull[idx].astype(np.float32)
-
-
-def _quat_z(yaw: torch.Tensor) -> torch.Tensor:
-    """Quaternions (wxyz) of rotations about world z."""
-    half = yaw / 2
-    zeros = torch.zeros_like(half)
-    return torch.stack([torch.cos(half), zeros, zeros, torch.sin(half)], -1)
-
-
-def _quat_mul(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
-    aw, ax, ay, az = a.unbind(-1)
-    bw, bx, by, bz = b.unbind(-1)
-    return torch.stack(
-        [
-            aw * bw - ax * bx - ay * by - az * bz,
-            aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw,
-        ],
-        -1,
-    )

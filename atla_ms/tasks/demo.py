@@ -113,5 +113,7 @@ def write_scripted_csv(path: Path, results: list[EpisodeResult]) -> Path:
         writer = csv.writer(f)
         writer.writerow(["task", "tool", "normalized_return", "final_normalized_reward", "success"])
         for r in results:
-            writer.writerow([r.task, r.tool, f"{r.normalized_return:.4f}", f"{r.final_normalized_reward:.4f}", int(r.success)])
+            writer.writerow(
+                [r.task, r.tool, f"{r.normalized_return:.4f}", f"{r.final_normalized_reward:.4f}", int(r.success)]
+            )
     return Path(path)

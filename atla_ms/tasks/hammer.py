@@ -7,6 +7,7 @@ import math
 import sapien
 import torch
 from mani_skill.utils.registration import register_env
+from transforms3d.euler import euler2quat
 
 from atla_ms.tasks.base import TaskSpec, ToolTaskEnv, world
 
@@ -40,7 +41,7 @@ HAMMER = TaskSpec(
 class ToolHammerEnv(ToolTaskEnv):
     """
     **Task Description:**
-    A nail sticks 2.5 cm out of a round hole (axis along y, 6 cm above the table) in the +y
+    A nail sticks 2.5 cm out of a square-section blind hole (axis along y, 6 cm above the table) in the +y
     face of a fixed block at x = 0.5 m. The Panda grasps a 2 kg tool and strikes the nail's
     head in -y to drive it the remaining 2 cm to the hole's end. Actions are hand velocities
     vx, vy, vz in [-0.2, 0.2] m/s and a yaw rate in [-pi/4, pi/4] rad/s; the gripper follows
@@ -99,7 +100,7 @@ class ToolHammerEnv(ToolTaskEnv):
         nail.set_name("nail")
         steel = sapien.render.RenderMaterial(base_color=[0.75, 0.75, 0.78, 1.0], metallic=0.8, roughness=0.3)
         # Link frame: origin at the nail's tip, +x pointing out of the hole (+y in the world).
-        along = sapien.Pose(q=[0.7071068, 0.0, 0.0, 0.7071068])
+        along = sapien.Pose(q=euler2quat(0, 0, math.pi / 2))
         shaft = sapien.Pose(p=[SHAFT_LENGTH / 2, 0, 0])
         head = sapien.Pose(p=[SHAFT_LENGTH + HEAD_THICKNESS / 2, 0, 0])
         nail.add_cylinder_collision(shaft, radius=SHAFT_RADIUS, half_length=SHAFT_LENGTH / 2)
@@ -130,15 +131,27 @@ class ToolHammerEnv(ToolTaskEnv):
     def _nail_tip(self) -> torch.Tensor:
         return self.nail.links_map["nail"].pose.p
 
-    def _distances(self):
+    def evaluate(self) -> dict:
         tip = self._nail_tip()
         head = tip + torch.tensor([0.0, SHAFT_LENGTH + HEAD_THICKNESS, 0.0], device=self.device)
         tool = self.tool.pose.p
-        return {
-            "ee_tool": torch.linalg.norm(self.agent.tcp.pose.p - tool, dim=1),
-            "tool_nail": torch.linalg.norm(tool - head, dim=1),
-            "nail_hole": (tip[:, 1] - HOLE_END_Y).abs(),
-        }
+        info = self._normalize(
+            {
+                "ee_tool": torch.linalg.norm(self.agent.tcp.pose.p - tool, dim=1),
+                "tool_nail": torch.linalg.norm(tool - head, dim=1),
+                "nail_hole": (tip[:, 1] - HOLE_END_Y).abs(),
+            }
+        )
+        info["success"] = self._closed_enough(info, "nail_hole")
+        return info
 
-    def _task_state(self):
-        return {"nail_tip_pos": self._nail_tip(), "nail_qpos": self.nail.get_qpos()}
+    def compute_dense_reward(self, obs, action, info) -> torch.Tensor:
+        # 0.1 max(0, 1 - d(EE, tool)/d0) + 0.1 max(0, 1 - d(tool, nail head)/d0)
+        # + 0.5 max(0, 1 - d(nail tip, hole end)/d0)
+        return self._weighted_reward(info)
+
+    def _get_obs_extra(self, info: dict) -> dict:
+        obs = self._hand_obs()
+        if self.obs_mode_struct.use_state:  # privileged poses; the tool's shape is never observed
+            obs.update(tool_pose=self.tool.pose.raw_pose, nail_tip_pos=self._nail_tip(), nail_qpos=self.nail.get_qpos())
+        return obs

@@ -52,9 +52,23 @@ class ToolLiftEnv(ToolTaskEnv):
     def _initialize_task(self, env_idx: torch.Tensor):
         self._place_tool(env_idx)
 
-    def _distances(self):
+    def evaluate(self) -> dict:
         tool = self.tool.pose.p
-        return {
-            "ee_tool": torch.linalg.norm(self.agent.tcp.pose.p - tool, dim=1),
-            "tool_target": (TARGET_HEIGHT - tool[:, 2]).abs(),
-        }
+        info = self._normalize(
+            {
+                "ee_tool": torch.linalg.norm(self.agent.tcp.pose.p - tool, dim=1),
+                "tool_target": (TARGET_HEIGHT - tool[:, 2]).abs(),
+            }
+        )
+        info["success"] = self._closed_enough(info, "tool_target")
+        return info
+
+    def compute_dense_reward(self, obs, action, info) -> torch.Tensor:
+        # 0.1 max(0, 1 - d(EE, tool) / d0) + 0.5 max(0, 1 - d(tool CoM, target height) / d0)
+        return self._weighted_reward(info)
+
+    def _get_obs_extra(self, info: dict) -> dict:
+        obs = self._hand_obs()
+        if self.obs_mode_struct.use_state:  # privileged poses; the tool's shape is never observed
+            obs.update(tool_pose=self.tool.pose.raw_pose)
+        return obs

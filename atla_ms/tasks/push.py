@@ -8,8 +8,9 @@ import torch
 from mani_skill.utils.building import actors
 from mani_skill.utils.registration import register_env
 from mani_skill.utils.structs import Pose
+from transforms3d.euler import euler2quat
 
-from atla_ms.tasks.base import ROBOT_BASE_X, TaskSpec, ToolTaskEnv, world
+from atla_ms.tasks.base import TaskSpec, ToolTaskEnv, closeness, world
 
 TARGET_XY = (0.75, 0.15)
 HAND_START = (0.38, 0.0)
@@ -50,7 +51,7 @@ class ToolPushEnv(ToolTaskEnv):
     - the tool's position: x in [0.50, 0.58] m, y in [-0.06, 0.06] m from the robot base,
       pushed further out when needed so that it never starts under the hand (at x = 0.38 m)
     - the tool's yaw: uniform in [-pi, pi]; it rests in its stable pose
-    - the hand always starts at (0.38, 0) m, fingertips 12 mm above the table (fixed, as in
+    - the hand always starts at (0.38, 0) m, its TCP 12 mm above the table (fingertips 2.5 mm) (fixed, as in
       the original environment)
 
     **Success Conditions:**
@@ -72,14 +73,24 @@ class ToolPushEnv(ToolTaskEnv):
         )
 
     def _initialize_task(self, env_idx: torch.Tensor):
-        self._place_tool(env_idx, keep_out=("x", HAND_START[0] + ROBOT_BASE_X + 0.04))
+        hand_x = world(*HAND_START, 0.0)[0]
+        self._place_tool(env_idx, keep_out=("x", hand_x + 0.04))
         b = len(env_idx)
         p = torch.tensor(world(*TARGET_XY, 1e-3)).repeat(b, 1)
-        q = torch.tensor([0.7071068, 0.0, 0.7071068, 0.0]).repeat(b, 1)  # the target disc lies flat
+        q = torch.tensor(euler2quat(0, math.pi / 2, 0), dtype=torch.float32).repeat(b, 1)  # the disc lies flat
         self.target.set_pose(Pose.create_from_pq(p, q))
 
-    def _distances(self):
-        return {"tool_target": torch.linalg.norm(self.tool.pose.p[:, :2] - self.target.pose.p[:, :2], dim=1)}
+    def evaluate(self) -> dict:
+        tool_target = torch.linalg.norm(self.tool.pose.p[:, :2] - self.target.pose.p[:, :2], dim=1)
+        info = self._normalize({"tool_target": tool_target})
+        info["success"] = self._closed_enough(info, "tool_target")
+        return info
 
-    def _task_state(self):
-        return {"target_pos": self.target.pose.p}
+    def compute_dense_reward(self, obs, action, info) -> torch.Tensor:
+        return closeness(info["norm_dist_tool_target"])  # max(0, 1 - d(tool CoM, target) / d0)
+
+    def _get_obs_extra(self, info: dict) -> dict:
+        obs = self._hand_obs()
+        if self.obs_mode_struct.use_state:  # privileged poses; the tool's shape is never observed
+            obs.update(tool_pose=self.tool.pose.raw_pose, target_pos=self.target.pose.p)
+        return obs

@@ -100,9 +100,6 @@ class ScriptedPolicy:
         pose = self.env.tool.pose
         return pose.p[0].cpu().numpy().astype(np.float64), _yaw_of(pose.q[0].cpu().numpy())
 
-    def held(self) -> bool:
-        return bool(self.env.agent.is_grasping(self.env.tool)[0])
-
     def command(self, velocity: dict[str, float]) -> np.ndarray:
         """Normalised action for desired velocities (m/s, rad/s), clipped to the task's ranges."""
         v = np.array([velocity.get(axis, 0.0) for axis in self.spec.axes])

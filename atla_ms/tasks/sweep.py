@@ -8,6 +8,7 @@ import sapien
 import torch
 from mani_skill.utils.registration import register_env
 from mani_skill.utils.structs import Pose
+from transforms3d.euler import euler2quat
 
 from atla_ms.tasks.base import TaskSpec, ToolTaskEnv, world
 
@@ -59,7 +60,7 @@ class ToolSweepEnv(ToolTaskEnv):
         builder = self.scene.create_actor_builder()
         material = sapien.physx.PhysxMaterial(static_friction=0.3, dynamic_friction=0.3, restitution=0.0)
         # SAPIEN cylinders run along x: turn them upright.
-        upright = sapien.Pose(q=[0.7071068, 0.0, 0.7071068, 0.0])
+        upright = sapien.Pose(q=euler2quat(0, math.pi / 2, 0))
         builder.add_cylinder_collision(
             upright, radius=CYLINDER_RADIUS, half_length=CYLINDER_HEIGHT / 2, material=material
         )
@@ -84,16 +85,28 @@ class ToolSweepEnv(ToolTaskEnv):
         self.cylinder.set_angular_velocity(torch.zeros(b, 3))
         self._place_tool(env_idx, keep_out=("y", CYLINDER_START[1] + CYLINDER_RADIUS + 0.03))
 
-    def _distances(self):
+    def evaluate(self) -> dict:
         tool, cylinder = self.tool.pose.p, self.cylinder.pose.p
-        return {
-            "ee_tool": torch.linalg.norm(self.agent.tcp.pose.p - tool, dim=1),
-            "tool_cylinder": torch.linalg.norm(tool[:, :2] - cylinder[:, :2], dim=1),
-            "cylinder_target": (cylinder[:, 1] - TARGET_Y).abs(),
-        }
+        info = self._normalize(
+            {
+                "ee_tool": torch.linalg.norm(self.agent.tcp.pose.p - tool, dim=1),
+                "tool_cylinder": torch.linalg.norm(tool[:, :2] - cylinder[:, :2], dim=1),
+                "cylinder_target": (cylinder[:, 1] - TARGET_Y).abs(),
+            }
+        )
+        info["success"] = self._closed_enough(info, "cylinder_target")
+        return info
 
-    def _task_state(self):
-        return {"cylinder_pose": self.cylinder.pose.raw_pose}
+    def compute_dense_reward(self, obs, action, info) -> torch.Tensor:
+        # 0.1 max(0, 1 - d(EE, tool)/d0) + 0.1 max(0, 1 - d(tool, cylinder)/d0)
+        # + 0.5 max(0, 1 - d(cylinder, target line)/d0)
+        return self._weighted_reward(info)
+
+    def _get_obs_extra(self, info: dict) -> dict:
+        obs = self._hand_obs()
+        if self.obs_mode_struct.use_state:  # privileged poses; the tool's shape is never observed
+            obs.update(tool_pose=self.tool.pose.raw_pose, cylinder_pose=self.cylinder.pose.raw_pose)
+        return obs
 
 
 def _cylinder_inertia(mass: float, radius: float, height: float) -> list[float]:

@@ -57,7 +57,8 @@ def _repair(mesh: trimesh.Trimesh, path: Path) -> trimesh.Trimesh:
     trimesh.repair.fix_normals(mesh)
     if not mesh.is_watertight:
         raise ToolError(
-            f"cannot import {path}: the mesh is not watertight and could not be repaired; close its holes (e.g. in Blender: 3D-Print toolbox) and retry"
+            f"cannot import {path}: the mesh is not watertight and could not be repaired; "
+            "close its holes (e.g. in Blender: 3D-Print toolbox) and retry"
         )
     if mesh.volume < 0:
         mesh.invert()
@@ -114,7 +115,8 @@ def import_mesh(
     size = float(np.max(mesh.extents))
     if not (MIN_SIZE <= size <= MAX_SIZE):
         raise ToolError(
-            f"cannot import {path}: longest side is {size:.4g} m after scaling by {scale:g}, outside {MIN_SIZE}-{MAX_SIZE} m; "
+            f"cannot import {path}: longest side is {size:.4g} m after scaling by {scale:g}, "
+            f"outside {MIN_SIZE}-{MAX_SIZE} m; "
             "pass --scale to convert the file's units to metres (e.g. --scale 0.001 for millimetres)"
         )
     mesh = _repair(mesh, path)

@@ -151,6 +151,7 @@ def get_tool(name: str, tools_dir: Path | None = None) -> Tool:
     tools = catalog(tools_dir)
     if name not in tools:
         raise ToolError(
-            f"unknown tool {name!r}: run 'atla-ms tools list' to see the {len(tools)} known tools, or import it with 'atla-ms tools import'"
+            f"unknown tool {name!r}: run 'atla-ms tools list' to see the {len(tools)} known tools, "
+            "or import it with 'atla-ms tools import'"
         )
     return tools[name]

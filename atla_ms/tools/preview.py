@@ -59,24 +59,3 @@ def render_preview(tool: Tool, out: Path) -> Path:
     fig.savefig(out, bbox_inches="tight")
     plt.close(fig)
     return out
-
-
-def render_gallery(tools: list[Tool], out: Path, columns: int = 6) -> Path:
-    """One picture of many tools (the docs' library overview), each at its own scale."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    rows = -(-len(tools) // columns)
-    fig = plt.figure(figsize=(3 * columns, 3 * rows), dpi=90)
-    for i, tool in enumerate(tools):
-        visual = trimesh.load(str(tool.visual_path), force="mesh", process=False)
-        ax = fig.add_subplot(rows, columns, i + 1, projection="3d")
-        _draw(ax, [visual], [tool.color], f"{tool.name} ({tool.split})", visual.bounds)
-        ax.set_axis_off()
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, bbox_inches="tight")
-    plt.close(fig)
-    return out

@@ -1,0 +1,114 @@
+"""The package's shape: layers that only point down, no import cycle, choices in step with
+what implements them, lint-clean code."""
+
+from __future__ import annotations
+
+import ast
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from atla_ms.choices import Budget, MethodName, TaskName, options
+
+PACKAGE = Path(__file__).resolve().parents[1] / "atla_ms"
+
+#: Lower numbers are lower layers; a module may import its own layer's package and lower ones.
+LAYERS = {
+    "errors": 0,
+    "atomic": 0,
+    "choices": 0,
+    "paths": 0,
+    "tools": 1,
+    "tasks": 2,
+    "language": 2,
+    "learners": 3,
+    "runtime": 4,
+    "eval": 5,
+    "train_command": 6,
+    "doctor": 6,
+    "cli": 7,
+}
+
+
+def _module_name(path: Path) -> str:
+    parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _imports(path: Path) -> list[tuple[str, bool]]:
+    """(imported atla_ms module, whether at module level) for each import in ``path``."""
+    tree = ast.parse(path.read_text())
+    top = {id(node) for node in tree.body}
+    found = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("atla_ms"):
+            found.append((node.module, id(node) in top))
+        elif isinstance(node, ast.Import):
+            found += [(a.name, id(node) in top) for a in node.names if a.name.startswith("atla_ms")]
+    return found
+
+
+def _graph() -> dict[str, list[tuple[str, bool]]]:
+    return {_module_name(p): _imports(p) for p in PACKAGE.rglob("*.py")}
+
+
+def _layer(module: str) -> tuple[str, int]:
+    part = module.split(".")[1] if "." in module else "errors"
+    return part, LAYERS[part]
+
+
+def test_every_import_points_down_or_sideways_within_its_package():
+    upward = []
+    for module, imports in _graph().items():
+        if module == "atla_ms":
+            continue
+        part, layer = _layer(module)
+        for target, _ in imports:
+            target_part, target_layer = _layer(target)
+            if target_layer > layer or (target_layer == layer and target_part != part and layer > 0):
+                upward.append(f"{module} -> {target}")
+    assert not upward, "imports against the layering: " + ", ".join(upward)
+
+
+def test_the_module_level_import_graph_has_no_cycle():
+    graph = {m: [t for t, top in imports if top] for m, imports in _graph().items()}
+    state: dict[str, int] = {}
+
+    def visit(module: str, path: list[str]) -> None:
+        state[module] = 1
+        for target in graph.get(module, []):
+            # importing a.b.c also runs a and a.b: their __init__ files count, except the
+            # packages the importer lives in (already running when it runs)
+            for prefix in [".".join(target.split(".")[: i + 1]) for i in range(target.count(".") + 1)]:
+                if prefix not in graph or prefix == module or module.startswith(prefix + "."):
+                    continue
+                assert state.get(prefix) != 1, "import cycle: " + " -> ".join([*path, module, prefix])
+                if prefix not in state:
+                    visit(prefix, [*path, module])
+        state[module] = 2
+
+    for module in graph:
+        if module not in state:
+            visit(module, [])
+
+
+def test_choices_are_in_step_with_what_implements_them():
+    from atla_ms.eval.experiment import BUDGETS
+    from atla_ms.learners.methods import METHODS
+    from atla_ms.tasks import TASKS
+
+    assert options(TaskName) == tuple(TASKS)
+    assert options(MethodName) == tuple(METHODS)
+    assert options(Budget) == tuple(BUDGETS)
+
+
+@pytest.mark.skipif(shutil.which("ruff", path=str(Path(sys.executable).parent)) is None, reason="ruff not installed")
+def test_ruff_finds_nothing():
+    ruff = shutil.which("ruff", path=str(Path(sys.executable).parent))
+    root = PACKAGE.parent
+    for args in (["format", "--check", "."], ["check", "."]):
+        result = subprocess.run([ruff, *args], cwd=root, capture_output=True, text=True)
+        assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-2000:]
