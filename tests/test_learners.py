@@ -422,3 +422,70 @@ def test_collection_env_freezes_the_long_lived_heap_without_leaking_scenes():
     assert report["growth_mb"] < 20, (
         f"scenes are freed after tool changes ({report['growth_mb']:.1f} MiB growth over 30 changes)"
     )
+
+
+# --- configuration ---------------------------------------------------------------------------
+
+
+def test_a_config_json_of_the_first_cut_reads_as_what_it_ran():
+    """It kept B and the replay ratio in ``reptile``, corpus edits as strings, and recorded
+    sac.hidden 128 for every method although at-xl's networks were 256 wide."""
+    from atla_ms.learners import CorpusEdit
+
+    old = {
+        "method": "at-xl",
+        "iterations": 3,
+        "sac": {"hidden": 128, "lr": 3e-4},
+        "reptile": {"base_iterations": 2, "replay_ratio": 8.0, "meta_lr": 1e-3},
+        "corpus_edits": ["remove:trowel:handle"],
+        "tools": ["hammer"],
+    }
+    config = TrainConfig.from_dict(old)
+    assert (config.base_iterations, config.sac.replay_ratio, config.sac.hidden) == (2, 8.0, 256)
+    assert config.corpus_edits == (CorpusEdit("remove", "trowel", "handle"),) and config.tools == ("hammer",)
+    assert TrainConfig.from_dict(config.to_dict()) == config, "a new config.json round-trips"
+
+
+@pytest.mark.parametrize(
+    "fields,message",
+    [
+        ({"iterations": -3}, "iterations must be 1 or more, not -3"),
+        ({"method": "magic"}, "unknown method 'magic'"),
+        ({"language": "klingon"}, "unknown language 'klingon'"),
+        ({"iterations": None}, "cannot use"),
+        ({"warp_drive": True, "reptile": {"flux": 1}}, "cannot use"),
+        ({"reptile": {"meta_fraction": 1.5}}, "reptile.meta_fraction must satisfy"),
+        ({"sac": {"lr": 0}}, "sac.lr must satisfy"),
+        ({"method": "atla", "overlap_collection": True}, "overlap_collection applies to the multi-task baselines"),
+    ],
+)
+def test_an_impossible_config_is_refused_while_it_is_read(fields, message):
+    from atla_ms.errors import ConfigError
+
+    with pytest.raises(ConfigError, match=message):
+        TrainConfig.from_dict(fields)
+
+
+def test_train_refuses_bad_options_before_any_work(tmp_path):
+    import subprocess
+    import sys
+
+    def train(*args):
+        command = [sys.executable, "-m", "atla_ms.cli", "train", "--run-dir", str(tmp_path / "run"), *args]
+        return subprocess.run(command, capture_output=True, text=True, timeout=300)
+
+    negative = train("--iterations", "-3")
+    assert negative.returncode == 2 and "iterations must be 1 or more, not -3" in negative.stderr
+    language = train("--language", "klingon")
+    assert language.returncode == 2 and "klingon" in language.stderr
+    assert not (tmp_path / "run").exists(), "nothing written"
+
+
+def test_each_adaptation_draws_its_update_noise_from_its_own_seed(tmp_path):
+    run = Run.build(TrainConfig(method="sac", tools=("hammer",)), tmp_path, progress=False)
+    trained = Learner(run.learner_spec(), Mode.MULTITASK).sac.state_dict()
+    noise = [
+        torch.randn(4, generator=Learner(run.learner_spec(seed=s), Mode.ADAPTING, trained).sac.generator)
+        for s in (0, 0, 1)
+    ]
+    assert torch.equal(noise[0], noise[1]) and not torch.equal(noise[0], noise[2])

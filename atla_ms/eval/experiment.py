@@ -144,7 +144,7 @@ def train_run(config: TrainConfig, run_dir: Path, rollout_workers: int, progress
     with session:
         trainer = start_trainer(run, runtime, resume=resume, progress=progress)
         try:
-            trainer.train()
+            trainer.train(iterations=config.iterations)  # the budget asked for now, also on resume
             write_text_atomic(run_dir / "parameters.json", json.dumps(trainer.learner.parameter_counts()))
         finally:
             trainer.close()

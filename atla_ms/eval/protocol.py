@@ -24,6 +24,8 @@ from atla_ms.errors import CheckpointError, EvaluationError
 from atla_ms.learners.adaptation import AdaptationResult, RewardCurve, adapt
 from atla_ms.learners.rollout import make_collection_env
 from atla_ms.learners.run import Run
+from atla_ms.runtime.ray_adaptation import RayAdaptation
+from atla_ms.runtime.ray_runtime import RuntimeConfig, ray_session
 from atla_ms.tools import get_tool, tool_names
 
 
@@ -114,9 +116,6 @@ def _adapt_here(run: Run, sac_state: dict, jobs: list, protocol: AdaptationProto
 
 
 def _adapt_on_ray(run: Run, sac_state: dict, jobs: list, protocol: AdaptationProtocol, workers: int, done) -> list:
-    from atla_ms.runtime.ray_adaptation import RayAdaptation
-    from atla_ms.runtime.ray_runtime import RuntimeConfig, ray_session
-
     config = RuntimeConfig(rollout_workers=min(workers, len(jobs)))
     with ray_session(config):
         adaptation = RayAdaptation(run, config)

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from atla_ms.errors import EvaluationError
 from atla_ms.eval.protocol import Curve, summarize
 
 
@@ -154,8 +155,6 @@ def plot_training(path: Path, run_dirs: list[Path]) -> Path:
 def combine_reports(dirs: list[Path], out: Path, title: str = "") -> dict[str, Path]:
     """One table, curves plot and results.csv from the ``results.csv`` of several experiments or
     evaluations (say, an experiment and its ablations). A curve found twice is an error."""
-    from atla_ms.eval.protocol import EvaluationError
-
     curves: list[Curve] = []
     seen: dict[tuple, Path] = {}
     for directory in dirs:

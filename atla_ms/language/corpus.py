@@ -24,8 +24,10 @@ import numpy as np
 
 from atla_ms.atomic import write_text_atomic
 from atla_ms.errors import LanguageError
-from atla_ms.language.authored import FEATURES
+from atla_ms.language.authored import FACTS, FEATURES
+from atla_ms.language.compose import compose_paragraphs
 from atla_ms.paths import user_path
+from atla_ms.tools.library import assets_dir
 
 SHAPE_FEATURES = ("shape", "geometry")
 USE_FEATURES = ("common use", "purpose")
@@ -33,8 +35,6 @@ CODES = {"shape": "s", "geometry": "g", "common use": "u", "purpose": "p"}
 
 
 def builtin_corpus_dir() -> Path:
-    from atla_ms.tools.library import assets_dir
-
     return assets_dir() / "descriptions"
 
 
@@ -246,9 +246,6 @@ def add_free_descriptions(tool: str, texts: list[str], directory: Path, name: st
 
 def build_builtin_corpus(directory: Path | None = None) -> list[Path]:
     """Write ``assets/descriptions`` from the authored facts (developers)."""
-    from atla_ms.language.authored import FACTS
-    from atla_ms.language.compose import compose_paragraphs
-
     directory = directory or builtin_corpus_dir()
     return [
         write_tool_text(

@@ -9,9 +9,11 @@ paths update the same way, and with one worker they collect the same episodes.
 
 from __future__ import annotations
 
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
+import torch
 
 from atla_ms.learners.learner import Learner, Mode
 from atla_ms.learners.rollout import LocalCollector, draw_seed
@@ -68,6 +70,18 @@ def run_adaptation(
     return AdaptationResult(tool, seed, returns, successes, transitions, sac_state)
 
 
+@contextmanager
+def torch_threads(n: int):
+    """torch's intra-op threads set to ``n`` for a piece of work, and restored afterwards
+    (in-process adaptation computes as the run's learner did, without changing its caller)."""
+    previous = torch.get_num_threads()
+    torch.set_num_threads(n)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(previous)
+
+
 def sac_from_state(run: Run, sac_state: dict) -> SAC:
     """A SAC of ``run``'s shapes holding ``sac_state`` (to act, record or save)."""
     sac = SAC(run.spec, run.action_dim, run.embeddings, SACConfig(**sac_state["config"]))
@@ -87,7 +101,8 @@ def adapt(
 ) -> AdaptationResult:
     """Alg. 2 in this process on ``env`` (a collection env of the run's task): a fresh
     adapting learner from ``sac_state``, which stays untouched."""
-    learner = Learner(run.learner_spec(seed), Mode.ADAPTING, sac_state)
-    collector = LocalCollector(env, run.spec, learner.sac.policy, learner.sac.embeddings, run.table)
-    episodes = episodes or run.config.episodes_per_collect
-    return run_adaptation(learner, collector, tool, iterations, episodes, seed, keep_state)
+    with torch_threads(run.config.torch_threads):
+        learner = Learner(run.learner_spec(seed), Mode.ADAPTING, sac_state)
+        collector = LocalCollector(env, run.spec, learner.sac.policy, learner.sac.embeddings, run.table)
+        episodes = episodes or run.config.episodes_per_collect
+        return run_adaptation(learner, collector, tool, iterations, episodes, seed, keep_state)

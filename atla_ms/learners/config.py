@@ -140,19 +140,21 @@ class TrainConfig:
             raise ConfigError(f"a config must be a JSON object, not {type(d).__name__}")
         kwargs = {f.name: d[f.name] for f in fields(cls) if f.name in d}
         sac, reptile = dict(d.get("sac") or {}), dict(d.get("reptile") or {})
-        if "base_iterations" in reptile:
-            kwargs.setdefault("base_iterations", reptile.pop("base_iterations"))
-        if "replay_ratio" in reptile:
-            sac.setdefault("replay_ratio", reptile.pop("replay_ratio"))
+        if "base_iterations" in reptile or "replay_ratio" in reptile:
+            # Written by the first cut, which built every network at its method's width
+            # whatever sac.hidden said (128 was recorded for at-xl's 256).
+            kwargs.setdefault("base_iterations", reptile.pop("base_iterations", 5))
+            sac.setdefault("replay_ratio", reptile.pop("replay_ratio", 16.0))
+            sac["hidden"] = get_method(d.get("method", "atla")).hidden
         try:
             kwargs["sac"] = SACConfig(**sac)
             kwargs["reptile"] = ReptileConfig(**reptile)
             kwargs["corpus_edits"] = tuple(_corpus_edit(e) for e in d.get("corpus_edits") or ())
-        except TypeError as exc:
-            raise ConfigError(f"config has a field this version does not know ({exc})") from None
-        if kwargs.get("tools") is not None:
-            kwargs["tools"] = tuple(kwargs["tools"])
-        return cls(**kwargs)
+            if kwargs.get("tools") is not None:
+                kwargs["tools"] = tuple(kwargs["tools"])
+            return cls(**kwargs)
+        except TypeError as exc:  # a field this version does not know, or a value of the wrong type
+            raise ConfigError(f"config has a field or value this version cannot use ({exc})") from None
 
 
 def _corpus_edit(value) -> CorpusEdit:

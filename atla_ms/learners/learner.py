@@ -67,6 +67,7 @@ class Learner:
         self.sac = SAC(spec.obs, spec.action_dim, spec.embeddings, spec.sac, seed=spec.seed)
         if sac_state is not None:
             self.sac.load_state_dict(sac_state)
+            self.sac.generator.manual_seed(spec.seed)  # each adaptation's update noise from its own seed
         self.reptile = Reptile(self.sac, spec.reptile, seed=spec.seed) if mode is Mode.META else None
         self.buffer = {
             Mode.META: None,

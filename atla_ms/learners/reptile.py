@@ -26,6 +26,7 @@ from typing import Literal
 import numpy as np
 import torch
 
+from atla_ms.errors import ConfigError
 from atla_ms.learners.buffers import Episode, ReplayBuffer, sample_mixed
 from atla_ms.learners.sac import SAC
 
@@ -48,8 +49,6 @@ class ReptileConfig:
     """False for the ablation without a meta buffer."""
 
     def __post_init__(self):
-        from atla_ms.errors import ConfigError
-
         if self.meta_optimizer not in ("adam", "sgd"):
             raise ConfigError(f"unknown meta optimiser {self.meta_optimizer!r}: use 'adam' or 'sgd'")
         checks = {

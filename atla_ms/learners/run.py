@@ -20,12 +20,16 @@ import numpy as np
 
 from atla_ms.atomic import write_text_atomic
 from atla_ms.errors import CheckpointError, ConfigError, UserFacingError
+from atla_ms.language.corpus import Corpus
+from atla_ms.language.embeddings import embed_corpus
+from atla_ms.language.encoder import TextEncoder
 from atla_ms.learners.checkpoint import load_checkpoint
 from atla_ms.learners.config import TrainConfig
 from atla_ms.learners.learner import LearnerSpec
 from atla_ms.learners.methods import MethodSpec, get_method
 from atla_ms.learners.networks import ObsSpec
 from atla_ms.learners.rollout import task_shapes
+from atla_ms.tools import get_tool, tool_names
 
 CONFIG_FILE = "config.json"
 RANDOM_LANGUAGE_SEED = 1234
@@ -36,11 +40,6 @@ def build_language(config: TrainConfig, method: MethodSpec, tools: list[str], pr
     for a method without language."""
     if not method.uses_language:
         return None
-    from atla_ms.language.corpus import Corpus
-    from atla_ms.language.embeddings import embed_corpus
-    from atla_ms.language.encoder import TextEncoder
-    from atla_ms.tools import tool_names
-
     corpus = Corpus.load()
     for edit in config.corpus_edits:
         corpus = edit.apply(corpus)
@@ -73,8 +72,6 @@ class Run:
     @classmethod
     def build(cls, config: TrainConfig, run_dir: str | Path, progress: bool = True) -> Run:
         """The run of ``config`` in ``run_dir``, touching no file there."""
-        from atla_ms.tools import get_tool, tool_names
-
         config = config.resolved()
         method = get_method(config.method)
         tools = tuple(config.tools or tool_names("train"))

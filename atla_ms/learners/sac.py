@@ -15,6 +15,7 @@ import numpy as np
 import torch
 from torch.nn import functional as F
 
+from atla_ms.errors import ConfigError
 from atla_ms.learners.buffers import Batch, NonFiniteError
 from atla_ms.learners.networks import ObsSpec, Policy, TwinCritic
 
@@ -42,8 +43,6 @@ class SACConfig:
     """Actor (and target) updates every this many critic updates."""
 
     def __post_init__(self):
-        from atla_ms.errors import ConfigError
-
         checks = {
             "sac.gamma in [0, 1]": 0 <= self.gamma <= 1,
             "sac.lr > 0": self.lr > 0,
@@ -110,7 +109,7 @@ class SAC:
         )
         embed_dim = None if embeddings is None else int(self.embeddings.shape[1])
         with torch.random.fork_rng(devices=[]):  # same seed, same weights; the caller's RNG untouched
-            torch.manual_seed(seed)
+            torch.default_generator.manual_seed(seed)  # parameters are made on the CPU, then moved
             self.policy = Policy(spec, embed_dim, action_dim, config.hidden).to(device)
             self.critic = TwinCritic(self.policy.encoder.out_dim, action_dim, config.hidden).to(device)
         self.target_encoder = copy.deepcopy(self.policy.encoder).requires_grad_(False)

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import ray
 
+from atla_ms.errors import ConfigError
 from atla_ms.learners.learner import LearnerSpec, Mode
 from atla_ms.learners.run import Run
 from atla_ms.runtime.collector import RayCollector
@@ -48,8 +49,6 @@ class RuntimeConfig:
     worker_threads: int = 1
 
     def __post_init__(self):
-        from atla_ms.errors import ConfigError
-
         if self.rollout_workers < 0:
             raise ConfigError(f"rollout workers must be 0 (in-process) or more, not {self.rollout_workers}")
         if self.object_store_mb < 75:

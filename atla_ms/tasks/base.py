@@ -235,7 +235,7 @@ class ToolTaskEnv(BaseEnv):
         self._tool_rest_height = common.to_tensor(
             np.array([t.rest_height for t in per_env], np.float32), device=self.device
         )
-        self._tool_footprint = common.to_tensor(np.stack([_footprint(t) for t in per_env]), device=self.device)
+        self._tool_footprint = common.to_tensor(np.stack([tool_footprint(t) for t in per_env]), device=self.device)
         self._load_task_objects()
 
     def _load_task_objects(self):
@@ -493,7 +493,7 @@ def _unflatten_like(template: dict, flat: torch.Tensor, start: int = 0):
     return result
 
 
-def _footprint(tool: Tool, points: int = 48) -> np.ndarray:
+def tool_footprint(tool: Tool, points: int = 48) -> np.ndarray:
     """The tool's convex footprint on the table (xy, relative to its CoM), ``points`` vertices."""
     from scipy.spatial import ConvexHull
 

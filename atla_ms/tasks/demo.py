@@ -6,14 +6,18 @@ last frame also as a PNG, so that a user can look at what happened.
 
 from __future__ import annotations
 
+import csv
 from dataclasses import dataclass
 from pathlib import Path
 
+import imageio.v2 as imageio
 import numpy as np
+from tqdm import tqdm
 
 from atla_ms.atomic import atomic_file
 from atla_ms.errors import ConfigError
 from atla_ms.tasks.episode import make_task_env, run_episode
+from atla_ms.tasks.scripted import scripted_policy
 
 
 @dataclass
@@ -40,8 +44,6 @@ def demo_episode(
     image: Path | None = None,
 ) -> EpisodeResult:
     """One episode; ``video``/``image`` paths switch recording on."""
-    from atla_ms.tasks.scripted import scripted_policy
-
     if policy not in ("scripted", "random"):
         raise ConfigError(f"unknown policy {policy!r}: use 'scripted' or 'random'")
     record = video is not None or image is not None
@@ -80,24 +82,18 @@ def demo_episode(
 
 
 def write_video(frames: list[np.ndarray], path: Path, fps: int = 5) -> None:
-    import imageio.v2 as imageio
-
     with atomic_file(path) as tmp, imageio.get_writer(tmp, fps=fps, macro_block_size=16) as writer:
         for frame in frames:
             writer.append_data(frame)
 
 
 def write_image(frame: np.ndarray, path: Path) -> None:
-    import imageio.v2 as imageio
-
     with atomic_file(path) as tmp:
         imageio.imwrite(tmp, frame)
 
 
 def evaluate_scripted(task: str, tools: list[str], seeds: int = 1, progress: bool = True) -> list[EpisodeResult]:
     """The scripted policy on each tool and seed: which tools it handles, and how well."""
-    from tqdm import tqdm
-
     jobs = [(tool, seed) for tool in tools for seed in range(seeds)]
     return [
         demo_episode(task, tool, seed=seed)
@@ -107,8 +103,6 @@ def evaluate_scripted(task: str, tools: list[str], seeds: int = 1, progress: boo
 
 def write_scripted_csv(path: Path, results: list[EpisodeResult]) -> Path:
     """The per-episode figures of :func:`evaluate_scripted` as CSV."""
-    import csv
-
     with atomic_file(path) as tmp, open(tmp, "w", newline="") as f:
         writer = csv.writer(f)
         writer.writerow(["task", "tool", "normalized_return", "final_normalized_reward", "success"])

@@ -15,7 +15,9 @@ import numpy as np
 import trimesh
 
 from atla_ms.tasks.agent import FINGERTIP_BELOW_TCP
-from atla_ms.tasks.base import CONTROL_FREQ, ToolTaskEnv
+from atla_ms.tasks.base import CONTROL_FREQ, ToolTaskEnv, tool_footprint
+from atla_ms.tasks.hammer import HEAD_THICKNESS, SHAFT_LENGTH
+from atla_ms.tasks.sweep import CYLINDER_RADIUS, TARGET_Y
 from atla_ms.tools import Tool
 
 GRIPPER_OPENING = 0.075
@@ -124,9 +126,7 @@ class PushPolicy(ScriptedPolicy):
     def reset(self) -> None:
         super().reset()
         tool = self.env.tools[self.env.current_tools[0]]
-        from atla_ms.tasks.base import _footprint
-
-        self.footprint = _footprint(tool).astype(np.float64)
+        self.footprint = tool_footprint(tool).astype(np.float64)
 
     def act(self) -> np.ndarray:
         com, yaw = self.tool_pose()
@@ -216,8 +216,6 @@ class SweepPolicy(GraspingPolicy):
     """Grasp, lift a little, bring the tool's long side behind the cylinder (+y), sweep to -y."""
 
     def after_grasp(self) -> np.ndarray:
-        from atla_ms.tasks.sweep import CYLINDER_RADIUS, TARGET_Y
-
         cylinder = self.env.cylinder.pose.p[0].cpu().numpy()
         com, yaw = self.tool_pose()
         tcp = self.tcp()
@@ -256,8 +254,6 @@ class HammerPolicy(GraspingPolicy):
         self.z_mid = (z0 + z1) / 2
 
     def after_grasp(self) -> np.ndarray:
-        from atla_ms.tasks.hammer import HEAD_THICKNESS, SHAFT_LENGTH
-
         head = self.env._nail_tip()[0].cpu().numpy() + np.array([0.0, SHAFT_LENGTH + HEAD_THICKNESS, 0.0])
         com, yaw = self.tool_pose()
         c, s = math.cos(yaw), math.sin(yaw)
