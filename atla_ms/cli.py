@@ -146,8 +146,11 @@ def _split(value: str | None) -> tuple[str, ...] | None:
 def _print_report(paths: dict) -> None:
     print()
     print(Path(paths["table"]).read_text())
-    for key in ("report", "results", "curves", "training"):
-        print(f"{key}: {paths[key]}")
+    if "aggregates" in paths:
+        print(Path(paths["aggregates"]).read_text())
+    for key in ("report", "results", "curves", "intervals", "training"):
+        if key in paths:
+            print(f"{key}: {paths[key]}")
 
 
 def _given(args, *names: str) -> dict:
@@ -159,7 +162,7 @@ def _given(args, *names: str) -> dict:
 def _experiment_config(args, **fixed):
     from atla_ms.eval.experiment import ExperimentConfig
 
-    given = _given(args, "task", "seeds", "budget", "ablation", "rollout_workers", "eval_seeds", "obs")
+    given = _given(args, "task", "seeds", "budget", "ablation", "rollout_workers", "eval_seeds", "obs", "eval_episodes")
     for name in ("methods", "tools", "test_tools"):
         if getattr(args, name, None):
             given[name] = _split(getattr(args, name))
@@ -183,7 +186,7 @@ def _evaluate(args) -> int:
     if args.seeds < 1:
         raise UserError(f"--seeds must be 1 or more, not {args.seeds}")
     protocol = AdaptationProtocol(
-        **_given(args, "iterations"),
+        **_given(args, "iterations", "eval_episodes", "eval_every", "eval_set"),
         episodes_per_iteration=args.episodes,
         tools=_split(args.tools),
         eval_seeds=tuple(range(args.seeds)),
@@ -199,7 +202,7 @@ def _report(args) -> int:
 
     paths = combine_reports(args.dirs, args.out, args.title or "")
     print(Path(paths["table"]).read_text())
-    for key in ("final", "first", "results", "curves"):
+    for key in ("final", "first", "aggregates", "results", "curves", "intervals"):
         print(f"{key}: {paths[key]}")
     return 0
 
@@ -482,6 +485,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--episodes", type=int, help="episodes per iteration (default: the run's)")
     p.add_argument("--tools", help="comma-separated tools (default: the test split)")
     p.add_argument("--seeds", type=int, default=1, help="adaptation seeds per run")
+    p.add_argument(
+        "--eval-episodes",
+        type=int,
+        default=unset,
+        help="deterministic episodes per evaluation point (default: 10; 0: none)",
+    )
+    p.add_argument("--eval-every", type=int, default=unset, help="updates between evaluation points (default: 2)")
+    p.add_argument("--eval-set", type=int, default=unset, help="which fixed sample of evaluation starts (default: 0)")
     p.add_argument("--out", type=Path, help="report folder (default: RUN_DIR/eval)")
     workers_help = "Ray rollout workers (default: 2); 0 works in-process"
     p.add_argument("--rollout-workers", type=int, default=unset, help=workers_help)
@@ -498,6 +509,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--test-tools", help="adaptation tools (default: the test split)")
     p.add_argument("--rollout-workers", type=int, default=unset, help=workers_help)
     p.add_argument("--eval-seeds", type=int, default=unset, help="adaptation runs per run and test tool (default: 1)")
+    p.add_argument(
+        "--eval-episodes",
+        type=int,
+        default=unset,
+        help="deterministic episodes per evaluation point (default: the budget's)",
+    )
     p.add_argument("--out", help="report folder (default: runs/experiments/TASK-BUDGET)")
     p.set_defaults(handler=_experiment)
 

@@ -19,6 +19,7 @@ GROUPS = {
     "learners": "benchmarks.bench_learners",
     "runtime": "benchmarks.bench_runtime",
     "mainjob": "benchmarks.bench_mainjob",
+    "eval": "benchmarks.bench_eval",
 }
 
 

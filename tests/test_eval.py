@@ -3,6 +3,7 @@ job end to end, videos, adapting to a user's mesh, and bad input."""
 
 from __future__ import annotations
 
+import math
 import os
 import subprocess
 import sys
@@ -29,11 +30,10 @@ def tiny_experiment(tmp_path_factory):
 
 def test_protocol_gives_numbers_for_all_nine_test_tools(tiny_experiment):
     _, out, paths = tiny_experiment
-    curves = evaluate_run(
-        out / "runs" / "at-seed0", AdaptationProtocol(iterations=2, episodes_per_iteration=1), progress=False
-    )
+    protocol = AdaptationProtocol(iterations=2, episodes_per_iteration=1, eval_episodes=1, eval_every=2)
+    curves = evaluate_run(out / "runs" / "at-seed0", protocol, progress=False)
     assert sorted(c.tool for c in curves) == sorted(tool_names("test"))
-    assert all(len(c.returns) == 2 and c.best >= c.final for c in curves)
+    assert all(len(c.returns) == 2 and c.eval_updates == [0, 2] and c.best >= c.final for c in curves)
     for key in ("results", "curves", "training", "table", "report"):
         assert Path(paths[key]).stat().st_size > 0, key
     assert Path(paths["curves"]).stat().st_size > 20_000, "the curves PNG has content"
@@ -42,8 +42,9 @@ def test_protocol_gives_numbers_for_all_nine_test_tools(tiny_experiment):
     events = EventAccumulator(str(out / "runs" / "at-seed0" / "tb" / "eval"))
     events.Reload()
     tags = set(events.Tags()["scalars"])
-    assert {"eval/mean_best", "eval/mean_final", "eval/crowbar/return"} <= tags
-    assert [e.step for e in events.Scalars("eval/crowbar/return")] == [1, 2], "one point per adaptation iteration"
+    assert {"eval/mean_best", "eval/mean_final", "eval/crowbar/return", "explore/crowbar/return"} <= tags
+    assert [e.step for e in events.Scalars("explore/crowbar/return")] == [1, 2], "one point per adaptation iteration"
+    assert [e.step for e in events.Scalars("eval/crowbar/return")] == [0, 2], "evaluation points, by updates done"
 
 
 def test_table_is_methods_by_test_tools(tiny_experiment):
@@ -52,11 +53,13 @@ def test_table_is_methods_by_test_tools(tiny_experiment):
     header = [c.strip() for c in lines[0].strip("|").split("|")]
     assert header[-1] == "mean" and sorted(header[1:-1]) == sorted(tool_names("test"))
     rows = {line.strip("|").split("|")[0].strip(): line for line in lines[2:]}
-    assert set(rows) == {"at", "sac"}
-    for line in rows.values():
-        cells = [c.strip().strip("*") for c in line.strip("|").split("|")[1:]]
+    assert set(rows) == {"at", "sac", *(f"paper: {m}" for m in ("atla", "at-tinyla", "at", "at-xl", "sac-la", "sac"))}
+    for method in ("at", "sac"):
+        cells = [c.strip().strip("*") for c in rows[method].strip("|").split("|")[1:]]
         assert len(cells) == 10 and all("±" in c for c in cells)
-        assert all(float(c.split("±")[0]) == float(c.split("±")[0]) for c in cells)
+        assert all(math.isfinite(float(c.split("±")[0])) for c in cells)
+    crowbar = header.index("crowbar")
+    assert rows["paper: atla"].strip("|").split("|")[crowbar].strip() == "15.4 ± 0.6", "the paper's Table A3"
     report = Path(paths["report"]).read_text()
     assert "budget `tiny`" in report and "wall time" in report and "curves.png" in report
 
@@ -72,9 +75,12 @@ def test_report_combines_results_and_refuses_a_result_given_twice(tiny_experimen
         timeout=300,
     )
     assert combined.returncode == 0, combined.stderr[-2000:]
-    assert (tmp_path / "combined" / "table.md").read_text() == Path(paths["table"]).read_text(), (
-        "results.csv round-trips to the same table"
+    ours = [line for line in Path(paths["table"]).read_text().splitlines() if "paper:" not in line]
+    assert (tmp_path / "combined" / "table.md").read_text().splitlines() == ours, (
+        "results.csv round-trips to the same table (the experiment's adds the paper's rows)"
     )
+    assert "P(" not in (tmp_path / "combined" / "aggregates.md").read_text(), "no atla here: no improvement table"
+    assert "mean [95% CI]" in (tmp_path / "combined" / "aggregates.md").read_text()
     assert (tmp_path / "combined" / "curves.png").stat().st_size > 20_000
     from atla_ms.eval.report import read_results_csv
 
@@ -87,7 +93,7 @@ def test_report_combines_results_and_refuses_a_result_given_twice(tiny_experimen
         per_seed = {}
         for c in curves:
             if c.method == method:
-                per_seed.setdefault((c.train_seed, c.eval_seed), []).append(c.returns[0])
+                per_seed.setdefault((c.train_seed, c.eval_seed), []).append(c.curve[0])
         expected = f"{np.mean([np.mean(v) for v in per_seed.values()]):.1f}"
         mean_cell = first_rows[method].strip("|").split("|")[-1].strip().strip("*")
         assert mean_cell.split(" ± ")[0] == expected, (
@@ -250,3 +256,32 @@ def test_a_damaged_run_directory_gives_one_clear_error(tmp_path, tiny_experiment
     (run_dir / "config.json").write_text('{"task": "push", "method": "magic"}')
     with pytest.raises(EvaluationError, match="not a valid run config: unknown method 'magic'"):
         evaluate_run(run_dir, AdaptationProtocol(iterations=1, tools=("crowbar",)), progress=False)
+
+
+def test_evaluation_episodes_are_apart_from_adaptation_and_shared_by_every_method(tiny_experiment):
+    """Deterministic evaluation at updates 0, 1, 2 (tiny budget: K = 2, every update), from
+    starts that depend on the tool alone; the exploration transitions are all that is learned."""
+    from atla_ms.learners.adaptation import EvaluationPlan
+
+    _, out, paths = tiny_experiment
+    from atla_ms.eval.report import read_results_csv
+
+    curves = read_results_csv(Path(paths["results"]))
+    assert all(c.eval_updates == [0, 1, 2] and len(c.returns) == 2 for c in curves)
+    plan = EvaluationPlan(episodes=2, every=1)
+    assert plan.starts("crowbar") == EvaluationPlan(episodes=2, every=5).starts("crowbar"), "the schedule is apart"
+    assert plan.starts("crowbar") != plan.starts("trowel") != EvaluationPlan(2, 1, eval_set=1).starts("trowel")
+    assert EvaluationPlan(episodes=4, every=3).points(10) == [0, 3, 6, 9, 10]
+    protocol = AdaptationProtocol(iterations=2, episodes_per_iteration=1, tools=("crowbar",), eval_episodes=2)
+    (curve,) = evaluate_run(out / "runs" / "sac-seed0", protocol, progress=False)
+    (again,) = evaluate_run(out / "runs" / "sac-seed0", protocol, progress=False)
+    assert curve.eval_returns == again.eval_returns, "deterministic episodes from fixed starts"
+    assert curve.first == curve.eval_returns[0] and curve.explore_best == max(curve.returns)
+
+
+def test_a_single_seed_table_says_n_1(tmp_path):
+    from atla_ms.eval.protocol import Curve
+    from atla_ms.eval.report import markdown_table
+
+    table = markdown_table([Curve("atla", 0, 0, "crowbar", [1.0, 2.0], eval_updates=[0, 2], eval_returns=[3.0, 4.0])])
+    assert "4.0 (n = 1)" in table and "±" not in table

@@ -280,25 +280,27 @@ def test_adaptation_on_one_worker_matches_the_in_process_adaptation(ray_local, t
     """Two jobs in a row on one worker, each with its own learner actor: the same episodes and
     the same adapted networks as in-process. The second job's learner starts again at
     version 0, so a worker that went by version numbers alone would act with the first job's weights."""
-    from atla_ms.learners.adaptation import adapt
+    from atla_ms.learners.adaptation import EvaluationPlan, adapt
     from atla_ms.learners.rollout import make_collection_env
     from atla_ms.runtime import RayAdaptation
 
     run, trained = _trained(tmp_path)
     jobs = [("crowbar", 0), ("trowel", 1)]
+    plan = EvaluationPlan(episodes=2, every=1)
     env = make_collection_env("push", "state", ["crowbar"])
     try:
-        local = [adapt(run, trained, tool, env, iterations=2, seed=seed, keep_state=True) for tool, seed in jobs]
+        local = [adapt(run, trained, t, env, iterations=2, seed=s, keep_state=True, plan=plan) for t, s in jobs]
     finally:
         env.close()
     adaptation = RayAdaptation(run, RuntimeConfig(rollout_workers=1))
     try:
-        remote = adaptation.run(trained, jobs, iterations=2, keep_state=True)
+        remote = adaptation.run(trained, jobs, iterations=2, keep_state=True, plan=plan)
     finally:
         adaptation.close()
     for a, b in zip(local, remote):
         assert (a.tool, a.seed, a.transitions) == (b.tool, b.seed, b.transitions) == (a.tool, a.seed, 2 * 2 * 25)
         assert a.returns == b.returns and a.successes == b.successes
+        assert a.eval_updates == b.eval_updates == [0, 1, 2] and a.eval_returns == b.eval_returns
         assert a.sac_state["updates"] == b.sac_state["updates"]
         for key in ("policy", "critic"):
             for name, tensor in a.sac_state[key].items():

@@ -21,7 +21,16 @@ from atla_ms.atomic import write_text_atomic
 from atla_ms.choices import Ablation, Budget, MethodName, ObsMode, TaskName, options
 from atla_ms.errors import ConfigError
 from atla_ms.eval.protocol import AdaptationProtocol, Curve, evaluate_run, load_curves, log_curves, save_curves
-from atla_ms.eval.report import markdown_table, plot_curves, plot_training, write_results_csv
+from atla_ms.eval.report import (
+    aggregate_table,
+    improvement_table,
+    markdown_table,
+    paper_table,
+    plot_curves,
+    plot_intervals,
+    plot_training,
+    write_results_csv,
+)
 from atla_ms.learners.config import CorpusEdit, TrainConfig
 from atla_ms.learners.methods import get_method
 from atla_ms.learners.reptile import ReptileConfig
@@ -30,13 +39,26 @@ from atla_ms.learners.trainer import start_trainer
 from atla_ms.runtime.ray_runtime import RayRuntime, RuntimeConfig, ray_session
 
 #: Budgets: meta iterations, episodes per collection, base iterations B, adaptation iterations
-#: B_nu, episodes per adaptation iteration.
+#: B_nu, exploration episodes per adaptation iteration, deterministic evaluation episodes K
+#: per evaluation point and how many updates apart the points are.
 BUDGETS = {
-    "tiny": dict(iterations=2, episodes_per_collect=1, base_iterations=2, adapt_iterations=2, adapt_episodes=1),
-    "quick": dict(iterations=30, episodes_per_collect=2, base_iterations=5, adapt_iterations=10, adapt_episodes=2),
-    "small": dict(iterations=100, episodes_per_collect=2, base_iterations=5, adapt_iterations=10, adapt_episodes=2),
-    "paper": dict(iterations=1000, episodes_per_collect=20, base_iterations=5, adapt_iterations=10, adapt_episodes=20),
-}
+    "tiny": dict(
+        iterations=2, episodes_per_collect=1, base_iterations=2, adapt_iterations=2, adapt_episodes=1,
+        eval_episodes=2, eval_every=1,
+    ),
+    "quick": dict(
+        iterations=30, episodes_per_collect=2, base_iterations=5, adapt_iterations=10, adapt_episodes=2,
+        eval_episodes=10, eval_every=2,
+    ),
+    "small": dict(
+        iterations=100, episodes_per_collect=2, base_iterations=5, adapt_iterations=10, adapt_episodes=2,
+        eval_episodes=10, eval_every=2,
+    ),
+    "paper": dict(
+        iterations=1000, episodes_per_collect=20, base_iterations=5, adapt_iterations=10, adapt_episodes=20,
+        eval_episodes=20, eval_every=1,
+    ),
+}  # fmt: skip
 
 #: Ablations: what each changes in the training config.
 ABLATIONS = {
@@ -74,6 +96,8 @@ class ExperimentConfig:
     """Adaptation runs per trained run and test tool (each with its own seed): more of them
     average out the adaptation's own noise."""
     obs: ObsMode = "state"
+    eval_episodes: int | None = None
+    """K deterministic evaluation episodes per evaluation point (default: the budget's)."""
     extra: dict = field(default_factory=dict)
     """More TrainConfig fields for every run (tests and benchmarks)."""
 
@@ -171,11 +195,14 @@ def evaluate_runs(
     curves = [c for run_dir in run_dirs for c in evaluate_and_record(run_dir, protocol, rollout_workers, progress)]
     out.mkdir(parents=True, exist_ok=True)
     table = write_text_atomic(out / "table.md", markdown_table(curves))
+    aggregates = aggregate_table(curves) + "\n" + improvement_table(curves)
     return {
         "table": table,
         "report": table,
+        "aggregates": write_text_atomic(out / "aggregates.md", aggregates),
         "results": write_results_csv(out / "results.csv", curves),
         "curves": plot_curves(out / "curves.png", curves),
+        "intervals": plot_intervals(out / "intervals.png", curves),
         "training": run_dirs[0] / "metrics.csv",
     }
 
@@ -189,6 +216,8 @@ def run_experiment(exp: ExperimentConfig, report_dir: str | Path, progress: bool
         episodes_per_iteration=b["adapt_episodes"],
         tools=exp.test_tools,
         eval_seeds=tuple(range(exp.eval_seeds)),
+        eval_episodes=b["eval_episodes"] if exp.eval_episodes is None else exp.eval_episodes,
+        eval_every=b["eval_every"],
     )
     started = time.perf_counter()
     curves: list[Curve] = []
@@ -227,9 +256,22 @@ def write_report(
         "curves": plot_curves(report_dir / "curves.png", curves, f"{exp.task}: adaptation to test tools"),
         "training": plot_training(report_dir / "training.png", run_dirs),
     }
-    best, final, first = (markdown_table(curves, metric) for metric in ("best", "final", "first"))
-    write_text_atomic(report_dir / "table.md", best)
-    paths["table"] = report_dir / "table.md"
+    paper = paper_table(exp.task) if not exp.ablation else {}
+    best, final, first, mean = (
+        markdown_table(curves, metric, paper if metric == "best" else None)
+        for metric in ("best", "final", "first", "mean")
+    )
+    paths["table"] = write_text_atomic(report_dir / "table.md", best)
+    aggregates, improvement = aggregate_table(curves), improvement_table(curves)
+    paths["aggregates"] = write_text_atomic(report_dir / "aggregates.md", aggregates + "\n" + improvement)
+    paths["intervals"] = plot_intervals(report_dir / "intervals.png", curves)
+    evaluation = (
+        f"{protocol.eval_episodes} deterministic evaluation episodes (mean action, the same {protocol.eval_episodes} "
+        f"start states and descriptions per tool for every method and seed) before the first update, every "
+        f"{protocol.eval_every} updates and after the last"
+        if protocol.eval_episodes
+        else "no evaluation episodes: metrics on the exploration returns (the first cut's protocol)"
+    )
     timing = {d.name: json.loads((d / "timing.json").read_text()) for d in run_dirs if (d / "timing.json").exists()}
     params = {
         d.name: json.loads((d / "parameters.json").read_text()) for d in run_dirs if (d / "parameters.json").exists()
@@ -249,17 +291,30 @@ def write_report(
         f"- machine: {platform.node()}, {platform.machine()}, {os.cpu_count()} CPUs; wall time of all runs: "
         f"{total / 60:.1f} min (this invocation: {session_s / 60:.1f} min)",
         "- parameters: " + ", ".join(f"{k}: {v['total']}" for k, v in params.items()),
+        f"- evaluation: {evaluation}; rewards in the paper's units (the envs' normalized_dense reward times "
+        "its maximum); training used the normalized_dense reward",
+        "",
+        "## Aggregates over (test tool, training seed), 95% stratified-bootstrap intervals",
+        "",
+        aggregates,
+        improvement,
+        "![intervals](intervals.png)",
         "",
         "## Highest reward reached during adaptation (the paper's metric), mean ± std over seeds",
         "",
+        "Rows `paper: ...` are the paper's Table A3 for the same task (rgb observations, 1000 meta iterations).",
+        "",
         best,
-        "## Reward at the last adaptation iteration",
+        "## Reward after the last update",
         "",
         final,
         "## Reward before any adaptation update (zero-shot: the trained policy, given the new tool's "
         "descriptions if it reads them)",
         "",
         first,
+        "## Mean over the adaptation curve (area under it)",
+        "",
+        mean,
         "## Adaptation curves",
         "",
         "![adaptation curves](curves.png)",

@@ -1,11 +1,15 @@
 """The adaptation protocol (paper Sec. 5, Alg. 2) as an interface: given a run directory,
-load its best checkpoint (highest running-average training return), adapt to each test tool
-with its descriptions for B_nu iterations, and record the reward of every iteration. The
-adaptations run on Ray rollout workers and learner actors like training (one job per worker at
-a time), or in this process with ``rollout_workers=0``.
+load its best checkpoint, adapt to each test tool with its descriptions for B_nu iterations,
+and record two curves per tool: the exploration episodes' returns (stochastic, the ones the
+adaptation learns from: the first cut's only curve) and deterministic evaluation points
+(K episodes with the mean action from fixed starts, see
+:class:`~atla_ms.learners.adaptation.EvaluationPlan`), on which the metrics are computed.
+The adaptations run on Ray rollout workers and learner actors like training (one job per
+worker at a time), or in this process with ``rollout_workers=0``.
 
-The paper's metric per tool is the highest reward reached during adaptation; the final
-reward is reported beside it. Mean and std are over training seeds (and evaluation seeds).
+Rewards are reported in the paper's units: the envs return ManiSkill's ``normalized_dense``
+reward (the paper's reward divided by its maximum: 1, 0.6, 0.7, 0.7 for push, lift, sweep,
+hammer), which training uses as it is; curves are multiplied back by that maximum.
 """
 
 from __future__ import annotations
@@ -21,11 +25,12 @@ from tqdm import tqdm
 
 from atla_ms.atomic import write_text_atomic
 from atla_ms.errors import CheckpointError, EvaluationError
-from atla_ms.learners.adaptation import AdaptationResult, RewardCurve, adapt
+from atla_ms.learners.adaptation import METRICS, AdaptationResult, EvaluationPlan, RewardCurve, adapt
 from atla_ms.learners.rollout import make_collection_env
 from atla_ms.learners.run import Run
 from atla_ms.runtime.ray_adaptation import RayAdaptation
 from atla_ms.runtime.ray_runtime import RuntimeConfig, ray_session
+from atla_ms.tasks import TASKS
 from atla_ms.tools import get_tool, tool_names
 
 
@@ -39,6 +44,12 @@ class AdaptationProtocol:
     """Tools to adapt to (default: the test split)."""
     eval_seeds: tuple[int, ...] = (0,)
     """Seeds of the adaptation runs (each gives one curve per tool)."""
+    eval_episodes: int = 10
+    """K: deterministic evaluation episodes per evaluation point (0: none, the first cut's protocol)."""
+    eval_every: int = 2
+    """Evaluate before the first update, after every this many updates and after the last."""
+    eval_set: int = 0
+    """Which fixed sample of K start states and description draws per tool."""
 
     def __post_init__(self):
         if self.iterations < 1:
@@ -47,6 +58,15 @@ class AdaptationProtocol:
             raise EvaluationError(f"episodes per iteration must be 1 or more, not {self.episodes_per_iteration}")
         if not self.eval_seeds:
             raise EvaluationError("eval seeds must be 1 or more")
+        if self.eval_episodes < 0 or self.eval_every < 1:
+            raise EvaluationError(
+                "eval episodes must be 0 or more and eval every 1 or more, "
+                f"not {self.eval_episodes} / {self.eval_every}"
+            )
+
+    @property
+    def plan(self) -> EvaluationPlan:
+        return EvaluationPlan(self.eval_episodes, self.eval_every, self.eval_set)
 
 
 @dataclass
@@ -56,7 +76,17 @@ class Curve(RewardCurve):
     eval_seed: int
     tool: str
     returns: list[float]
+    """Exploration returns per adaptation iteration, in the paper's units."""
     successes: list[float] = field(default_factory=list)
+    eval_updates: list[int] = field(default_factory=list)
+    eval_returns: list[float] = field(default_factory=list)
+    """Deterministic evaluation returns after ``eval_updates`` updates, in the paper's units."""
+    eval_successes: list[float] = field(default_factory=list)
+
+
+def paper_units(task: str) -> float:
+    """What turns a return of the envs' ``normalized_dense`` reward into the paper's units."""
+    return TASKS[task][1].max_reward
 
 
 def open_trained_run(run_dir: str | Path) -> Run:
@@ -100,7 +130,21 @@ def evaluate_run(
             results = _adapt_on_ray(run, sac_state, jobs, protocol, rollout_workers, done)
         else:
             results = _adapt_here(run, sac_state, jobs, protocol, done)
-    return [Curve(run.method.name, run.config.seed, r.seed, r.tool, r.returns, r.successes) for r in results]
+    scale = paper_units(run.config.task)
+    return [
+        Curve(
+            run.method.name,
+            run.config.seed,
+            r.seed,
+            r.tool,
+            [x * scale for x in r.returns],
+            r.successes,
+            r.eval_updates,
+            [x * scale for x in r.eval_returns],
+            r.eval_successes,
+        )
+        for r in results
+    ]
 
 
 def _adapt_here(run: Run, sac_state: dict, jobs: list, protocol: AdaptationProtocol, done) -> list[AdaptationResult]:
@@ -108,7 +152,8 @@ def _adapt_here(run: Run, sac_state: dict, jobs: list, protocol: AdaptationProto
     try:
         results = []
         for tool, seed in jobs:
-            results.append(adapt(run, sac_state, tool, env, protocol.iterations, protocol.episodes_per_iteration, seed))
+            episodes = protocol.episodes_per_iteration
+            results.append(adapt(run, sac_state, tool, env, protocol.iterations, episodes, seed, plan=protocol.plan))
             done(results[-1])
         return results
     finally:
@@ -120,24 +165,28 @@ def _adapt_on_ray(run: Run, sac_state: dict, jobs: list, protocol: AdaptationPro
     with ray_session(config):
         adaptation = RayAdaptation(run, config)
         try:
-            return adaptation.run(sac_state, jobs, protocol.iterations, protocol.episodes_per_iteration, on_done=done)
+            episodes = protocol.episodes_per_iteration
+            return adaptation.run(sac_state, jobs, protocol.iterations, episodes, on_done=done, plan=protocol.plan)
         finally:
             adaptation.close()
 
 
 def log_curves(run_dir: Path, curves: list[Curve]) -> Path:
     """The adaptation curves as TensorBoard scalars beside the run's training logs
-    (``tb/eval``): ``eval/<tool>/return`` per adaptation iteration (mean over evaluation
-    seeds), and the mean over tools of the best and final rewards. A new evaluation replaces
-    the last one's events."""
+    (``tb/eval``), means over evaluation seeds: ``eval/<tool>/return`` per evaluation point
+    (step: updates done), ``explore/<tool>/return`` per adaptation iteration, and the mean
+    over tools of the best and final rewards. A new evaluation replaces the last one's events."""
     directory = Path(run_dir) / "tb" / "eval"
     shutil.rmtree(directory, ignore_errors=True)
     writer = SummaryWriter(str(directory))
     try:
         for tool in dict.fromkeys(c.tool for c in curves):
-            returns = np.mean([c.returns for c in curves if c.tool == tool], axis=0)
-            for i, value in enumerate(returns):
-                writer.add_scalar(f"eval/{tool}/return", float(value), i + 1)
+            same = [c for c in curves if c.tool == tool]
+            for i, value in enumerate(np.mean([c.returns for c in same], axis=0)):
+                writer.add_scalar(f"explore/{tool}/return", float(value), i + 1)
+            if same[0].eval_returns:
+                for updates, value in zip(same[0].eval_updates, np.mean([c.eval_returns for c in same], axis=0)):
+                    writer.add_scalar(f"eval/{tool}/return", float(value), updates)
         writer.add_scalar("eval/mean_best", float(np.mean([c.best for c in curves])), 0)
         writer.add_scalar("eval/mean_final", float(np.mean([c.final for c in curves])), 0)
     finally:
@@ -162,14 +211,14 @@ def load_curves(path: Path, protocol: AdaptationProtocol | None = None) -> list[
 
 
 def summarize(curves: list[Curve]) -> dict[tuple[str, str], dict[str, float]]:
-    """(method, tool) -> mean/std over seeds of the best, final and first reward."""
+    """(method, tool) -> mean/std over seeds of each metric (:data:`METRICS`)."""
     groups: dict[tuple[str, str], list[Curve]] = {}
     for c in curves:
         groups.setdefault((c.method, c.tool), []).append(c)
     out = {}
     for key, cs in groups.items():
         out[key] = {"n": len(cs)}
-        for metric in ("best", "final", "first"):
+        for metric in METRICS:
             values = np.array([getattr(c, metric) for c in cs])
             out[key].update({f"{metric}_mean": float(values.mean()), f"{metric}_std": float(values.std())})
     return out

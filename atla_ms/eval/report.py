@@ -8,66 +8,91 @@ from pathlib import Path
 
 import numpy as np
 
+from atla_ms.atomic import atomic_file, write_text_atomic
 from atla_ms.errors import EvaluationError
 from atla_ms.eval.protocol import Curve, summarize
+from atla_ms.eval.statistics import Scores, iqm_interval, mean_interval, probability_of_improvement
+from atla_ms.tools.library import assets_dir
+
+COLUMNS = ["method", "train_seed", "eval_seed", "tool", "iteration", "return", "success", "eval_return", "eval_success"]
 
 
 def write_results_csv(path: Path, curves: list[Curve]) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with open(path, "w", newline="") as f:
+    """One row per adaptation iteration and curve. ``return``/``success``: the iteration's
+    exploration episodes; ``eval_return``/``eval_success``: the deterministic evaluation with
+    the same weights (after ``iteration - 1`` updates), where one was made. A last row,
+    iteration B_nu + 1, holds the evaluation after the last update."""
+    with atomic_file(path) as tmp, open(tmp, "w", newline="") as f:
         writer = csv.writer(f)
-        writer.writerow(["method", "train_seed", "eval_seed", "tool", "iteration", "return", "success"])
+        writer.writerow(COLUMNS)
         for c in curves:
-            for i, r in enumerate(c.returns):
-                writer.writerow(
-                    [
-                        c.method,
-                        c.train_seed,
-                        c.eval_seed,
-                        c.tool,
-                        i + 1,
-                        f"{r:.4f}",
-                        f"{c.successes[i]:.3f}" if c.successes else "",
-                    ]
+            evaluated = dict(zip(c.eval_updates, zip(c.eval_returns, c.eval_successes or [None] * len(c.eval_returns))))
+            for i in range(max(len(c.returns), max(c.eval_updates, default=-1) + 1)):
+                explore = (
+                    (f"{c.returns[i]:.4f}", f"{c.successes[i]:.3f}" if c.successes else "")
+                    if i < len(c.returns)
+                    else ("", "")
                 )
-    return path
+                value, success = evaluated.get(i, (None, None))
+                evaluation = (
+                    ("", "") if value is None else (f"{value:.4f}", "" if success is None else f"{success:.3f}")
+                )
+                writer.writerow([c.method, c.train_seed, c.eval_seed, c.tool, i + 1, *explore, *evaluation])
+    return Path(path)
 
 
 def read_results_csv(path: Path) -> list[Curve]:
-    """The curves a ``results.csv`` holds (written by :func:`write_results_csv`)."""
+    """The curves a ``results.csv`` holds (also one written before evaluation episodes existed)."""
     curves: dict[tuple, Curve] = {}
     with open(path, newline="") as f:
         for row in csv.DictReader(f):
             key = (row["method"], int(row["train_seed"]), int(row["eval_seed"]), row["tool"])
             curve = curves.setdefault(key, Curve(*key, returns=[], successes=[]))
-            curve.returns.append(float(row["return"]))
-            if row["success"]:
-                curve.successes.append(float(row["success"]))
+            if row["return"]:
+                curve.returns.append(float(row["return"]))
+                if row["success"]:
+                    curve.successes.append(float(row["success"]))
+            if row.get("eval_return"):
+                curve.eval_updates.append(int(row["iteration"]) - 1)
+                curve.eval_returns.append(float(row["eval_return"]))
+                if row.get("eval_success"):
+                    curve.eval_successes.append(float(row["eval_success"]))
     return list(curves.values())
 
 
-def _mean_over_tools(curves: list[Curve], method: str, metric: str) -> tuple[float, float]:
-    """Mean over tools of ``metric``, per (train, eval) seed; then mean and std over seeds."""
+def _per_seed_means(curves: list[Curve], method: str, metric: str) -> np.ndarray:
+    """Mean over tools of ``metric``, one value per (train, eval) seed."""
     per_seed: dict[tuple[int, int], list[float]] = {}
     for c in curves:
         if c.method == method:
             per_seed.setdefault((c.train_seed, c.eval_seed), []).append(getattr(c, metric))
-    values = np.array([np.mean(v) for v in per_seed.values()])
-    return float(values.mean()), float(values.std())
+    return np.array([np.mean(v) for v in per_seed.values()])
 
 
-def markdown_table(curves: list[Curve], metric: str = "best") -> str:
-    """Rows: methods; columns: tools, then the mean over tools; cells: mean ± std over seeds.
-    The best mean of each column is in bold."""
+def _cell(values_mean: float, values_std: float, n: int) -> str:
+    return f"{values_mean:.1f} (n = 1)" if n == 1 else f"{values_mean:.1f} ± {values_std:.1f}"
+
+
+def markdown_table(curves: list[Curve], metric: str = "best", paper: dict | None = None) -> str:
+    """Rows: methods; columns: tools, then the mean over tools; cells: mean ± std over seeds
+    (``n = 1`` where there is one). The best mean of each column is in bold. ``paper``: the
+    paper's Table A3 rows of the same task ({method: {tool: (mean, std)}}), shown beneath."""
     stats = summarize(curves)
     methods = list(dict.fromkeys(c.method for c in curves))
     tools = list(dict.fromkeys(c.tool for c in curves))
     columns = {
-        t: {m: (stats[(m, t)][f"{metric}_mean"], stats[(m, t)][f"{metric}_std"]) for m in methods if (m, t) in stats}
+        t: {
+            m: (stats[(m, t)][f"{metric}_mean"], stats[(m, t)][f"{metric}_std"], stats[(m, t)]["n"])
+            for m in methods
+            if (m, t) in stats
+        }
         for t in tools
     }
-    columns["mean"] = {m: _mean_over_tools(curves, m, metric) for m in methods}
-    best = {name: max(mean for mean, _ in column.values()) for name, column in columns.items()}
+    columns["mean"] = {}
+    for m in methods:
+        values = _per_seed_means(curves, m, metric)
+        columns["mean"][m] = (float(values.mean()), float(values.std()), len(values))
+    best = {name: max(mean for mean, _, _ in column.values()) for name, column in columns.items()}
     lines = ["| Method | " + " | ".join(columns) + " |", "|---|" + "---|" * len(columns)]
     for method in methods:
         cells = []
@@ -75,15 +100,120 @@ def markdown_table(curves: list[Curve], metric: str = "best") -> str:
             if method not in column:
                 cells.append("-")
                 continue
-            mean, std = column[method]
-            text = f"{mean:.1f} ± {std:.1f}"
-            cells.append(f"**{text}**" if len(methods) > 1 and mean == best[name] else text)
+            text = _cell(*column[method])
+            cells.append(f"**{text}**" if len(methods) > 1 and column[method][0] == best[name] else text)
+        lines.append(f"| {method} | " + " | ".join(cells) + " |")
+    for method, row in (paper or {}).items():
+        if all(t in row for t in tools):
+            mean = np.mean([row[t][0] for t in tools])
+            cells = [f"{row[t][0]:.1f} ± {row[t][1]:.1f}" for t in tools] + [f"{mean:.1f}"]
+            lines.append(f"| paper: {method} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def paper_table(task: str) -> dict[str, dict[str, tuple[float, float]]]:
+    """The paper's Table A3 for ``task`` (post-adaptation reward, mean and std over 3 seeds):
+    {method: {tool: (mean, std)}}, from ``assets/paper/table_a3.csv``."""
+    rows: dict[str, dict[str, tuple[float, float]]] = {}
+    with open(assets_dir() / "paper" / "table_a3.csv", newline="") as f:
+        for row in csv.DictReader(line for line in f if not line.startswith("#")):
+            if row["task"] == task:
+                rows.setdefault(row["method"], {})[row["tool"]] = (float(row["mean"]), float(row["std"]))
+    return rows
+
+
+def scores(curves: list[Curve], method: str, metric: str) -> Scores:
+    """(tool, train seed) -> ``metric``, averaged over evaluation seeds."""
+    grouped: dict[tuple[str, int], list[float]] = {}
+    for c in curves:
+        if c.method == method:
+            grouped.setdefault((c.tool, c.train_seed), []).append(getattr(c, metric))
+    return {key: float(np.mean(v)) for key, v in grouped.items()}
+
+
+def aggregate_table(curves: list[Curve], metrics: tuple[str, ...] = ("best", "first", "final", "mean")) -> str:
+    """Per method and metric: the mean and the IQM over (test tool, training seed) with
+    stratified-bootstrap 95% intervals."""
+    methods = list(dict.fromkeys(c.method for c in curves))
+    header = " | ".join(f"{m}: mean [95% CI] | {m}: IQM [95% CI]" for m in metrics)
+    lines = [f"| Method | {header} |", "|---|" + "---|---|" * len(metrics)]
+    for method in methods:
+        cells = []
+        for metric in metrics:
+            s = scores(curves, method, metric)
+            cells += [str(mean_interval(s)), str(iqm_interval(s))]
         lines.append(f"| {method} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
 
+def improvement_table(
+    curves: list[Curve], reference: str = "atla", metrics: tuple[str, ...] = ("best", "final", "mean")
+) -> str:
+    """P(``reference`` > baseline) per baseline and metric, paired by (tool, training seed),
+    with a 95% interval; empty when ``reference`` is not among the curves."""
+    methods = list(dict.fromkeys(c.method for c in curves))
+    if reference not in methods or len(methods) < 2:
+        return ""
+    lines = ["| P(" + reference + " > baseline) | " + " | ".join(metrics) + " |", "|---|" + "---|" * len(metrics)]
+    for other in methods:
+        if other == reference:
+            continue
+        cells = []
+        for metric in metrics:
+            try:
+                cells.append(
+                    str(probability_of_improvement(scores(curves, reference, metric), scores(curves, other, metric)))
+                )
+            except ValueError:
+                cells.append("-")
+        lines.append(f"| {other} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def plot_intervals(
+    path: Path, curves: list[Curve], metrics: tuple[str, ...] = ("best", "first", "final", "mean")
+) -> Path:
+    """Mean and IQM per method and metric with their 95% intervals, one panel per metric."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    methods = list(dict.fromkeys(c.method for c in curves))
+    fig, axes = plt.subplots(
+        1, len(metrics), figsize=(3.2 * len(metrics), 0.5 * len(methods) + 1.4), dpi=100, squeeze=False
+    )
+    for ax, metric in zip(axes[0], metrics):
+        for k, method in enumerate(methods):
+            s = scores(curves, method, metric)
+            for offset, (interval, marker) in enumerate(((mean_interval(s), "o"), (iqm_interval(s), "s"))):
+                y = k + 0.18 * (offset - 0.5)
+                ax.errorbar(
+                    interval.estimate,
+                    y,
+                    xerr=[[interval.estimate - interval.low], [interval.high - interval.estimate]],
+                    fmt=marker,
+                    color=f"C{offset}",
+                    capsize=3,
+                    label=("mean", "IQM")[offset] if k == 0 else None,
+                )
+        ax.set_yticks(range(len(methods)), methods)
+        ax.set_title(METRICS_SHORT.get(metric, metric), fontsize=9)
+        ax.grid(alpha=0.3, axis="x")
+    axes[0][0].legend(fontsize=7, loc="lower right")
+    fig.tight_layout()
+    with atomic_file(path) as tmp:
+        fig.savefig(tmp, bbox_inches="tight", format="png")
+    plt.close(fig)
+    return Path(path)
+
+
+METRICS_SHORT = {"best": "best (paper's metric)", "first": "zero-shot", "final": "final", "mean": "mean over the curve"}
+
+
 def plot_curves(path: Path, curves: list[Curve], title: str = "") -> Path:
-    """One panel per tool, one line per method (mean over seeds, shaded std)."""
+    """One panel per tool, one line per method (mean over seeds, shaded std): the evaluation
+    curve against updates where there is one, else the exploration returns."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -97,12 +227,14 @@ def plot_curves(path: Path, curves: list[Curve], title: str = "") -> Path:
     colors = plt.get_cmap("tab10")
     for ax, tool in zip(axes.flat, tools):
         for k, method in enumerate(methods):
-            runs = [c.returns for c in curves if c.tool == tool and c.method == method]
-            if not runs:
+            same = [c for c in curves if c.tool == tool and c.method == method]
+            if not same:
                 continue
+            evaluated = all(c.eval_returns for c in same)
+            runs = [c.eval_returns if evaluated else c.returns for c in same]
             length = min(len(r) for r in runs)
             data = np.array([r[:length] for r in runs])
-            x = np.arange(1, length + 1)
+            x = np.array(same[0].eval_updates[:length]) if evaluated else np.arange(length)
             mean, std = data.mean(0), data.std(0)
             ax.plot(x, mean, color=colors(k), label=method)
             ax.fill_between(x, mean - std, mean + std, color=colors(k), alpha=0.2)
@@ -111,9 +243,9 @@ def plot_curves(path: Path, curves: list[Curve], title: str = "") -> Path:
     for ax in axes.flat[len(tools) :]:
         ax.set_visible(False)
     for ax in axes[-1]:
-        ax.set_xlabel("adaptation iteration")
+        ax.set_xlabel("adaptation updates")
     for ax in axes[:, 0]:
-        ax.set_ylabel("episode return")
+        ax.set_ylabel("return (paper units)")
     handles, labels = axes.flat[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="upper center", ncol=len(methods), bbox_to_anchor=(0.5, 1.0 + 0.02 / rows))
     if title:
@@ -174,13 +306,14 @@ def combine_reports(dirs: list[Path], out: Path, title: str = "") -> dict[str, P
             seen[key] = Path(directory)
             curves.append(c)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "table.md").write_text(markdown_table(curves, "best"))
-    (out / "table_final.md").write_text(markdown_table(curves, "final"))
-    (out / "table_first.md").write_text(markdown_table(curves, "first"))
     return {
-        "table": out / "table.md",
-        "final": out / "table_final.md",
-        "first": out / "table_first.md",
+        "table": write_text_atomic(out / "table.md", markdown_table(curves, "best")),
+        "final": write_text_atomic(out / "table_final.md", markdown_table(curves, "final")),
+        "first": write_text_atomic(out / "table_first.md", markdown_table(curves, "first")),
+        "aggregates": write_text_atomic(
+            out / "aggregates.md", aggregate_table(curves) + "\n" + improvement_table(curves)
+        ),
         "results": write_results_csv(out / "results.csv", curves),
         "curves": plot_curves(out / "curves.png", curves, title),
+        "intervals": plot_intervals(out / "intervals.png", curves),
     }

@@ -9,6 +9,7 @@ paths update the same way, and with one worker they collect the same episodes.
 
 from __future__ import annotations
 
+import zlib
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 
@@ -22,23 +23,83 @@ from atla_ms.learners.sac import SAC, SACConfig
 
 
 class RewardCurve:
-    """Mixin for anything with per-iteration ``returns``: the two numbers reports use."""
+    """Mixin for anything with an adaptation curve: the metrics reports use.
+
+    ``returns`` are the exploration episodes' mean returns, one per adaptation iteration
+    (stochastic, collected before that iteration's update; the first cut's only curve).
+    ``eval_returns`` are the deterministic evaluation points, after ``eval_updates`` updates.
+    The metrics are computed on the evaluation curve when there is one."""
 
     returns: list[float]
+    eval_updates: list[int]
+    eval_returns: list[float]
+
+    @property
+    def curve(self) -> list[float]:
+        return self.eval_returns or self.returns
 
     @property
     def best(self) -> float:
         """The paper's metric: the highest reward reached during adaptation."""
-        return max(self.returns)
+        return max(self.curve)
 
     @property
     def final(self) -> float:
-        return self.returns[-1]
+        return self.curve[-1]
 
     @property
     def first(self) -> float:
-        """Before any adaptation update: the trained policy given the new tool's descriptions."""
-        return self.returns[0]
+        """Zero-shot, before any adaptation update: the trained policy given the new tool's descriptions."""
+        return self.curve[0]
+
+    @property
+    def mean(self) -> float:
+        """The area under the curve divided by its length (the trapezoid rule over updates)."""
+        if not self.eval_returns:
+            return float(np.mean(self.returns))
+        if len(self.eval_returns) == 1:
+            return self.eval_returns[0]
+        x, y = np.asarray(self.eval_updates, float), np.asarray(self.eval_returns, float)
+        return float(np.sum((y[1:] + y[:-1]) / 2 * np.diff(x)) / (x[-1] - x[0]))
+
+    @property
+    def explore_best(self) -> float:
+        """The first cut's figure: the highest mean return of an iteration's exploration episodes."""
+        return max(self.returns)
+
+
+#: The metrics of a curve, by name, as reports show them.
+METRICS = {
+    "best": "highest reward reached during adaptation (the paper's metric)",
+    "first": "zero-shot reward, before any update",
+    "final": "reward after the last update",
+    "mean": "mean over the adaptation curve (area under it)",
+    "explore_best": "highest mean return of an iteration's 2 exploration episodes (the first cut's protocol)",
+}
+
+
+@dataclass(frozen=True)
+class EvaluationPlan:
+    """Deterministic evaluation of an adapting policy: ``episodes`` episodes with the mean
+    action before the first update, after every ``every`` updates and after the last.
+
+    The start states and description draws of a tool depend only on the tool and
+    ``eval_set``: every method, seed and iteration meets the same K starts (common random
+    numbers), so differences between them are paired; another ``eval_set`` is another sample
+    of starts, which measures the protocol's own noise."""
+
+    episodes: int = 10
+    every: int = 2
+    eval_set: int = 0
+
+    def points(self, iterations: int) -> list[int]:
+        """After how many updates the policy is evaluated."""
+        return sorted({0, iterations, *range(0, iterations + 1, self.every)})
+
+    def starts(self, tool: str) -> list[tuple[int, int]]:
+        """(reset seed, description draw) of each evaluation episode of ``tool``."""
+        rng = np.random.default_rng([self.eval_set, zlib.crc32(tool.encode())])
+        return [(int(a), int(b)) for a, b in rng.integers(2**31 - 1, size=(self.episodes, 2))]
 
 
 @dataclass
@@ -51,23 +112,49 @@ class AdaptationResult(RewardCurve):
     transitions: int = 0
     sac_state: dict | None = field(default=None, repr=False)
     """The adapted SAC's state, when asked for (``keep_state``)."""
+    eval_updates: list[int] = field(default_factory=list)
+    eval_returns: list[float] = field(default_factory=list)
+    eval_successes: list[float] = field(default_factory=list)
 
 
 def run_adaptation(
-    learner, collector, tool: str, iterations: int, episodes: int, seed: int, keep_state: bool = False
+    learner,
+    collector,
+    tool: str,
+    iterations: int,
+    episodes: int,
+    seed: int,
+    keep_state: bool = False,
+    plan: EvaluationPlan | None = None,
 ) -> AdaptationResult:
     """Alg. 2's loop over an adapting learner and a collector. The reward of an iteration is
-    that of the episodes collected before its update."""
+    that of the exploration episodes collected before its update; with a ``plan``, the
+    deterministic evaluation episodes are run at its points (they never enter the buffer and
+    draw nothing from the exploration's random streams)."""
     rng = np.random.default_rng(seed)
-    returns, successes, transitions = [], [], 0
-    for _ in range(iterations):
+    result = AdaptationResult(tool, seed, [], [], 0)
+    points = set(plan.points(iterations)) if plan is not None and plan.episodes > 0 else set()
+    starts = plan.starts(tool) if points else []
+
+    def evaluate(updates: int) -> None:
+        outcomes = collector.evaluate(tool, starts)
+        result.eval_updates.append(updates)
+        result.eval_returns.append(float(np.mean([r for r, _ in outcomes])))
+        result.eval_successes.append(float(np.mean([s for _, s in outcomes])))
+
+    for i in range(iterations):
+        if i in points:
+            evaluate(i)
         collected = collector.collect(tool, episodes, draw_seed(rng))
-        returns.append(float(np.mean([e.episode_return for e in collected])))
-        successes.append(float(np.mean([e.info["success"] for e in collected])))
-        transitions += sum(len(e) for e in collected)
+        result.returns.append(float(np.mean([e.episode_return for e in collected])))
+        result.successes.append(float(np.mean([e.info["success"] for e in collected])))
+        result.transitions += sum(len(e) for e in collected)
         learner.add_and_update(collected)
-    sac_state = learner.state()["sac"] if keep_state else None
-    return AdaptationResult(tool, seed, returns, successes, transitions, sac_state)
+    if iterations in points:
+        evaluate(iterations)
+    if keep_state:
+        result.sac_state = learner.state()["sac"]
+    return result
 
 
 @contextmanager
@@ -98,6 +185,7 @@ def adapt(
     episodes: int | None = None,
     seed: int = 0,
     keep_state: bool = False,
+    plan: EvaluationPlan | None = None,
 ) -> AdaptationResult:
     """Alg. 2 in this process on ``env`` (a collection env of the run's task): a fresh
     adapting learner from ``sac_state``, which stays untouched."""
@@ -105,4 +193,4 @@ def adapt(
         learner = Learner(run.learner_spec(seed), Mode.ADAPTING, sac_state)
         collector = LocalCollector(env, run.spec, learner.sac.policy, learner.sac.embeddings, run.table)
         episodes = episodes or run.config.episodes_per_collect
-        return run_adaptation(learner, collector, tool, iterations, episodes, seed, keep_state)
+        return run_adaptation(learner, collector, tool, iterations, episodes, seed, keep_state, plan)

@@ -80,8 +80,9 @@ class TrainConfig:
     reptile: ReptileConfig = field(default_factory=ReptileConfig)
     multitask_capacity: int = 100000
     """Replay capacity of the multi-task baselines (transitions)."""
-    running_average: int = 20
-    """Episodes in the running average that picks the best checkpoint."""
+    running_average: int = 10
+    """Episodes per training tool in the running average that picks the best checkpoint (the
+    mean over tools of each tool's latest returns, so every tool weighs the same)."""
     checkpoint_every: int = 1
     """Write checkpoints/last.pt every this many iterations."""
     save_buffers: bool = True

@@ -4,7 +4,9 @@ is conditioned on one description drawn from the tool's rows of the embedding ta
 
 A collection request is (tool, episodes, seed): everything random in it (resets,
 descriptions, action noise) comes from the seed, so any process that serves it returns the
-same episodes.
+same episodes. An evaluation request is (tool, starts): deterministic episodes from given
+start states and description draws, whose returns are reported and whose transitions are not
+kept.
 """
 
 from __future__ import annotations
@@ -117,6 +119,35 @@ def collect(
     return out
 
 
+def evaluate_policy(
+    env,
+    spec: ObsSpec,
+    policy: Policy,
+    embeddings: torch.Tensor | None,
+    language_rows: np.ndarray | None,
+    tool: str,
+    starts: list[tuple[int, int]],
+) -> list[tuple[float, bool]]:
+    """Deterministic episodes (the policy's mean action) with ``tool``, one per start: a
+    (reset seed, description draw) pair, the draw picking the description row
+    ``language_rows[draw % len(language_rows)]``. Returns (return, success) per episode;
+    nothing is kept for learning."""
+    results = []
+    for reset_seed, draw in starts:
+        language = (
+            int(language_rows[draw % len(language_rows)]) if language_rows is not None and len(language_rows) else -1
+        )
+        steps = run_episode(
+            env,
+            lambda frame, language=language: policy_action(policy, embeddings, frame, language, deterministic=True),
+            reset_seed,
+            options={"tool": tool},
+            observe=lambda obs: obs_arrays(obs, spec),
+        )
+        results.append((steps.episode_return, steps.succeeded_at_some_step))
+    return results
+
+
 class LocalCollector:
     """Collects in this process with a learner's live policy. :meth:`close` closes its env
     (the trainer's case); :func:`~atla_ms.learners.adaptation.adapt` leaves the caller's env
@@ -128,6 +159,10 @@ class LocalCollector:
     def collect(self, tool: str, episodes: int, seed: int) -> list[Episode]:
         rows = None if self.table is None else self.table.rows(tool)
         return collect(self.env, self.spec, self.policy, self.embeddings, rows, tool, episodes, seed)
+
+    def evaluate(self, tool: str, starts: list[tuple[int, int]]) -> list[tuple[float, bool]]:
+        rows = None if self.table is None else self.table.rows(tool)
+        return evaluate_policy(self.env, self.spec, self.policy, self.embeddings, rows, tool, starts)
 
     def submit(self, tool: str, episodes: int, seed: int) -> Collected:
         """Collects now, with the weights of now: what a remote collector submitted now returns."""

@@ -29,7 +29,8 @@ class Trainer:
         self.progress = progress
         self.rng = np.random.default_rng(run.config.seed)
         self.iteration = self.episodes = self.transitions = 0
-        self.recent: deque[float] = deque(maxlen=run.config.running_average)
+        self.recent: dict[str, deque[float]] = {}
+        """Each training tool's latest returns; the best checkpoint weighs every tool equally."""
         self.best = -float("inf")
 
     # --- Alg. 1: one meta iteration ----------------------------------------------------------
@@ -91,7 +92,7 @@ class Trainer:
             while self.iteration < total:
                 row = step()
                 self.iteration += 1
-                running = float(np.mean(self.recent))
+                running = self.running_return()
                 row.update(
                     iteration=self.iteration,
                     episodes=self.episodes,
@@ -124,10 +125,16 @@ class Trainer:
         """Wait for a submitted collection and count what it delivered."""
         episodes = pending.result()
         for e in episodes:
-            self.recent.append(e.episode_return)
+            self.recent.setdefault(e.tool, deque(maxlen=self.run.config.running_average)).append(e.episode_return)
             self.episodes += 1
             self.transitions += len(e)
         return episodes
+
+    def running_return(self) -> float:
+        """The mean over training tools of each tool's running-average return: a meta method
+        sees 2-3 tools in a few iterations, a baseline 10, and an unweighted window over
+        episodes would favour whichever tools were easy lately."""
+        return float(np.mean([np.mean(returns) for returns in self.recent.values()]))
 
     @staticmethod
     def _row(tool: str, episodes: list, t_collect: float, t_update: float, metrics: dict) -> dict:
@@ -149,7 +156,7 @@ class Trainer:
             "config": self.run.config.to_dict(),
             "learner": self.learner.state(),
             "rng": {"numpy": self.rng.bit_generator.state},
-            "counters": {**counters, "best": self.best, "recent": list(self.recent)},
+            "counters": {**counters, "best": self.best, "recent": {t: list(r) for t, r in self.recent.items()}},
         }
 
     def save(self, path) -> None:
@@ -168,7 +175,9 @@ class Trainer:
             c["transitions"],
             c["best"],
         )
-        self.recent.extend(c["recent"])
+        if isinstance(c["recent"], dict):  # the first cut kept one window over all tools: it starts afresh
+            for tool, returns in c["recent"].items():
+                self.recent[tool] = deque(returns, maxlen=self.run.config.running_average)
         if self.run.buffer_path.exists():
             self.learner.load_buffer(self.run.buffer_path)
 

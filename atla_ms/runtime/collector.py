@@ -51,6 +51,23 @@ class RayCollector:
         ]
         return PendingCollection(self, requests)
 
+    def evaluate(self, tool: str, starts: list[tuple[int, int]]) -> list[tuple[float, bool]]:
+        """Deterministic episodes from ``starts`` with the weights published now, split over
+        the workers; (return, success) per start, in the order of ``starts``."""
+        version, weights = self.learner.published()
+        chunks = [c for c in np.array_split(np.arange(len(starts)), min(len(self.workers), len(starts))) if len(c)]
+        requests = [
+            {
+                "tool": tool,
+                "starts": [starts[i] for i in chunk],
+                "version": version,
+                "weights": weights,
+                "table": self.table,
+            }
+            for chunk in chunks
+        ]
+        return PendingCollection(self, requests, method="evaluate", key="results").result()
+
     def close(self) -> None:
         for w in self.workers:
             ray.kill(w, no_restart=True)
@@ -58,12 +75,16 @@ class RayCollector:
 
 
 class PendingCollection:
-    """A collection in flight on the rollout workers. :meth:`result` waits for it, re-issuing
-    any request whose worker died (the same request: same seed, same weights version)."""
+    """Requests in flight on the rollout workers (``method``: ``sample`` for a collection,
+    ``evaluate`` for evaluation episodes). :meth:`result` waits for them, re-issuing any
+    request whose worker died (the same request: same seed or starts, same weights version)."""
 
-    def __init__(self, collector: RayCollector, requests: list[dict]):
-        self.collector, self.requests = collector, requests
-        self.pending = {collector.workers[i].sample.remote(r): i for i, r in enumerate(requests)}
+    def __init__(self, collector: RayCollector, requests: list[dict], method: str = "sample", key: str = "episodes"):
+        self.collector, self.requests, self.method, self.key = collector, requests, method, key
+        self.pending = {self._send(i): i for i in range(len(requests))}
+
+    def _send(self, i: int):
+        return getattr(self.collector.workers[i], self.method).remote(self.requests[i])
 
     def result(self) -> list:
         c = self.collector
@@ -86,6 +107,6 @@ class PendingCollection:
                     ) from error
                 c.reissued += 1
                 time.sleep(c.retry_wait_s)  # let Ray restart the actor
-                self.pending[c.workers[i].sample.remote(self.requests[i])] = i
+                self.pending[self._send(i)] = i
         c.weight_fetches += sum(r["fetched"] for r in results.values())
-        return [e for i in sorted(results) for e in results[i]["episodes"]]
+        return [item for i in sorted(results) for item in results[i][self.key]]

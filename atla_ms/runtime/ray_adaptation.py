@@ -20,7 +20,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 import ray
 
-from atla_ms.learners.adaptation import AdaptationResult, run_adaptation
+from atla_ms.learners.adaptation import AdaptationResult, EvaluationPlan, run_adaptation
 from atla_ms.learners.learner import Mode
 from atla_ms.learners.run import Run
 from atla_ms.runtime.collector import RayCollector
@@ -47,6 +47,7 @@ class RayAdaptation:
         episodes: int | None = None,
         keep_state: bool = False,
         on_done: Callable[[AdaptationResult], None] | None = None,
+        plan: EvaluationPlan | None = None,
     ) -> list[AdaptationResult]:
         """Adapt ``sac_state`` to each (tool, seed) in ``jobs``; results in the order of ``jobs``."""
         episodes = episodes or self.trained_run.config.episodes_per_collect
@@ -65,7 +66,7 @@ class RayAdaptation:
                 )
                 actor = learner.actor
                 collector = RayCollector([worker], learner, self.runtime.table_ref)
-                result = run_adaptation(learner, collector, tool, iterations, episodes, seed, keep_state)
+                result = run_adaptation(learner, collector, tool, iterations, episodes, seed, keep_state, plan)
                 with lock:
                     self.reissued += collector.reissued
                     if on_done is not None:

@@ -17,7 +17,7 @@ import torch
 
 from atla_ms.language.embeddings import EmbeddingTable
 from atla_ms.learners.networks import ObsSpec, Policy
-from atla_ms.learners.rollout import collect, make_collection_env
+from atla_ms.learners.rollout import collect, evaluate_policy, make_collection_env
 
 
 def table_payload(table: EmbeddingTable) -> dict:
@@ -58,28 +58,40 @@ class RolloutWorker:
         self.table = EmbeddingTable(data["vectors"], data["ids"], data["tools"], data["encoder"], data["corpus"])
         self.embeddings = torch.as_tensor(self.table.vectors)
 
-    def sample(self, request: dict) -> dict:
+    def _sync(self, request: dict) -> tuple[bool, float]:
+        """The table (once) and the request's weights (when stale); whether and how long it fetched."""
         if request["table"] is not None and self.table is None:
             self._load_table(request["table"][0])
-        fetched, fetch_s = False, 0.0
-        if request["version"] != self.version:
-            start = time.perf_counter()
-            self.policy.load_flat_weights(ray.get(request["weights"][0]))
-            self.version, fetched = request["version"], True
-            fetch_s = time.perf_counter() - start
+        if request["version"] == self.version:
+            return False, 0.0
+        start = time.perf_counter()
+        self.policy.load_flat_weights(ray.get(request["weights"][0]))
+        self.version = request["version"]
+        return True, time.perf_counter() - start
+
+    def _reply(self, key: str, items: list, fetched: bool, fetch_s: float, start: float) -> dict:
+        timings = {"fetch_s": fetch_s, "collect_s": time.perf_counter() - start}
+        return {key: items, "version": self.version, "fetched": fetched, "timings": timings, "pid": os.getpid()}
+
+    def sample(self, request: dict) -> dict:
+        """Stochastic episodes for learning (a collection request)."""
+        fetched, fetch_s = self._sync(request)
         start = time.perf_counter()
         tool = request["tool"]
         rows = None if self.table is None else self.table.rows(tool)
         episodes = collect(
             self.env, self.spec, self.policy, self.embeddings, rows, tool, request["episodes"], request["seed"]
         )
-        return {
-            "episodes": episodes,
-            "version": self.version,
-            "fetched": fetched,
-            "timings": {"fetch_s": fetch_s, "collect_s": time.perf_counter() - start},
-            "pid": os.getpid(),
-        }
+        return self._reply("episodes", episodes, fetched, fetch_s, start)
+
+    def evaluate(self, request: dict) -> dict:
+        """Deterministic evaluation episodes from the request's starts (returns and successes only)."""
+        fetched, fetch_s = self._sync(request)
+        start = time.perf_counter()
+        tool = request["tool"]
+        rows = None if self.table is None else self.table.rows(tool)
+        results = evaluate_policy(self.env, self.spec, self.policy, self.embeddings, rows, tool, request["starts"])
+        return self._reply("results", results, fetched, fetch_s, start)
 
     def version_seen(self) -> tuple[str, int] | None:
         return self.version

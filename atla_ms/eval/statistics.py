@@ -1,0 +1,90 @@
+"""Aggregates with uncertainty over (test tool, training seed) scores, following Agarwal et
+al. (NeurIPS 2021, "Deep RL at the edge of the statistical precipice"): the mean and the
+interquartile mean (IQM), each with a stratified-bootstrap 95% confidence interval, and the
+probability that one method improves on another, paired by tool and seed.
+
+Scores are given as ``{(tool, seed): value}``. A bootstrap replicate resamples the seeds
+within each tool with replacement (the strata are tools), so every replicate still covers
+every test tool, and a method's interval reflects the training seeds' spread on each tool.
+Written with numpy alone: the interval and the pairing are a few lines, and scipy's
+``bootstrap`` has no stratified resampling.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+Scores = dict[tuple[str, int], float]
+
+BOOTSTRAP_REPLICATES = 2000
+CONFIDENCE = 0.95
+
+
+def iqm(values: np.ndarray) -> float:
+    """Mean of the middle 50% of the values (the 25% trimmed mean)."""
+    values = np.sort(np.asarray(values, float).ravel())
+    n = len(values)
+    lo, hi = int(np.floor(0.25 * n)), int(np.ceil(0.75 * n))
+    return float(values[lo:hi].mean()) if hi > lo else float(values.mean())
+
+
+@dataclass(frozen=True)
+class Interval:
+    estimate: float
+    low: float
+    high: float
+    n: int
+    """Scores the estimate is over (tools x seeds)."""
+
+    @property
+    def half_width(self) -> float:
+        return (self.high - self.low) / 2
+
+    def __str__(self) -> str:
+        if self.n < 2 or self.low == self.high:
+            return f"{self.estimate:.2f} (n = {self.n})"
+        return f"{self.estimate:.2f} [{self.low:.2f}, {self.high:.2f}]"
+
+
+def _strata(scores: Scores) -> list[np.ndarray]:
+    tools = sorted({tool for tool, _ in scores})
+    return [np.array([v for (t, _), v in sorted(scores.items()) if t == tool]) for tool in tools]
+
+
+def stratified_bootstrap(
+    scores: Scores, statistic: Callable[[np.ndarray], float], seed: int = 0, replicates: int = BOOTSTRAP_REPLICATES
+) -> Interval:
+    """``statistic`` of all scores with its percentile interval over replicates that resample
+    the seeds within each tool."""
+    strata = _strata(scores)
+    estimate = statistic(np.concatenate(strata))
+    n = sum(len(s) for s in strata)
+    if all(len(s) < 2 for s in strata):
+        return Interval(estimate, estimate, estimate, n)
+    rng = np.random.default_rng(seed)
+    values = np.empty(replicates)
+    for r in range(replicates):
+        values[r] = statistic(np.concatenate([s[rng.integers(len(s), size=len(s))] for s in strata]))
+    alpha = (1 - CONFIDENCE) / 2
+    return Interval(estimate, float(np.quantile(values, alpha)), float(np.quantile(values, 1 - alpha)), n)
+
+
+def mean_interval(scores: Scores, seed: int = 0) -> Interval:
+    return stratified_bootstrap(scores, lambda v: float(np.mean(v)), seed)
+
+
+def iqm_interval(scores: Scores, seed: int = 0) -> Interval:
+    return stratified_bootstrap(scores, iqm, seed)
+
+
+def probability_of_improvement(x: Scores, y: Scores, seed: int = 0) -> Interval:
+    """P(X > Y) over the (tool, seed) pairs both methods have, ties counting one half, with a
+    bootstrap interval that resamples the pairs within each tool."""
+    pairs = sorted(set(x) & set(y))
+    if not pairs:
+        raise ValueError("the two methods share no (tool, seed) pair")
+    wins = {key: float(x[key] > y[key]) + 0.5 * float(x[key] == y[key]) for key in pairs}
+    return stratified_bootstrap(wins, lambda v: float(np.mean(v)), seed)

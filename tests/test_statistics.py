@@ -1,0 +1,47 @@
+"""Aggregates with uncertainty: IQM, stratified-bootstrap intervals, probability of improvement."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from atla_ms.eval.statistics import iqm, iqm_interval, mean_interval, probability_of_improvement
+
+
+def test_iqm_is_the_mean_of_the_middle_half():
+    assert iqm(np.array([0.0, 1.0, 2.0, 3.0, 100.0, -100.0, 4.0, 5.0])) == pytest.approx(2.5)
+    assert iqm(np.array([7.0])) == 7.0
+
+
+def test_intervals_cover_the_estimate_and_shrink_with_more_seeds():
+    rng = np.random.default_rng(0)
+    few = {(f"tool{t}", s): float(t + rng.normal()) for t in range(9) for s in range(3)}
+    many = {(f"tool{t}", s): float(t + rng.normal()) for t in range(9) for s in range(30)}
+    a, b = mean_interval(few), mean_interval(many)
+    assert a.low <= a.estimate <= a.high and a.n == 27
+    assert b.half_width < a.half_width
+    assert iqm_interval(few).low <= iqm_interval(few).estimate <= iqm_interval(few).high
+
+
+def test_a_tool_offset_does_not_widen_a_stratified_interval():
+    """Resampling within tools: an easy and a hard tool with the same seed spread give the
+    interval of that spread, not of the gap between the tools."""
+    spread = {("easy", s): 100.0 + s for s in range(3)} | {("hard", s): 0.0 + s for s in range(3)}
+    narrow = {("easy", s): 50.0 + s for s in range(3)} | {("hard", s): 50.0 + s for s in range(3)}
+    assert mean_interval(spread).half_width == pytest.approx(mean_interval(narrow).half_width)
+
+
+def test_probability_of_improvement_is_paired_by_tool_and_seed():
+    x = {("a", 0): 2.0, ("a", 1): 3.0, ("b", 0): 1.0, ("b", 1): 5.0}
+    y = {("a", 0): 1.0, ("a", 1): 3.0, ("b", 0): 2.0, ("b", 1): 4.0}
+    p = probability_of_improvement(x, y)
+    assert p.estimate == pytest.approx((1 + 0.5 + 0 + 1) / 4)
+    assert probability_of_improvement(x, x).estimate == 0.5
+    with pytest.raises(ValueError, match="share no"):
+        probability_of_improvement(x, {("c", 0): 1.0})
+
+
+def test_one_seed_gives_no_interval():
+    single = {(f"tool{t}", 0): float(t) for t in range(9)}
+    interval = mean_interval(single)
+    assert interval.low == interval.high == interval.estimate and "n = 9" in str(interval)
