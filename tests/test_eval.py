@@ -44,7 +44,7 @@ def test_protocol_gives_numbers_for_all_nine_test_tools(tiny_experiment):
     tags = set(events.Tags()["scalars"])
     assert {"eval/mean_best", "eval/mean_final", "eval/crowbar/return", "explore/crowbar/return"} <= tags
     assert [e.step for e in events.Scalars("explore/crowbar/return")] == [1, 2], "one point per adaptation iteration"
-    assert [e.step for e in events.Scalars("eval/crowbar/return")] == [0, 2], "evaluation points, by updates done"
+    assert [e.step for e in events.Scalars("eval/crowbar/return")] == [0, 1, 2], "the experiment's points, by updates"
 
 
 def test_table_is_methods_by_test_tools(tiny_experiment):
