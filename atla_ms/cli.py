@@ -56,20 +56,26 @@ def _tools_import(args) -> int:
             raise UserError(f"cannot read --describe-file {args.describe_file}: {exc.strerror}") from exc
     if (args.describe is not None or args.describe_file) and not any(t.strip() for t in texts):
         raise UserError("a --describe text is empty: give a sentence or two about the tool's shape and use")
-    tool = import_mesh(
+    plan = import_mesh(
         args.path,
         args.name,
         scale=args.scale,
+        units=args.units,
         mass=args.mass,
         split=args.split,
         tools_dir=args.tools_dir,
         keep_orientation=args.keep_orientation,
+        dry_run=args.dry_run,
+        preview=args.preview,
     )
+    tool = plan.tool
     dims = " x ".join(f"{d * 100:.1f}" for d in tool.dimensions)
-    print(
-        f"imported {tool.name} ({dims} cm, {tool.num_convex_parts} convex parts, {tool.mass:g} kg) "
-        f"into {tool.directory}"
-    )
+    made = f"{dims} cm, {tool.num_convex_parts} convex parts, {tool.mass:g} kg"
+    fused = f"; {plan.bodies} closed parts fused into one solid" if plan.bodies > 1 else ""
+    if plan.dry_run:
+        print(f"dry run: {tool.name} would be {made}{fused}; nothing written; preview: {plan.preview}")
+        return 0
+    print(f"imported {tool.name} ({made}{fused}) into {tool.directory}")
     if texts:
         path = add_free_descriptions(tool.name, texts, args.corpus_dir or user_corpus_dir())
         print(f"added {len(texts)} description(s) to {path}")
@@ -382,7 +388,10 @@ def build_parser() -> argparse.ArgumentParser:
     p = tool_cmds.add_parser("import", help="turn a mesh file (OBJ, STL, PLY, GLB, ...) into a tool")
     p.add_argument("path", type=Path)
     p.add_argument("--name", required=True, help="tool name: lower-case letters, digits, '-', '_'")
-    p.add_argument("--scale", type=float, default=1.0, help="metres per file unit (0.001 for a file in mm)")
+    p.add_argument("--scale", type=float, help="metres per file unit (0.001 for a file in mm; default 1)")
+    p.add_argument("--units", choices=("mm", "cm", "m", "in"), help="the file's units (instead of --scale)")
+    p.add_argument("--dry-run", action="store_true", help="print what would be made and write a preview PNG, no tool")
+    p.add_argument("--preview", type=Path, help="where --dry-run writes the preview (default: NAME-preview.png)")
     p.add_argument("--mass", type=float, default=0.3, help="real-world mass in kg (tasks may override)")
     p.add_argument("--split", choices=options(Split), default="train")
     p.add_argument(

@@ -203,7 +203,7 @@ BAD_INPUTS = {
         lambda d: _export(trimesh.creation.box(extents=[0.004, 0.002, 0.002]), d / "tiny.ply"),
         "outside 0.01-1.0 m",
     ),
-    "open": (lambda d: _open_sphere(d / "open.stl"), "not watertight"),
+    "open": (lambda d: _open_sphere(d / "open.stl"), "1 of its 1 part(s) are open surfaces"),
 }
 
 
@@ -258,3 +258,103 @@ def test_list_tools_rejects_unknown_split():
 
     with pytest.raises(ToolError, match="unknown split"):
         list_tools("validation")
+
+
+# --- assemblies of closed parts, units, dry run ---------------------------------------------
+
+
+def _box(lo, hi) -> trimesh.Trimesh:
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    box = trimesh.creation.box(extents=hi - lo)
+    box.apply_translation((lo + hi) / 2)
+    return box
+
+
+def _assembly(*parts: trimesh.Trimesh) -> trimesh.Trimesh:
+    """Closed parts in one mesh, vertices merged where they coincide (as a CAD export does)."""
+    mesh = trimesh.util.concatenate(parts)
+    mesh.merge_vertices()
+    return mesh
+
+
+ASSEMBLIES = {
+    # an L-shaped hook: two boxes sharing one whole edge (four faces on that edge)
+    "edge": lambda: _assembly(_box([0, 0, 0], [0.15, 0.02, 0.02]), _box([0.15, 0.02, 0], [0.17, 0.08, 0.02])),
+    # two boxes meeting at a single corner
+    "vertex": lambda: _assembly(_box([0, 0, 0], [0.12, 0.02, 0.02]), _box([0.12, 0.02, 0.02], [0.15, 0.05, 0.05])),
+    # a handle and a head pressed face to face, and a cap against the head
+    "faces": lambda: _assembly(
+        _box([0, 0, 0], [0.16, 0.02, 0.02]),
+        _box([0.16, -0.03, 0], [0.2, 0.05, 0.02]),
+        _box([0.2, 0, 0], [0.21, 0.02, 0.02]),
+    ),
+}
+
+
+@pytest.mark.parametrize("kind", sorted(ASSEMBLIES))
+def test_an_assembly_of_touching_closed_parts_imports_and_works_in_a_task(tmp_path, tools_dir, kind):
+    mesh = ASSEMBLIES[kind]()
+    if kind == "edge":
+        assert not mesh.is_watertight, "the shared edge belongs to four faces"
+    src = _export(mesh, tmp_path / f"{kind}.stl")
+    result = atla_ms_cli("tools", "import", str(src), "--name", f"asm-{kind}")
+    assert result.returncode == 0, result.stderr
+    assert "closed parts fused into one solid" in result.stdout
+    tool = get_tool(f"asm-{kind}")
+    parts_volume = sum(p.volume for p in trimesh.util.concatenate(mesh).split(only_watertight=False))
+    assert tool.volume == pytest.approx(parts_volume, rel=0.02), "the fused solid holds what the parts held"
+    # In its own process: this module's raw SAPIEN scenes hold a render device ManiSkill cannot share.
+    steps = (
+        "import gymnasium as gym, numpy as np; "
+        f"env = gym.make('atla_ms.tasks:ToolPush-v1', tools=['{tool.name}']); env.reset(seed=0); "
+        "rewards = [float(env.step(env.action_space.sample())[1]) for _ in range(5)]; "
+        "print('rewards', all(np.isfinite(rewards)))"
+    )
+    run = subprocess.run([sys.executable, "-c", steps], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0 and "rewards True" in run.stdout, run.stderr[-2000:]
+
+
+def test_a_file_in_inches_imports_with_units_and_a_wrong_scale_is_explained(tmp_path, tools_dir):
+    src = _export(_box([0, 0, 0], [9.0, 1.0, 1.0]), tmp_path / "bar_in.stl")  # 9 x 1 x 1 inches
+    wrong = atla_ms_cli("tools", "import", str(src), "--name", "bar")
+    assert wrong.returncode == 2 and "outside 0.01-1.0 m" in wrong.stderr and "pass --units in" in wrong.stderr
+    result = atla_ms_cli("tools", "import", str(src), "--name", "bar", "--units", "in")
+    assert result.returncode == 0, result.stderr
+    assert max(get_tool("bar").dimensions) == pytest.approx(9 * 0.0254, abs=0.002)
+    both = atla_ms_cli("tools", "import", str(src), "--name", "bar2", "--units", "in", "--scale", "0.0254")
+    assert both.returncode == 2 and "not both" in both.stderr
+
+
+def test_a_file_in_millimetres_gets_the_units_that_fix_it(tmp_path, tools_dir):
+    src = _export(_box([0, 0, 0], [250.0, 30.0, 20.0]), tmp_path / "mm.stl")
+    result = atla_ms_cli("tools", "import", str(src), "--name", "mm-tool")
+    assert result.returncode == 2
+    assert "looks like it is in millimetres: pass --units mm (--scale 0.001)" in result.stderr
+
+
+def test_dry_run_prints_what_would_be_made_and_writes_no_tool(tmp_path, tools_dir):
+    src = _export(ASSEMBLIES["edge"](), tmp_path / "hook.stl")
+    preview = tmp_path / "hook.png"
+    result = atla_ms_cli("tools", "import", str(src), "--name", "hook", "--dry-run", "--preview", str(preview))
+    assert result.returncode == 0, result.stderr
+    assert "dry run: hook would be" in result.stdout and "convex parts" in result.stdout and "kg" in result.stdout
+    assert preview.stat().st_size > 10_000
+    assert not tools_dir.exists() or not any(tools_dir.iterdir()), "no tool written"
+
+
+def test_an_open_part_beside_a_closed_one_is_named(tmp_path, tools_dir):
+    sheet = trimesh.Trimesh([[0.3, 0, 0], [0.4, 0, 0], [0.3, 0.1, 0]], [[0, 1, 2]])
+    src = _export(_assembly(_box([0, 0, 0], [0.15, 0.02, 0.02]), sheet), tmp_path / "with_sheet.obj")
+    result = atla_ms_cli("tools", "import", str(src), "--name", "sheet")
+    assert result.returncode == 2 and "1 of its 2 part(s) are open surfaces (3 open edges in all)" in result.stderr
+    assert not tools_dir.exists() or not any(tools_dir.iterdir())
+
+
+def test_non_finite_coordinates_are_pointed_at():
+    from atla_ms.errors import ToolError
+    from atla_ms.tools.importer import _check_finite
+
+    mesh = trimesh.creation.box()
+    mesh.vertices[[2, 5]] = np.nan
+    with pytest.raises(ToolError, match=r"2 of its 8 vertices have NaN or infinite coordinates \(vertex 2, 5"):
+        _check_finite(mesh, Path("x.obj"))

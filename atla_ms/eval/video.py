@@ -89,7 +89,7 @@ def adapt_user_tool(
         raise LanguageError("give at least one non-empty --describe: a sentence or two about the tool's shape and use")
     name = name or Path(mesh).stem.lower().replace(" ", "-").replace("_", "-")
     run = open_trained_run(run_dir)  # fails on a bad run before anything is imported
-    tool = import_mesh(mesh, name, scale=scale, mass=mass, split="test")
+    tool = import_mesh(mesh, name, scale=scale, mass=mass, split="test").tool
     add_free_descriptions(tool.name, texts, user_corpus_dir())
     run = run.with_tools([tool.name])
     out = Path(out or Path(run_dir) / "adapted" / tool.name)

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import math
 import re
+import tempfile
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -16,10 +18,15 @@ import trimesh
 
 from atla_ms.tools.convex import DecompositionError
 from atla_ms.tools.library import SPLITS, Tool, ToolError, builtin_tools_dir, catalog, user_tools_dir
+from atla_ms.tools.preview import render_preview
+from atla_ms.tools.solid import make_solid
 from atla_ms.tools.tooldir import write_tool
 
 #: Sizes (longest side, metres) a tabletop tool can sensibly have.
 MIN_SIZE, MAX_SIZE = 0.01, 1.0
+#: ``--units``: metres per file unit.
+UNITS = {"mm": 0.001, "cm": 0.01, "m": 1.0, "in": 0.0254}
+UNIT_NAMES = {"mm": "millimetres", "cm": "centimetres", "m": "metres", "in": "inches"}
 NAME_PATTERN = re.compile(r"^[a-z0-9][a-z0-9_-]{0,63}$")
 
 
@@ -40,29 +47,39 @@ def _read_mesh(path: Path) -> trimesh.Trimesh:
 def _check_finite(mesh: trimesh.Trimesh, path: Path) -> None:
     if len(mesh.faces) == 0 or len(mesh.vertices) == 0:
         raise ToolError(f"cannot import {path}: the file holds no triangles (it is empty or not a mesh)")
-    if not np.all(np.isfinite(mesh.vertices)):
-        raise ToolError(f"cannot import {path}: the mesh has NaN or infinite vertex coordinates; fix the file")
+    bad = np.flatnonzero(~np.all(np.isfinite(mesh.vertices), axis=1))
+    if len(bad):
+        shown = ", ".join(str(i) for i in bad[:5]) + (", ..." if len(bad) > 5 else "")
+        raise ToolError(
+            f"cannot import {path}: {len(bad)} of its {len(mesh.vertices)} vertices have NaN or infinite "
+            f"coordinates (vertex {shown}, counting from 0); fix the file"
+        )
     mesh.process(validate=True)
 
 
-def _repair(mesh: trimesh.Trimesh, path: Path) -> trimesh.Trimesh:
-    """Close small holes and fix winding; a mesh that stays open is refused."""
-    mesh = mesh.copy()
-    mesh.merge_vertices()
-    mesh.update_faces(mesh.nondegenerate_faces())
-    mesh.update_faces(mesh.unique_faces())
-    mesh.remove_unreferenced_vertices()
-    if not mesh.is_watertight:
-        trimesh.repair.fill_holes(mesh)
-    trimesh.repair.fix_normals(mesh)
-    if not mesh.is_watertight:
-        raise ToolError(
-            f"cannot import {path}: the mesh is not watertight and could not be repaired; "
-            "close its holes (e.g. in Blender: 3D-Print toolbox) and retry"
-        )
-    if mesh.volume < 0:
-        mesh.invert()
-    return mesh
+def suggest_units(longest_side_in_file_units: float) -> str | None:
+    """The unit a file of this size was most likely written in: the one that makes the tool
+    closest to a hand tool's 25 cm (on a log scale) among those that fit the size limits."""
+    fits = {u: s for u, s in UNITS.items() if MIN_SIZE <= longest_side_in_file_units * s <= MAX_SIZE}
+    if not fits:
+        return None
+    return min(fits, key=lambda u: abs(math.log(longest_side_in_file_units * fits[u] / 0.25)))
+
+
+def _check_size(mesh: trimesh.Trimesh, path: Path, scale: float) -> None:
+    size = float(np.max(mesh.extents))
+    if MIN_SIZE <= size <= MAX_SIZE:
+        return
+    unit = suggest_units(size / scale)
+    hint = (
+        f"the file looks like it is in {UNIT_NAMES[unit]}: pass --units {unit} (--scale {UNITS[unit]:g})"
+        if unit is not None
+        else "pass --scale to convert the file's units to metres (e.g. --scale 0.001 for millimetres)"
+    )
+    raise ToolError(
+        f"cannot import {path}: longest side is {size:.4g} m after scaling by {scale:g}, "
+        f"outside {MIN_SIZE}-{MAX_SIZE} m; {hint}"
+    )
 
 
 def _resting_pose(mesh: trimesh.Trimesh) -> trimesh.Trimesh:
@@ -82,17 +99,46 @@ def _resting_pose(mesh: trimesh.Trimesh) -> trimesh.Trimesh:
     return mesh
 
 
+@dataclass(frozen=True)
+class ImportPlan:
+    """What an import made, or would make (``--dry-run``)."""
+
+    tool: Tool
+    """The tool as written (for a dry run: written in a scratch folder, since removed)."""
+    bodies: int
+    """Closed parts the file held; more than one were fused into one solid."""
+    preview: Path | None
+    dry_run: bool
+
+
+def scale_for(scale: float | None, units: str | None) -> float:
+    """Metres per file unit from ``--scale`` or ``--units`` (not both); 1 when neither."""
+    if units is not None and scale is not None:
+        raise ToolError("give --units or --scale, not both")
+    if units is not None:
+        if units not in UNITS:
+            raise ToolError(f"unknown --units {units!r}: use one of {', '.join(UNITS)}")
+        return UNITS[units]
+    return 1.0 if scale is None else scale
+
+
 def import_mesh(
     path: str | Path,
     name: str,
     *,
-    scale: float = 1.0,
+    scale: float | None = None,
+    units: str | None = None,
     mass: float = 0.3,
     split: str = "train",
     tools_dir: str | Path | None = None,
     keep_orientation: bool = False,
-) -> Tool:
-    """Import a mesh file as tool ``name`` into the user tool directory and return it."""
+    dry_run: bool = False,
+    preview: Path | None = None,
+) -> ImportPlan:
+    """Import a mesh file as tool ``name`` into the user tool directory. ``dry_run`` makes
+    the tool in a scratch folder (its preview PNG at ``preview``, default ``NAME-preview.png``)
+    and writes no tool."""
+    scale = scale_for(scale, units)
     path = Path(path).expanduser()
     root = Path(tools_dir).expanduser() if tools_dir else user_tools_dir()
     if not NAME_PATTERN.match(name):
@@ -112,14 +158,9 @@ def import_mesh(
     if float(np.min(mesh.extents)) <= 1e-6 * max(float(np.max(mesh.extents)), 1e-12):
         raise ToolError(f"cannot import {path}: the mesh is flat (zero volume); give it thickness")
     mesh.apply_scale(scale)
-    size = float(np.max(mesh.extents))
-    if not (MIN_SIZE <= size <= MAX_SIZE):
-        raise ToolError(
-            f"cannot import {path}: longest side is {size:.4g} m after scaling by {scale:g}, "
-            f"outside {MIN_SIZE}-{MAX_SIZE} m; "
-            "pass --scale to convert the file's units to metres (e.g. --scale 0.001 for millimetres)"
-        )
-    mesh = _repair(mesh, path)
+    _check_size(mesh, path, scale)
+    solid = make_solid(mesh, str(path))
+    mesh = solid.mesh
     if abs(mesh.volume) < (MIN_SIZE**3) * 1e-3:
         raise ToolError(f"cannot import {path}: the mesh encloses no volume (flat or degenerate); give it thickness")
     if not keep_orientation:
@@ -127,16 +168,17 @@ def import_mesh(
     else:
         mesh.apply_translation([0.0, 0.0, -mesh.bounds[0][2]])
 
+    meta = {"source_file": path.name, "scale": scale, "bodies": solid.bodies}
     try:
-        return write_tool(
-            mesh,
-            name=name,
-            split=split,
-            mass=mass,
-            source="imported",
-            root=root,
-            extra_meta={"source_file": path.name, "scale": scale},
-        )
+        if not dry_run:
+            tool = write_tool(mesh, name=name, split=split, mass=mass, source="imported", root=root, extra_meta=meta)
+            return ImportPlan(tool, solid.bodies, None, False)
+        with tempfile.TemporaryDirectory(prefix="atla-ms-dry-run-") as scratch:
+            tool = write_tool(
+                mesh, name=name, split=split, mass=mass, source="imported", root=Path(scratch), extra_meta=meta
+            )
+            shown = render_preview(tool, Path(preview or f"{name}-preview.png"))
+            return ImportPlan(tool, solid.bodies, shown, True)
     except DecompositionError as exc:
         raise ToolError(
             f"cannot import {path}: convex decomposition failed ({exc}); simplify or repair the mesh"
