@@ -192,7 +192,9 @@ def _evaluate(args) -> int:
     if args.seeds < 1:
         raise UserError(f"--seeds must be 1 or more, not {args.seeds}")
     protocol = AdaptationProtocol(
-        **_given(args, "iterations", "eval_episodes", "eval_every", "eval_set"),
+        **_given(
+            args, "iterations", "eval_episodes", "eval_every", "eval_set", "fresh_optimizers", "warmup_transitions"
+        ),
         episodes_per_iteration=args.episodes,
         tools=_split(args.tools),
         eval_seeds=tuple(range(args.seeds)),
@@ -502,6 +504,10 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--eval-every", type=int, default=unset, help="updates between evaluation points (default: 2)")
     p.add_argument("--eval-set", type=int, default=unset, help="which fixed sample of evaluation starts (default: 0)")
+    p.add_argument("--fresh-optimizers", action="store_true", default=unset, help="Alg. 2 variant: Adam afresh")
+    p.add_argument(
+        "--warmup-transitions", type=int, default=unset, help="Alg. 2 variant: no update before N transitions"
+    )
     p.add_argument("--out", type=Path, help="report folder (default: RUN_DIR/eval)")
     workers_help = "Ray rollout workers (default: 2); 0 works in-process"
     p.add_argument("--rollout-workers", type=int, default=unset, help=workers_help)

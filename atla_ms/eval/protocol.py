@@ -26,6 +26,7 @@ from tqdm import tqdm
 from atla_ms.atomic import write_text_atomic
 from atla_ms.errors import CheckpointError, EvaluationError
 from atla_ms.learners.adaptation import METRICS, AdaptationResult, EvaluationPlan, RewardCurve, adapt
+from atla_ms.learners.learner import AdaptationOptions
 from atla_ms.learners.rollout import make_collection_env
 from atla_ms.learners.run import Run
 from atla_ms.runtime.ray_adaptation import RayAdaptation
@@ -50,6 +51,10 @@ class AdaptationProtocol:
     """Evaluate before the first update, after every this many updates and after the last."""
     eval_set: int = 0
     """Which fixed sample of K start states and description draws per tool."""
+    fresh_optimizers: bool = False
+    """Alg. 2 variant: Adam moments afresh at the start of each adaptation."""
+    warmup_transitions: int = 0
+    """Alg. 2 variant: no update until the new tool's buffer holds this many transitions."""
 
     def __post_init__(self):
         if self.iterations < 1:
@@ -67,6 +72,10 @@ class AdaptationProtocol:
     @property
     def plan(self) -> EvaluationPlan:
         return EvaluationPlan(self.eval_episodes, self.eval_every, self.eval_set)
+
+    @property
+    def options(self) -> AdaptationOptions:
+        return AdaptationOptions(self.fresh_optimizers, self.warmup_transitions)
 
 
 @dataclass
@@ -87,6 +96,16 @@ class Curve(RewardCurve):
 def paper_units(task: str) -> float:
     """What turns a return of the envs' ``normalized_dense`` reward into the paper's units."""
     return TASKS[task][1].max_reward
+
+
+#: Protocol fields added after the first cut, with the value each had in effect before it existed.
+PROTOCOL_FIELDS_ADDED = {
+    "eval_episodes": 0,
+    "eval_every": 2,
+    "eval_set": 0,
+    "fresh_optimizers": False,
+    "warmup_transitions": 0,
+}
 
 
 def open_trained_run(run_dir: str | Path) -> Run:
@@ -153,7 +172,19 @@ def _adapt_here(run: Run, sac_state: dict, jobs: list, protocol: AdaptationProto
         results = []
         for tool, seed in jobs:
             episodes = protocol.episodes_per_iteration
-            results.append(adapt(run, sac_state, tool, env, protocol.iterations, episodes, seed, plan=protocol.plan))
+            results.append(
+                adapt(
+                    run,
+                    sac_state,
+                    tool,
+                    env,
+                    protocol.iterations,
+                    episodes,
+                    seed,
+                    plan=protocol.plan,
+                    options=protocol.options,
+                )
+            )
             done(results[-1])
         return results
     finally:
@@ -166,7 +197,15 @@ def _adapt_on_ray(run: Run, sac_state: dict, jobs: list, protocol: AdaptationPro
         adaptation = RayAdaptation(run, config)
         try:
             episodes = protocol.episodes_per_iteration
-            return adaptation.run(sac_state, jobs, protocol.iterations, episodes, on_done=done, plan=protocol.plan)
+            return adaptation.run(
+                sac_state,
+                jobs,
+                protocol.iterations,
+                episodes,
+                on_done=done,
+                plan=protocol.plan,
+                options=protocol.options,
+            )
         finally:
             adaptation.close()
 
@@ -201,11 +240,14 @@ def save_curves(path: Path, curves: list[Curve], protocol: AdaptationProtocol) -
 
 
 def load_curves(path: Path, protocol: AdaptationProtocol | None = None) -> list[Curve] | None:
-    """Cached curves, or None when absent or made with another protocol."""
+    """Cached curves, or None when absent or made with another protocol. A protocol field the
+    file does not have was not there yet when it was written: it counts with the value that
+    was in effect then."""
     if not path.is_file():
         return None
     data = json.loads(path.read_text())
-    if protocol is not None and data["protocol"] != json.loads(json.dumps(asdict(protocol))):
+    saved = {**PROTOCOL_FIELDS_ADDED, **data["protocol"]}
+    if protocol is not None and saved != json.loads(json.dumps(asdict(protocol))):
         return None
     return [Curve(**c) for c in data["curves"]]
 

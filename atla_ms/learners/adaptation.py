@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import torch
 
-from atla_ms.learners.learner import Learner, Mode
+from atla_ms.learners.learner import AdaptationOptions, Learner, Mode
 from atla_ms.learners.rollout import LocalCollector, draw_seed
 from atla_ms.learners.run import Run
 from atla_ms.learners.sac import SAC, SACConfig
@@ -186,11 +186,12 @@ def adapt(
     seed: int = 0,
     keep_state: bool = False,
     plan: EvaluationPlan | None = None,
+    options: AdaptationOptions = AdaptationOptions(),
 ) -> AdaptationResult:
     """Alg. 2 in this process on ``env`` (a collection env of the run's task): a fresh
     adapting learner from ``sac_state``, which stays untouched."""
     with torch_threads(run.config.torch_threads):
-        learner = Learner(run.learner_spec(seed), Mode.ADAPTING, sac_state)
+        learner = Learner(run.learner_spec(seed), Mode.ADAPTING, sac_state, options)
         collector = LocalCollector(env, run.spec, learner.sac.policy, learner.sac.embeddings, run.table)
         episodes = episodes or run.config.episodes_per_collect
         return run_adaptation(learner, collector, tool, iterations, episodes, seed, keep_state, plan)

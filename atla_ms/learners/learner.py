@@ -55,10 +55,34 @@ class LearnerSpec:
         return Mode.META if self.meta else Mode.MULTITASK
 
 
+@dataclass(frozen=True)
+class AdaptationOptions:
+    """Variants of Alg. 2 (the defaults are the paper's: SAC's updates from the first round on,
+    with the trained run's optimiser state)."""
+
+    fresh_optimizers: bool = False
+    """Start the actor's and critic's Adam moments afresh instead of carrying those of the last
+    training tool (whose direction the first updates on the new tool would still follow)."""
+    warmup_transitions: int = 0
+    """No update until the new tool's buffer holds this many transitions (the first rounds'
+    updates otherwise fit the critic to 50 transitions)."""
+
+    def __post_init__(self):
+        if self.warmup_transitions < 0:
+            raise ValueError(f"warmup_transitions must be 0 or more, not {self.warmup_transitions}")
+
+
 class Learner:
-    def __init__(self, spec: LearnerSpec, mode: Mode, sac_state: dict | None = None):
-        """``sac_state``: the trained SAC to adapt (ADAPTING mode only). Networks are built
-        from ``spec.seed`` without touching torch's global RNG or thread count."""
+    def __init__(
+        self,
+        spec: LearnerSpec,
+        mode: Mode,
+        sac_state: dict | None = None,
+        adaptation: AdaptationOptions = AdaptationOptions(),
+    ):
+        """``sac_state``: the trained SAC to adapt (ADAPTING mode only), with ``adaptation``'s
+        variant of Alg. 2. Networks are built from ``spec.seed`` without touching torch's
+        global RNG or thread count."""
         if (mode is Mode.ADAPTING) != (sac_state is not None):
             raise ValueError("an ADAPTING learner needs the trained sac_state, and only it takes one")
         if mode is not Mode.ADAPTING and mode is not spec.training_mode:
@@ -68,6 +92,9 @@ class Learner:
         if sac_state is not None:
             self.sac.load_state_dict(sac_state)
             self.sac.generator.manual_seed(spec.seed)  # each adaptation's update noise from its own seed
+            if adaptation.fresh_optimizers:
+                self.sac.reset_optimizers()
+        self.adaptation = adaptation
         self.reptile = Reptile(self.sac, spec.reptile, seed=spec.seed) if mode is Mode.META else None
         self.buffer = {
             Mode.META: None,
@@ -119,6 +146,8 @@ class Learner:
             raise RuntimeError("add_and_update() is a multi-task or adapting step; this learner is in meta mode")
         for e in episodes:
             self.buffer.add(e)
+        if self.mode is Mode.ADAPTING and len(self.buffer) < self.adaptation.warmup_transitions:
+            return {}  # still warming up: the weights stay as they are
         config = self.sac.config
         metrics: dict[str, float] = {}
         for _ in range(updates_for(sum(len(e) for e in episodes), config.replay_ratio, config.batch_size)):

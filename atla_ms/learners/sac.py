@@ -114,12 +114,17 @@ class SAC:
             self.critic = TwinCritic(self.policy.encoder.out_dim, action_dim, config.hidden).to(device)
         self.target_encoder = copy.deepcopy(self.policy.encoder).requires_grad_(False)
         self.target_critic = copy.deepcopy(self.critic).requires_grad_(False)
-        # The critic optimiser owns the encoder and language head: they learn from the critic loss only.
-        self.critic_opt = torch.optim.Adam([*self.policy.encoder.parameters(), *self.critic.parameters()], lr=config.lr)
-        self.actor_opt = torch.optim.Adam(self.policy.actor.parameters(), lr=config.lr)
+        self.reset_optimizers()
         self.log_alpha = torch.tensor(math.log(config.alpha), device=device, requires_grad=config.auto_alpha)
         self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=config.lr) if config.auto_alpha else None
         self.updates = 0
+
+    def reset_optimizers(self) -> None:
+        """Fresh Adam optimisers (no moments) for the actor and the critic side."""
+        lr = self.config.lr
+        # The critic optimiser owns the encoder and language head: they learn from the critic loss only.
+        self.critic_opt = torch.optim.Adam([*self.policy.encoder.parameters(), *self.critic.parameters()], lr=lr)
+        self.actor_opt = torch.optim.Adam(self.policy.actor.parameters(), lr=lr)
 
     # --- modules ---------------------------------------------------------------------------
 

@@ -15,18 +15,31 @@ import uuid
 import ray
 import torch
 
-from atla_ms.learners.learner import Learner, LearnerSpec, Mode
+from atla_ms.learners.learner import AdaptationOptions, Learner, LearnerSpec, Mode
 
 
 class LearnerActor(Learner):
-    def __init__(self, spec: LearnerSpec, mode: Mode, sac_state: dict | None = None, threads: int = 1):
+    def __init__(
+        self,
+        spec: LearnerSpec,
+        mode: Mode,
+        sac_state: dict | None = None,
+        adaptation: AdaptationOptions = AdaptationOptions(),
+        threads: int = 1,
+    ):
         torch.set_num_threads(threads)  # this actor's own process
-        super().__init__(spec, mode, sac_state)
+        super().__init__(spec, mode, sac_state, adaptation)
 
-    def rebuild(self, spec: LearnerSpec, mode: Mode, sac_state: dict | None = None) -> None:
+    def rebuild(
+        self,
+        spec: LearnerSpec,
+        mode: Mode,
+        sac_state: dict | None = None,
+        adaptation: AdaptationOptions = AdaptationOptions(),
+    ) -> None:
         """A fresh learner in this same process (adaptation jobs reuse their actor: a new
         process per job would cost its start-up, about as long as a short job)."""
-        Learner.__init__(self, spec, mode, sac_state)
+        Learner.__init__(self, spec, mode, sac_state, adaptation)
 
     def get_updates(self) -> int:
         return self.updates

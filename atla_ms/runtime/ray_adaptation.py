@@ -21,7 +21,7 @@ from concurrent.futures import ThreadPoolExecutor
 import ray
 
 from atla_ms.learners.adaptation import AdaptationResult, EvaluationPlan, run_adaptation
-from atla_ms.learners.learner import Mode
+from atla_ms.learners.learner import AdaptationOptions, Mode
 from atla_ms.learners.run import Run
 from atla_ms.runtime.collector import RayCollector
 from atla_ms.runtime.ray_runtime import RayRuntime, RuntimeConfig, init_ray
@@ -48,6 +48,7 @@ class RayAdaptation:
         keep_state: bool = False,
         on_done: Callable[[AdaptationResult], None] | None = None,
         plan: EvaluationPlan | None = None,
+        options: AdaptationOptions = AdaptationOptions(),
     ) -> list[AdaptationResult]:
         """Adapt ``sac_state`` to each (tool, seed) in ``jobs``; results in the order of ``jobs``."""
         episodes = episodes or self.trained_run.config.episodes_per_collect
@@ -62,7 +63,7 @@ class RayAdaptation:
             worker, actor = free.get()
             try:
                 learner = self.runtime.start_learner(
-                    self.trained_run.learner_spec(seed), Mode.ADAPTING, state_ref, actor
+                    self.trained_run.learner_spec(seed), Mode.ADAPTING, state_ref, actor, options
                 )
                 actor = learner.actor
                 collector = RayCollector([worker], learner, self.runtime.table_ref)

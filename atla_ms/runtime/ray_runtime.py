@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import ray
 
 from atla_ms.errors import ConfigError
-from atla_ms.learners.learner import LearnerSpec, Mode
+from atla_ms.learners.learner import AdaptationOptions, LearnerSpec, Mode
 from atla_ms.learners.run import Run
 from atla_ms.runtime.collector import RayCollector
 from atla_ms.runtime.learner_actor import LearnerActor, LearnerHandle
@@ -96,7 +96,14 @@ class RayRuntime:
         self.collector = RayCollector(self.start_workers(run), learner, self.table_ref)
         return learner, self.collector
 
-    def start_learner(self, spec: LearnerSpec, mode: Mode, sac_state=None, actor=None) -> LearnerHandle:
+    def start_learner(
+        self,
+        spec: LearnerSpec,
+        mode: Mode,
+        sac_state=None,
+        actor=None,
+        adaptation: AdaptationOptions = AdaptationOptions(),
+    ) -> LearnerHandle:
         """A learner actor; given an ``actor``, a fresh Learner is built in that actor's
         process instead. ``sac_state`` (ADAPTING) may be an object ref."""
         cfg = self.config
@@ -105,10 +112,10 @@ class RayRuntime:
             actor = (
                 ray.remote(LearnerActor)
                 .options(**options, max_restarts=0)
-                .remote(spec, mode, sac_state, cfg.learner_threads)
+                .remote(spec, mode, sac_state, adaptation, cfg.learner_threads)
             )
         else:
-            ray.get(actor.rebuild.remote(spec, mode, sac_state))
+            ray.get(actor.rebuild.remote(spec, mode, sac_state, adaptation))
         return LearnerHandle(actor)  # a new handle: a new lineage for the new learner's weights
 
     def start_workers(self, run: Run) -> list:
