@@ -20,10 +20,12 @@ from atla_ms.learners.sac import SAC, SACConfig
 TOOLS = ["hammer", "wrench", "spatula"]
 
 
-def episode(length: int = 5, state_dim: int = 3, tool: str = "t", language: int = -1, value: float = 0.0) -> Episode:
+def episode(
+    length: int = 5, state_dim: int = 3, tool: str = "t", language: int = -1, value: float = 0.0, action_dim: int = 2
+) -> Episode:
     return Episode(
         obs={"state": np.full((length + 1, state_dim), value, np.float32)},
-        actions=np.zeros((length, 2), np.float32),
+        actions=np.zeros((length, action_dim), np.float32),
         rewards=np.ones(length, np.float32),
         terminated=np.zeros(length, bool),
         truncated=np.r_[np.zeros(length - 1, bool), True],
@@ -489,3 +491,28 @@ def test_each_adaptation_draws_its_update_noise_from_its_own_seed(tmp_path):
         for s in (0, 0, 1)
     ]
     assert torch.equal(noise[0], noise[1]) and not torch.equal(noise[0], noise[2])
+
+
+def test_adaptation_variants_warm_up_and_fresh_optimisers(tmp_path):
+    from atla_ms.learners.learner import AdaptationOptions
+
+    run = Run.build(TrainConfig(method="sac", tools=("hammer",)), tmp_path, progress=False)
+    trainer_side = Learner(run.learner_spec(), Mode.MULTITASK)
+    state_dim = run.spec.state_dim
+    trainer_side.add_and_update(
+        [episode(30, state_dim=state_dim, action_dim=run.action_dim, value=v) for v in (0.1, 0.2)]
+    )
+    trained = trainer_side.sac.state_dict()
+    assert trained["critic_opt"]["state"], "training left Adam moments behind"
+
+    warm = Learner(run.learner_spec(), Mode.ADAPTING, trained, AdaptationOptions(warmup_transitions=50))
+    before = warm.weights()[1]
+    assert warm.add_and_update([episode(25, state_dim=state_dim, action_dim=run.action_dim)]) == {} and np.array_equal(
+        before, warm.weights()[1]
+    )
+    warm.add_and_update([episode(25, state_dim=state_dim, action_dim=run.action_dim)])
+    assert not np.array_equal(before, warm.weights()[1]), "updates start once 50 transitions are in"
+
+    fresh = Learner(run.learner_spec(), Mode.ADAPTING, trained, AdaptationOptions(fresh_optimizers=True))
+    carried = Learner(run.learner_spec(), Mode.ADAPTING, trained)
+    assert not fresh.sac.critic_opt.state_dict()["state"] and carried.sac.critic_opt.state_dict()["state"]
