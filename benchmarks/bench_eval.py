@@ -7,8 +7,10 @@ Figures, in the paper's units:
 - SD of one evaluation point (K deterministic episodes) with the same weights, RMS over tools
   and points; baseline: SD of one exploration point at the zero-shot iteration (target: <= 1.0
   in absolute terms, DESIGN section 8 measured 2.8 for the exploration point);
-- SD of each metric between the two evaluation samples, RMS over tools; baseline: the SD of
-  the first cut's "best" (max over exploration points) between two adaptation seeds.
+- SD of each metric between the two evaluation samples (the evaluation's own noise), and
+  between two adaptation seeds with the same evaluation starts (like for like with the
+  baseline, which includes the adaptation's noise), RMS over tools; baseline: the SD of the
+  first cut's "best" (max over exploration points) between two adaptation seeds.
 
 Set ATLA_MS_BENCH_RUN to a trained push run (e.g. runs/quickstart/runs/atla-seed0) to measure a
 real policy; otherwise a 2-iteration run is trained first (a nearly untrained policy).
@@ -68,5 +70,14 @@ def run(quick: bool = False) -> list[Figure]:
     ]
     for metric in ("best", "first", "final", "mean"):
         sd = _rms_half_difference([getattr(a[t], metric) for t in names], [getattr(b[t], metric) for t in names])
-        figures.append(Figure(f"SD of the {metric} metric (first cut's best)", sd, old_best_sd, "reward", False))
+        figures.append(
+            Figure(f"SD of {metric}, other eval starts (first cut's best)", sd, old_best_sd, "reward", False)
+        )
+    # Like for like with the first cut's figure: another adaptation seed (other exploration and
+    # updates) and the same evaluation starts.
+    for metric in ("best", "final", "mean"):
+        sd = _rms_half_difference([getattr(a[t], metric) for t in names], [getattr(a1[t], metric) for t in names])
+        figures.append(
+            Figure(f"SD of {metric}, other adaptation seed (first cut's best)", sd, old_best_sd, "reward", False)
+        )
     return figures

@@ -31,12 +31,16 @@ def test_a_tool_offset_does_not_widen_a_stratified_interval():
     assert mean_interval(spread).half_width == pytest.approx(mean_interval(narrow).half_width)
 
 
-def test_probability_of_improvement_is_paired_by_tool_and_seed():
+def test_probability_of_improvement_compares_every_run_with_every_run_per_tool():
     x = {("a", 0): 2.0, ("a", 1): 3.0, ("b", 0): 1.0, ("b", 1): 5.0}
     y = {("a", 0): 1.0, ("a", 1): 3.0, ("b", 0): 2.0, ("b", 1): 4.0}
+    # tool a: 2>1, 2<3, 3>1, 3=3 -> 2.5/4; tool b: 1<2, 1<4, 5>2, 5>4 -> 2/4
     p = probability_of_improvement(x, y)
-    assert p.estimate == pytest.approx((1 + 0.5 + 0 + 1) / 4)
-    assert probability_of_improvement(x, x).estimate == 0.5
+    assert p.estimate == pytest.approx((2.5 / 4 + 2 / 4) / 2)
+    relabelled = {("a", 0): 3.0, ("a", 1): 2.0, ("b", 0): 5.0, ("b", 1): 1.0}
+    assert probability_of_improvement(relabelled, y).estimate == p.estimate, "seed numbers do not pair runs"
+    assert probability_of_improvement(x, x).estimate == pytest.approx(0.5)
+    assert p.low <= p.estimate <= p.high
     with pytest.raises(ValueError, match="share no"):
         probability_of_improvement(x, {("c", 0): 1.0})
 

@@ -280,6 +280,8 @@ def _assembly(*parts: trimesh.Trimesh) -> trimesh.Trimesh:
 ASSEMBLIES = {
     # an L-shaped hook: two boxes sharing one whole edge (four faces on that edge)
     "edge": lambda: _assembly(_box([0, 0, 0], [0.15, 0.02, 0.02]), _box([0.15, 0.02, 0], [0.17, 0.08, 0.02])),
+    # a handle and a head of the same section end to end: the shared square is an inner wall
+    "flush": lambda: _assembly(_box([0, 0, 0], [0.16, 0.02, 0.02]), _box([0.16, 0, 0], [0.2, 0.02, 0.02])),
     # two boxes meeting at a single corner
     "vertex": lambda: _assembly(_box([0, 0, 0], [0.12, 0.02, 0.02]), _box([0.12, 0.02, 0.02], [0.15, 0.05, 0.05])),
     # a handle and a head pressed face to face, and a cap against the head

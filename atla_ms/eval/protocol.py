@@ -63,6 +63,10 @@ class AdaptationProtocol:
             raise EvaluationError(f"episodes per iteration must be 1 or more, not {self.episodes_per_iteration}")
         if not self.eval_seeds:
             raise EvaluationError("eval seeds must be 1 or more")
+        if self.eval_set < 0 or self.warmup_transitions < 0:
+            raise EvaluationError(
+                f"eval set and warm-up transitions must be 0 or more, not {self.eval_set} / {self.warmup_transitions}"
+            )
         if self.eval_episodes < 0 or self.eval_every < 1:
             raise EvaluationError(
                 "eval episodes must be 0 or more and eval every 1 or more, "
@@ -106,6 +110,15 @@ PROTOCOL_FIELDS_ADDED = {
     "fresh_optimizers": False,
     "warmup_transitions": 0,
 }
+
+
+def _comparable(protocol: dict) -> dict:
+    """A protocol as JSON, fields added later filled with the value in effect before them, and
+    the evaluation schedule dropped where there are no evaluation episodes (it means nothing)."""
+    out = {**PROTOCOL_FIELDS_ADDED, **json.loads(json.dumps(protocol))}
+    if not out["eval_episodes"]:
+        out.pop("eval_every"), out.pop("eval_set")
+    return out
 
 
 def open_trained_run(run_dir: str | Path) -> Run:
@@ -234,9 +247,8 @@ def log_curves(run_dir: Path, curves: list[Curve]) -> Path:
 
 
 def save_curves(path: Path, curves: list[Curve], protocol: AdaptationProtocol) -> Path:
-    return write_text_atomic(
-        path, json.dumps({"protocol": asdict(protocol), "curves": [asdict(c) for c in curves]}, indent=1)
-    )
+    data = {"protocol": asdict(protocol), "units": "paper", "curves": [asdict(c) for c in curves]}
+    return write_text_atomic(path, json.dumps(data, indent=1))
 
 
 def load_curves(path: Path, protocol: AdaptationProtocol | None = None) -> list[Curve] | None:
@@ -246,8 +258,9 @@ def load_curves(path: Path, protocol: AdaptationProtocol | None = None) -> list[
     if not path.is_file():
         return None
     data = json.loads(path.read_text())
-    saved = {**PROTOCOL_FIELDS_ADDED, **data["protocol"]}
-    if protocol is not None and saved != json.loads(json.dumps(asdict(protocol))):
+    if data.get("units") != "paper":  # the first cut stored the envs' normalised rewards
+        return None
+    if protocol is not None and _comparable(data["protocol"]) != _comparable(asdict(protocol)):
         return None
     return [Curve(**c) for c in data["curves"]]
 

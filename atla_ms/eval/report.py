@@ -77,6 +77,8 @@ def markdown_table(curves: list[Curve], metric: str = "best", paper: dict | None
     """Rows: methods; columns: tools, then the mean over tools; cells: mean ± std over seeds
     (``n = 1`` where there is one). The best mean of each column is in bold. ``paper``: the
     paper's Table A3 rows of the same task ({method: {tool: (mean, std)}}), shown beneath."""
+    if not curves:
+        return "(no results)\n"
     stats = summarize(curves)
     methods = list(dict.fromkeys(c.method for c in curves))
     tools = list(dict.fromkeys(c.tool for c in curves))
@@ -115,7 +117,10 @@ def paper_table(task: str) -> dict[str, dict[str, tuple[float, float]]]:
     """The paper's Table A3 for ``task`` (post-adaptation reward, mean and std over 3 seeds):
     {method: {tool: (mean, std)}}, from ``assets/paper/table_a3.csv``."""
     rows: dict[str, dict[str, tuple[float, float]]] = {}
-    with open(assets_dir() / "paper" / "table_a3.csv", newline="") as f:
+    path = assets_dir() / "paper" / "table_a3.csv"
+    if not path.is_file():  # an assets folder of one's own without the paper's table
+        return rows
+    with open(path, newline="") as f:
         for row in csv.DictReader(line for line in f if not line.startswith("#")):
             if row["task"] == task:
                 rows.setdefault(row["method"], {})[row["tool"]] = (float(row["mean"]), float(row["std"]))
@@ -149,8 +154,8 @@ def aggregate_table(curves: list[Curve], metrics: tuple[str, ...] = ("best", "fi
 def improvement_table(
     curves: list[Curve], reference: str = "atla", metrics: tuple[str, ...] = ("best", "final", "mean")
 ) -> str:
-    """P(``reference`` > baseline) per baseline and metric, paired by (tool, training seed),
-    with a 95% interval; empty when ``reference`` is not among the curves."""
+    """P(``reference`` > baseline) per baseline and metric (each run against each run on every
+    tool, tools weighing equally), with a 95% interval; empty without ``reference``."""
     methods = list(dict.fromkeys(c.method for c in curves))
     if reference not in methods or len(methods) < 2:
         return ""
@@ -305,6 +310,11 @@ def combine_reports(dirs: list[Path], out: Path, title: str = "") -> dict[str, P
                 )
             seen[key] = Path(directory)
             curves.append(c)
+    if len({bool(c.eval_returns) for c in curves}) > 1:
+        raise EvaluationError(
+            "these results mix the first cut's protocol (exploration returns only, in the envs' normalised "
+            "units) with evaluation episodes (paper units); evaluate the older runs again with 'atla-ms evaluate'"
+        )
     out.mkdir(parents=True, exist_ok=True)
     return {
         "table": write_text_atomic(out / "table.md", markdown_table(curves, "best")),

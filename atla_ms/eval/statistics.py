@@ -1,7 +1,8 @@
 """Aggregates with uncertainty over (test tool, training seed) scores, following Agarwal et
 al. (NeurIPS 2021, "Deep RL at the edge of the statistical precipice"): the mean and the
 interquartile mean (IQM), each with a stratified-bootstrap 95% confidence interval, and the
-probability that one method improves on another, paired by tool and seed.
+probability that one method improves on another (per tool, every run of one against every
+run of the other; tools weigh equally).
 
 Scores are given as ``{(tool, seed): value}``. A bootstrap replicate resamples the seeds
 within each tool with replacement (the strata are tools), so every replicate still covers
@@ -80,11 +81,35 @@ def iqm_interval(scores: Scores, seed: int = 0) -> Interval:
     return stratified_bootstrap(scores, iqm, seed)
 
 
-def probability_of_improvement(x: Scores, y: Scores, seed: int = 0) -> Interval:
-    """P(X > Y) over the (tool, seed) pairs both methods have, ties counting one half, with a
-    bootstrap interval that resamples the pairs within each tool."""
-    pairs = sorted(set(x) & set(y))
-    if not pairs:
-        raise ValueError("the two methods share no (tool, seed) pair")
-    wins = {key: float(x[key] > y[key]) + 0.5 * float(x[key] == y[key]) for key in pairs}
-    return stratified_bootstrap(wins, lambda v: float(np.mean(v)), seed)
+def _improvement(x: list[np.ndarray], y: list[np.ndarray]) -> float:
+    """Mean over tools of P(a run of X beats a run of Y on that tool), ties counting one half."""
+    per_tool = []
+    for xs, ys in zip(x, y):
+        diff = xs[:, None] - ys[None, :]
+        per_tool.append(float(np.mean((diff > 0) + 0.5 * (diff == 0))))
+    return float(np.mean(per_tool))
+
+
+def probability_of_improvement(x: Scores, y: Scores, seed: int = 0, replicates: int = BOOTSTRAP_REPLICATES) -> Interval:
+    """P(X > Y) as Agarwal et al. define it: on each tool both methods ran, the share of
+    (run of X, run of Y) pairs where X's score is higher (the Mann-Whitney count, ties one
+    half), averaged over tools. Training seeds of two methods are independent runs, so every
+    run of one is compared with every run of the other. The interval resamples each method's
+    seeds within each tool, separately."""
+    tools = sorted({t for t, _ in x} & {t for t, _ in y})
+    if not tools:
+        raise ValueError("the two methods share no test tool")
+    xs = [np.array([v for (t, _), v in sorted(x.items()) if t == tool]) for tool in tools]
+    ys = [np.array([v for (t, _), v in sorted(y.items()) if t == tool]) for tool in tools]
+    estimate = _improvement(xs, ys)
+    n = sum(len(a) * len(b) for a, b in zip(xs, ys))
+    if all(len(a) < 2 and len(b) < 2 for a, b in zip(xs, ys)):
+        return Interval(estimate, estimate, estimate, n)
+    rng = np.random.default_rng(seed)
+    values = np.empty(replicates)
+    for r in range(replicates):
+        values[r] = _improvement(
+            [a[rng.integers(len(a), size=len(a))] for a in xs], [b[rng.integers(len(b), size=len(b))] for b in ys]
+        )
+    alpha = (1 - CONFIDENCE) / 2
+    return Interval(estimate, float(np.quantile(values, alpha)), float(np.quantile(values, 1 - alpha)), n)

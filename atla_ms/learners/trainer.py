@@ -175,9 +175,11 @@ class Trainer:
             c["transitions"],
             c["best"],
         )
-        if isinstance(c["recent"], dict):  # the first cut kept one window over all tools: it starts afresh
+        if isinstance(c["recent"], dict):
             for tool, returns in c["recent"].items():
                 self.recent[tool] = deque(returns, maxlen=self.run.config.running_average)
+        else:  # the first cut kept one window over all tools: the average, and its best, start afresh
+            self.best = -float("inf")
         if self.run.buffer_path.exists():
             self.learner.load_buffer(self.run.buffer_path)
 

@@ -4,9 +4,11 @@ handle: two boxes sharing an edge are each closed, but the shared edge belongs t
 faces, so the whole is not a manifold).
 
 The mesh is split into bodies at its non-manifold edges and vertices (faces are joined only
-across edges that exactly two faces share), each body's small holes are closed, and the
-closed bodies are fused into one valid solid with manifold3d. A body that stays open is
-refused with how many there are and how many open edges they have: nothing is dropped.
+across edges that exactly two faces share), each body's small holes are closed, the wall
+between two parts pressed face to face is recognised and dropped (both copies of a shared
+triangle, or a flat leftover whose corners are all the parts' corners), and the closed
+bodies are fused into one valid solid with manifold3d. Any other body that stays open is
+refused with how many there are and how many open edges they have: nothing else is dropped.
 """
 
 from __future__ import annotations
@@ -47,6 +49,31 @@ def split_bodies(mesh: trimesh.Trimesh) -> list[trimesh.Trimesh]:
     return bodies
 
 
+def _without_inner_walls(mesh: trimesh.Trimesh) -> np.ndarray:
+    """A mask of the faces to keep: both copies of a triangle that two parts pressed face to
+    face each have, with opposite windings, are the wall between them and go."""
+    keep = np.ones(len(mesh.faces), bool)
+    for pair in trimesh.grouping.group_rows(np.sort(mesh.faces, axis=1), require_count=2):
+        a, b = mesh.face_normals[pair]
+        if np.dot(a, b) < 0:
+            keep[pair] = False
+    return keep
+
+
+def _is_inner_wall(part: trimesh.Trimesh, closed: list[trimesh.Trimesh]) -> bool:
+    """A flat open part all of whose corners are corners of the closed parts: what is left of
+    the wall between two parts of the same section pressed together, once each part's hole
+    there has been closed (their triangulations of the shared face need not match)."""
+    if not closed:
+        return False
+    centered = part.vertices - part.vertices.mean(0)
+    singular = np.linalg.svd(centered, compute_uv=False)
+    if singular[-1] > 1e-9 * max(singular[0], 1e-12):
+        return False
+    corners = {tuple(v) for b in closed for v in np.round(b.vertices, 9)}
+    return all(tuple(v) in corners for v in np.round(part.vertices, 9))
+
+
 def _closed(body: trimesh.Trimesh) -> trimesh.Trimesh:
     body = body.copy()
     if not body.is_watertight:
@@ -70,9 +97,12 @@ def make_solid(mesh: trimesh.Trimesh, origin: str) -> Solid:
     mesh = mesh.copy()
     mesh.merge_vertices()
     mesh.update_faces(mesh.nondegenerate_faces())
+    mesh.update_faces(_without_inner_walls(mesh))
     mesh.update_faces(mesh.unique_faces())
     mesh.remove_unreferenced_vertices()
     bodies = [_closed(body) for body in split_bodies(mesh)]
+    closed = [b for b in bodies if b.is_watertight]
+    bodies = closed + [b for b in bodies if not b.is_watertight and not _is_inner_wall(b, closed)]
     open_bodies = [b for b in bodies if not b.is_watertight]
     if open_bodies:
         edges = sum(open_edge_count(b) for b in open_bodies)
@@ -83,8 +113,13 @@ def make_solid(mesh: trimesh.Trimesh, origin: str) -> Solid:
         )
     if len(bodies) == 1:
         return Solid(bodies[0], 1, False)
-    union = manifold3d.Manifold.batch_boolean([_to_manifold(b) for b in bodies], manifold3d.OpType.Add)
-    if union.status() != manifold3d.Error.NoError or union.is_empty():
+    solids = [_to_manifold(b) for b in bodies]
+    rejected = [i for i, s in enumerate(solids) if s.status() != manifold3d.Error.NoError]
+    if rejected:
+        raise ToolError(f"cannot import {origin}: part {rejected[0]} of {len(bodies)} is not a valid solid to fuse")
+    union = manifold3d.Manifold.batch_boolean(solids, manifold3d.OpType.Add)
+    largest = max(b.volume for b in bodies)
+    if union.status() != manifold3d.Error.NoError or union.is_empty() or union.volume() < 0.999 * largest:
         raise ToolError(f"cannot import {origin}: its {len(bodies)} parts could not be fused ({union.status()})")
     out = union.to_mesh()
     # Not merged by position: where parts touched along an edge, the solid keeps two copies of
