@@ -14,6 +14,7 @@ Figures, in the paper's units:
 
 Set ATLA_MS_BENCH_RUN to a trained push run (e.g. runs/quickstart/runs/atla-seed0) to measure a
 real policy; otherwise a 2-iteration run is trained first (a nearly untrained policy).
+ATLA_MS_BENCH_EVAL_EPISODES sets K (default 10).
 """
 
 from __future__ import annotations
@@ -49,7 +50,8 @@ def _trained_run(tmp: Path) -> Path:
 
 def run(quick: bool = False) -> list[Figure]:
     tools = TOOLS if quick else None
-    iterations, episodes = (4, 10) if quick else (10, 10)
+    iterations = 4 if quick else 10
+    episodes = int(os.environ.get("ATLA_MS_BENCH_EVAL_EPISODES", 10))
     with tempfile.TemporaryDirectory() as tmp:
         run_dir = _trained_run(Path(tmp))
         common = dict(iterations=iterations, tools=tools, eval_episodes=episodes, eval_every=2)
