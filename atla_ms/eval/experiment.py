@@ -22,13 +22,11 @@ from atla_ms.choices import Ablation, Budget, MethodName, ObsMode, TaskName, opt
 from atla_ms.errors import ConfigError
 from atla_ms.eval.protocol import AdaptationProtocol, Curve, evaluate_run, load_curves, log_curves, save_curves
 from atla_ms.eval.report import (
-    aggregate_table,
-    improvement_table,
     markdown_table,
     paper_table,
     plot_curves,
-    plot_intervals,
     plot_training,
+    write_aggregates,
     write_results_csv,
 )
 from atla_ms.learners.config import CorpusEdit, TrainConfig
@@ -195,14 +193,12 @@ def evaluate_runs(
     curves = [c for run_dir in run_dirs for c in evaluate_and_record(run_dir, protocol, rollout_workers, progress)]
     out.mkdir(parents=True, exist_ok=True)
     table = write_text_atomic(out / "table.md", markdown_table(curves))
-    aggregates = aggregate_table(curves) + "\n" + improvement_table(curves)
     return {
         "table": table,
         "report": table,
-        "aggregates": write_text_atomic(out / "aggregates.md", aggregates),
+        **write_aggregates(out, curves),
         "results": write_results_csv(out / "results.csv", curves),
         "curves": plot_curves(out / "curves.png", curves),
-        "intervals": plot_intervals(out / "intervals.png", curves),
         "training": run_dirs[0] / "metrics.csv",
     }
 
@@ -262,9 +258,7 @@ def write_report(
         for metric in ("best", "final", "first", "mean")
     )
     paths["table"] = write_text_atomic(report_dir / "table.md", best)
-    aggregates, improvement = aggregate_table(curves), improvement_table(curves)
-    paths["aggregates"] = write_text_atomic(report_dir / "aggregates.md", aggregates + "\n" + improvement)
-    paths["intervals"] = plot_intervals(report_dir / "intervals.png", curves)
+    paths.update(write_aggregates(report_dir, curves))
     evaluation = (
         f"{protocol.eval_episodes} deterministic evaluation episodes (mean action, the same {protocol.eval_episodes} "
         f"start states and descriptions per tool for every method and seed) before the first update, every "
@@ -296,8 +290,7 @@ def write_report(
         "",
         "## Aggregates over (test tool, training seed), 95% stratified-bootstrap intervals",
         "",
-        aggregates,
-        improvement,
+        paths["aggregates"].read_text(),
         "![intervals](intervals.png)",
         "",
         "## Highest reward reached during adaptation (the paper's metric), mean ± std over seeds",

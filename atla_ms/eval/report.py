@@ -213,6 +213,15 @@ def plot_intervals(
     return Path(path)
 
 
+def write_aggregates(out: Path, curves: list[Curve]) -> dict[str, Path]:
+    """``aggregates.md`` (aggregate and improvement tables) and ``intervals.png`` in ``out``."""
+    text = aggregate_table(curves) + "\n" + improvement_table(curves)
+    return {
+        "aggregates": write_text_atomic(out / "aggregates.md", text),
+        "intervals": plot_intervals(out / "intervals.png", curves),
+    }
+
+
 METRICS_SHORT = {"best": "best (paper's metric)", "first": "zero-shot", "final": "final", "mean": "mean over the curve"}
 
 
@@ -320,10 +329,7 @@ def combine_reports(dirs: list[Path], out: Path, title: str = "") -> dict[str, P
         "table": write_text_atomic(out / "table.md", markdown_table(curves, "best")),
         "final": write_text_atomic(out / "table_final.md", markdown_table(curves, "final")),
         "first": write_text_atomic(out / "table_first.md", markdown_table(curves, "first")),
-        "aggregates": write_text_atomic(
-            out / "aggregates.md", aggregate_table(curves) + "\n" + improvement_table(curves)
-        ),
+        **write_aggregates(out, curves),
         "results": write_results_csv(out / "results.csv", curves),
         "curves": plot_curves(out / "curves.png", curves, title),
-        "intervals": plot_intervals(out / "intervals.png", curves),
     }

@@ -78,6 +78,27 @@ def obs_arrays(obs, spec: ObsSpec) -> dict[str, np.ndarray]:
     return {v: obs["sensor_data"][v]["rgb"][0].cpu().numpy() for v in spec.views}
 
 
+def _policy_episode(
+    env,
+    spec: ObsSpec,
+    policy: Policy,
+    embeddings: torch.Tensor | None,
+    language: int,
+    tool: str,
+    reset_seed: int,
+    deterministic: bool = False,
+    generator: torch.Generator | None = None,
+):
+    """One episode of ``policy`` with ``tool`` and description row ``language``, observed as numpy frames."""
+    return run_episode(
+        env,
+        lambda frame: policy_action(policy, embeddings, frame, language, deterministic, generator),
+        reset_seed,
+        options={"tool": tool},
+        observe=lambda obs: obs_arrays(obs, spec),
+    )
+
+
 def collect(
     env,
     spec: ObsSpec,
@@ -96,13 +117,7 @@ def collect(
     for _ in range(episodes):
         reset_seed = draw_seed(rng)
         language = int(rng.choice(language_rows)) if language_rows is not None and len(language_rows) else -1
-        steps = run_episode(
-            env,
-            lambda frame, language=language: policy_action(policy, embeddings, frame, language, generator=generator),
-            reset_seed,
-            options={"tool": tool},
-            observe=lambda obs: obs_arrays(obs, spec),
-        )
+        steps = _policy_episode(env, spec, policy, embeddings, language, tool, reset_seed, generator=generator)
         frames = steps.observations
         out.append(
             Episode(
@@ -137,13 +152,7 @@ def evaluate_policy(
         language = (
             int(language_rows[draw % len(language_rows)]) if language_rows is not None and len(language_rows) else -1
         )
-        steps = run_episode(
-            env,
-            lambda frame, language=language: policy_action(policy, embeddings, frame, language, deterministic=True),
-            reset_seed,
-            options={"tool": tool},
-            observe=lambda obs: obs_arrays(obs, spec),
-        )
+        steps = _policy_episode(env, spec, policy, embeddings, language, tool, reset_seed, deterministic=True)
         results.append((steps.episode_return, steps.succeeded_at_some_step))
     return results
 

@@ -17,7 +17,7 @@ import torch
 
 from atla_ms.language.embeddings import EmbeddingTable
 from atla_ms.learners.networks import ObsSpec, Policy
-from atla_ms.learners.rollout import collect, evaluate_policy, make_collection_env
+from atla_ms.learners.rollout import LocalCollector, make_collection_env
 
 
 def table_payload(table: EmbeddingTable) -> dict:
@@ -46,26 +46,24 @@ class RolloutWorker:
         threads: int = 1,
     ):
         torch.set_num_threads(threads)  # this actor's own process
-        self.env = make_collection_env(task, obs_mode, tools)
-        self.spec = spec
-        self.policy = Policy(spec, embed_dim, action_dim, hidden)
-        self.table: EmbeddingTable | None = None
-        self.embeddings: torch.Tensor | None = None
+        policy = Policy(spec, embed_dim, action_dim, hidden)
+        self.local = LocalCollector(make_collection_env(task, obs_mode, tools), spec, policy, None, None)
+        """Collects and evaluates in this process, as the in-process driver does."""
         self.version: tuple[str, int] | None = None
 
     def _load_table(self, ref) -> None:
         data = ray.get(ref)
-        self.table = EmbeddingTable(data["vectors"], data["ids"], data["tools"], data["encoder"], data["corpus"])
-        self.embeddings = torch.as_tensor(self.table.vectors)
+        table = EmbeddingTable(data["vectors"], data["ids"], data["tools"], data["encoder"], data["corpus"])
+        self.local.table, self.local.embeddings = table, torch.as_tensor(table.vectors)
 
     def _sync(self, request: dict) -> tuple[bool, float]:
         """The table (once) and the request's weights (when stale); whether and how long it fetched."""
-        if request["table"] is not None and self.table is None:
+        if request["table"] is not None and self.local.table is None:
             self._load_table(request["table"][0])
         if request["version"] == self.version:
             return False, 0.0
         start = time.perf_counter()
-        self.policy.load_flat_weights(ray.get(request["weights"][0]))
+        self.local.policy.load_flat_weights(ray.get(request["weights"][0]))
         self.version = request["version"]
         return True, time.perf_counter() - start
 
@@ -77,20 +75,14 @@ class RolloutWorker:
         """Stochastic episodes for learning (a collection request)."""
         fetched, fetch_s = self._sync(request)
         start = time.perf_counter()
-        tool = request["tool"]
-        rows = None if self.table is None else self.table.rows(tool)
-        episodes = collect(
-            self.env, self.spec, self.policy, self.embeddings, rows, tool, request["episodes"], request["seed"]
-        )
+        episodes = self.local.collect(request["tool"], request["episodes"], request["seed"])
         return self._reply("episodes", episodes, fetched, fetch_s, start)
 
     def evaluate(self, request: dict) -> dict:
         """Deterministic evaluation episodes from the request's starts (returns and successes only)."""
         fetched, fetch_s = self._sync(request)
         start = time.perf_counter()
-        tool = request["tool"]
-        rows = None if self.table is None else self.table.rows(tool)
-        results = evaluate_policy(self.env, self.spec, self.policy, self.embeddings, rows, tool, request["starts"])
+        results = self.local.evaluate(request["tool"], request["starts"])
         return self._reply("results", results, fetched, fetch_s, start)
 
     def version_seen(self) -> tuple[str, int] | None:
