@@ -10,6 +10,7 @@ from typing import Literal, get_args
 TaskName = Literal["push", "lift", "sweep", "hammer"]
 MethodName = Literal["atla", "at-tinyla", "at", "at-xl", "sac-la", "sac"]
 ObsMode = Literal["state", "rgb"]
+RobotMeshes = Literal["low", "full"]
 LanguageMode = Literal["text", "random"]
 Budget = Literal["tiny", "quick", "small", "paper"]
 Ablation = Literal["no-meta-buffer", "crowbar-single-sentence", "trowel-no-handle", "random-language"]

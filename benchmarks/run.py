@@ -20,6 +20,7 @@ GROUPS = {
     "runtime": "benchmarks.bench_runtime",
     "mainjob": "benchmarks.bench_mainjob",
     "eval": "benchmarks.bench_eval",
+    "throughput": "benchmarks.bench_throughput",
 }
 
 

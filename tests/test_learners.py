@@ -339,6 +339,68 @@ def test_building_a_learner_leaves_the_global_torch_state_alone(tmp_path):
     assert not np.array_equal(a.weights()[1], Learner(run.learner_spec(seed=4), Mode.META).weights()[1])
 
 
+def _numbered_episode(number: int, steps: int = 4) -> Episode:
+    frames = np.full((steps + 1, 3), number, np.float32)
+    zeros = np.zeros(steps, np.float32)
+    return Episode(
+        {"state": frames},
+        np.zeros((steps, 2), np.float32),
+        zeros + number,
+        zeros,
+        zeros,
+        zeros.astype(np.int64),
+        f"t{number}",
+    )
+
+
+def test_buffer_store_writes_only_new_episodes_and_drops_evicted_ones(tmp_path):
+    from atla_ms.learners.buffer_store import BufferStore
+
+    store, buffer = BufferStore(tmp_path / "buffer"), ReplayBuffer(capacity=12)  # 3 episodes of 4
+    written = []
+    for number in range(7):
+        buffer.add(_numbered_episode(number))
+        if number % 2 == 0:
+            written.append(store.save(buffer))
+    assert written == [1, 2, 2, 2], "each save writes only what was added since the last"
+    files = sorted(p.name for p in (tmp_path / "buffer").glob("episodes-*.npz"))
+    assert files == ["episodes-000000003-000000005.npz", "episodes-000000005-000000007.npz"], "evicted segments go"
+    restored = store.load(ReplayBuffer(capacity=12))
+    assert [e.tool for e in restored.episodes] == ["t4", "t5", "t6"] and restored.added == 7
+    rng_a, rng_b = np.random.default_rng(0), np.random.default_rng(0)
+    a, b = sample_mixed(buffer, None, 8, 0.0, rng_a), sample_mixed(restored, None, 8, 0.0, rng_b)
+    assert np.array_equal(a.obs["state"], b.obs["state"]) and np.array_equal(a.rewards, b.rewards)
+
+
+def test_interrupted_buffer_save_leaves_the_last_one_readable(tmp_path, monkeypatch):
+    from atla_ms.learners import buffer_store
+
+    store, buffer = buffer_store.BufferStore(tmp_path / "buffer"), ReplayBuffer()
+    buffer.add(_numbered_episode(0))
+    store.save(buffer)
+    buffer.add(_numbered_episode(1))
+
+    def crash(path, episodes):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(buffer_store, "write_episodes", crash)
+    with pytest.raises(KeyboardInterrupt):
+        store.save(buffer)
+    assert [e.tool for e in store.load(ReplayBuffer()).episodes] == ["t0"]
+    (tmp_path / "buffer" / "manifest.json").write_text("{not json")
+    with pytest.raises(CheckpointError, match="manifest.json is damaged"):
+        store.load(ReplayBuffer())
+
+
+def test_first_cut_buffer_file_still_loads(tmp_path):
+    from atla_ms.learners.buffer_store import write_episodes
+    from atla_ms.learners.checkpoint import load_legacy_buffer
+
+    write_episodes(tmp_path / "buffer.npz", [_numbered_episode(0), _numbered_episode(1)])
+    buffer = load_legacy_buffer(tmp_path / "buffer.npz", ReplayBuffer())
+    assert [e.tool for e in buffer.episodes] == ["t0", "t1"] and len(buffer) == 8
+
+
 def test_resume_continues_exactly(tmp_path):
     cfg = TrainConfig(method="sac", iterations=2, episodes_per_collect=1, tools=TOOLS, base_iterations=1)
     straight = start_trainer(Run.create(cfg, tmp_path / "straight", progress=False), progress=False)

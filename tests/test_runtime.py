@@ -40,8 +40,16 @@ def new_trainer(cfg: TrainConfig, run_dir: Path, runtime: RayRuntime | None = No
 
 
 def buffer_arrays(run_dir: Path) -> dict[str, np.ndarray]:
-    with np.load(run_dir / "checkpoints" / "buffer.npz") as data:
-        return {k: data[k] for k in data.files}
+    """The run's saved replay buffer, as ``<episode>/<field>`` arrays."""
+    from atla_ms.learners.buffer_store import BufferStore
+    from atla_ms.learners.buffers import ReplayBuffer
+
+    buffer = BufferStore(run_dir / "checkpoints" / "buffer").load(ReplayBuffer())
+    arrays = {}
+    for i, e in enumerate(buffer.episodes):
+        arrays.update({f"{i}/obs/{k}": v for k, v in e.obs.items()})
+        arrays.update({f"{i}/{k}": getattr(e, k) for k in ("actions", "rewards", "terminated", "language")})
+    return arrays
 
 
 def _free_port() -> int:
@@ -167,7 +175,13 @@ def test_distributed_run_matches_the_in_process_driver(ray_local, tmp_path):
     remote = new_trainer(config(), tmp_path / "ray", runtime)
     remote.train()
     remote.close()
-    for name in ("config.json", "metrics.csv", "checkpoints/last.pt", "checkpoints/best.pt", "checkpoints/buffer.npz"):
+    for name in (
+        "config.json",
+        "metrics.csv",
+        "checkpoints/last.pt",
+        "checkpoints/best.pt",
+        "checkpoints/buffer/manifest.json",
+    ):
         assert (tmp_path / "ray" / name).is_file(), name
     assert list((tmp_path / "ray" / "tb").iterdir())
     a, b = buffer_arrays(tmp_path / "local"), buffer_arrays(tmp_path / "ray")

@@ -176,6 +176,59 @@ def test_rgb_observations_have_the_papers_views(task):
         env.close()
 
 
+@pytest.mark.parametrize("task", list(TASKS))
+def test_low_poly_robot_draws_the_same_scene(task):
+    """The cameras see the decimated Panda as they see the full one (docs/tasks.md)."""
+    from atla_ms.tasks.render_check import MAX_MAD, MIN_SSIM, compare_robot_meshes, within_bounds
+
+    differences = compare_robot_meshes(task, poses=3)
+    assert {d.view for d in differences} == set(TASKS[task][1].views)
+    for d in differences:
+        assert within_bounds(d), (
+            f"{d.view} pose {d.pose}: MAD {d.mad:.2f} (<= {MAX_MAD}), SSIM {d.ssim:.3f} (>= {MIN_SSIM})"
+        )
+    assert max(d.step_mad for d in differences) > 2.0, "the yardstick never moved: the check would pass blindly"
+
+
+def test_low_poly_robot_keeps_the_physics_and_the_state_layout():
+    """Only the visual meshes differ: the same actions give bit-identical states."""
+    from atla_ms.tasks.robot_meshes import triangle_counts
+
+    full, low = make("lift", robot_meshes="full"), make("lift", robot_meshes="low")
+    try:
+        states = []
+        for env in (full, low):
+            env.reset(seed=3)
+            env.action_space.seed(3)
+            for _ in range(15):
+                env.step(env.action_space.sample())
+            states.append(env.unwrapped.get_state())
+        assert torch.equal(states[0], states[1])
+    finally:
+        full.close()
+        low.close()
+    counts = triangle_counts()
+    assert sum(low for _, low in counts.values()) < 0.15 * sum(full for full, _ in counts.values())
+
+
+def test_low_poly_cache_is_built_once_and_whole(tmp_path):
+    from atla_ms.tasks import robot_meshes
+
+    urdf = robot_meshes.low_poly_panda_urdf(tmp_path)
+    stamp = urdf.stat().st_mtime_ns
+    assert robot_meshes.low_poly_panda_urdf(tmp_path) == urdf and urdf.stat().st_mtime_ns == stamp
+    text = urdf.read_text()
+    for mesh in robot_meshes._visual_meshes(text):
+        assert (urdf.parent / mesh).is_file(), f"{mesh} missing from the cache"
+    assert "/collision/" in text and str(robot_meshes.full_panda_urdf().parent) in text
+    assert [p.name for p in tmp_path.iterdir()] == [urdf.parent.name], "a staging folder was left behind"
+
+
+def test_unknown_robot_meshes_is_refused():
+    with pytest.raises(ValueError, match="robot_meshes must be one of 'low', 'full'"):
+        make("push", robot_meshes="medium")
+
+
 def test_gym_make_in_a_fresh_interpreter():
     code = (
         "import gymnasium as gym; env = gym.make('atla_ms.tasks:ToolHammer-v1', tools=['hammer']); "

@@ -80,6 +80,9 @@ class ReplayBuffer:
         self.capacity = capacity
         """Transitions kept at most (``None``: unbounded)."""
         self.episodes: deque[Episode] = deque()
+        self.added = 0
+        """Episodes ever added, evicted and cleared ones included: their numbers on disk
+        (:mod:`atla_ms.learners.buffer_store`)."""
         self._size = 0
         self._cumulative: np.ndarray | None = None
 
@@ -91,6 +94,7 @@ class ReplayBuffer:
         if len(episode) == 0:
             return
         self.episodes.append(episode)
+        self.added += 1
         self._size += len(episode)
         while self.capacity is not None and self._size > self.capacity and len(self.episodes) > 1:
             self._size -= len(self.episodes.popleft())

@@ -3,19 +3,20 @@
 A checkpoint is one ``torch.save`` file of tensors and plain Python values (loadable with
 ``weights_only=True``): networks, target networks, optimisers including the meta optimiser,
 generator states, counters, the run's config and what the networks were built for (method, task,
-observation spec, embedding size, encoder). Replay buffers optionally go beside it as ``.npz``.
+observation spec, embedding size, encoder). Replay buffers optionally go beside it, in a folder
+that each checkpoint extends (:mod:`atla_ms.learners.buffer_store`).
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
 import torch
 
 from atla_ms.atomic import atomic_file
 from atla_ms.errors import CheckpointError
-from atla_ms.learners.buffers import Episode, ReplayBuffer
+from atla_ms.learners.buffer_store import read_episodes
+from atla_ms.learners.buffers import ReplayBuffer
 
 FORMAT = 1
 
@@ -51,38 +52,10 @@ def load_checkpoint(path: Path, expect: dict | None = None) -> dict:
     return state
 
 
-def save_buffer(path: Path, buffer: ReplayBuffer) -> Path:
-    arrays: dict[str, np.ndarray] = {"count": np.array(len(buffer.episodes))}
-    tools = []
-    for i, e in enumerate(buffer.episodes):
-        for k, v in e.obs.items():
-            arrays[f"{i}/obs/{k}"] = v
-        for name in ("actions", "rewards", "terminated", "truncated", "language"):
-            arrays[f"{i}/{name}"] = getattr(e, name)
-        tools.append(e.tool)
-    arrays["tools"] = np.array(tools, dtype=str)
-
-    with atomic_file(path) as tmp, open(tmp, "wb") as f:
-        np.savez(f, **arrays)  # a file object: np.savez would append .npz to a path
-    return Path(path)
-
-
-def load_buffer(path: Path, buffer: ReplayBuffer) -> ReplayBuffer:
+def load_legacy_buffer(path: Path, buffer: ReplayBuffer) -> ReplayBuffer:
+    """A ``buffer.npz`` of runs made before buffers were saved incrementally (same layout as
+    one segment of :mod:`atla_ms.learners.buffer_store`)."""
     buffer.clear()
-    with np.load(path) as data:
-        tools = data["tools"].tolist()
-        for i in range(int(data["count"])):
-            prefix = f"{i}/obs/"
-            obs = {k[len(prefix) :]: data[k] for k in data.files if k.startswith(prefix)}
-            buffer.add(
-                Episode(
-                    obs,
-                    data[f"{i}/actions"],
-                    data[f"{i}/rewards"],
-                    data[f"{i}/terminated"],
-                    data[f"{i}/truncated"],
-                    data[f"{i}/language"],
-                    tools[i],
-                )
-            )
+    for episode in read_episodes(path):
+        buffer.add(episode)
     return buffer

@@ -17,11 +17,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from enum import StrEnum
+from pathlib import Path
 
 import numpy as np
 
+from atla_ms.learners.buffer_store import BufferStore
 from atla_ms.learners.buffers import Episode, ReplayBuffer, sample_mixed
-from atla_ms.learners.checkpoint import load_buffer, save_buffer
+from atla_ms.learners.checkpoint import load_legacy_buffer
 from atla_ms.learners.networks import ObsSpec, count_parameters
 from atla_ms.learners.reptile import Reptile, ReptileConfig, updates_for
 from atla_ms.learners.sac import SAC, SACConfig
@@ -183,11 +185,16 @@ class Learner:
         """What a resumed run needs again: the meta buffer, or the multi-task replay."""
         return self.reptile.meta_buffer if self.reptile is not None else self.buffer
 
-    def save_buffer(self, path) -> None:
-        save_buffer(path, self._persistent_buffer())
+    def save_buffer(self, folder) -> int:
+        """Extend the buffer folder with the episodes added since the last save."""
+        return BufferStore(folder).save(self._persistent_buffer())
 
     def load_buffer(self, path) -> None:
-        load_buffer(path, self._persistent_buffer())
+        """From a buffer folder, or a first-cut ``buffer.npz`` file."""
+        if Path(path).is_dir():
+            BufferStore(path).load(self._persistent_buffer())
+        else:
+            load_legacy_buffer(path, self._persistent_buffer())
 
     def buffer_sizes(self) -> dict[str, int]:
         if self.reptile is not None:

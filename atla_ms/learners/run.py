@@ -148,6 +148,12 @@ class Run:
 
     @property
     def buffer_path(self) -> Path:
+        """The replay buffer beside last.pt, a folder each checkpoint extends."""
+        return self.run_dir / "checkpoints" / "buffer"
+
+    @property
+    def legacy_buffer_path(self) -> Path:
+        """Where runs of the first cut kept theirs (one file, rewritten at every checkpoint)."""
         return self.run_dir / "checkpoints" / "buffer.npz"
 
     def learner_spec(self, seed: int | None = None) -> LearnerSpec:

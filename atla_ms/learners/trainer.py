@@ -180,8 +180,10 @@ class Trainer:
                 self.recent[tool] = deque(returns, maxlen=self.run.config.running_average)
         else:  # the first cut kept one window over all tools: the average, and its best, start afresh
             self.best = -float("inf")
-        if self.run.buffer_path.exists():
+        if self.run.buffer_path.is_dir():
             self.learner.load_buffer(self.run.buffer_path)
+        elif self.run.legacy_buffer_path.is_file():
+            self.learner.load_buffer(self.run.legacy_buffer_path)
 
     def close(self) -> None:
         self.logger.close()

@@ -14,6 +14,8 @@ from copy import deepcopy
 from mani_skill.agents.registration import register_agent
 from mani_skill.agents.robots.panda.panda import Panda
 
+from atla_ms.tasks.robot_meshes import low_poly_panda_urdf
+
 CONTROL_MODE = "pd_ee_target_delta_pose_raw"
 #: The fingertips reach this far below the TCP (the pads' centre); measured on the Panda model.
 FINGERTIP_BELOW_TCP = 0.0095
@@ -33,3 +35,14 @@ class ToolPanda(Panda):
         arm.normalize_action = False
         configs[CONTROL_MODE] = dict(arm=arm, gripper=deepcopy(configs["pd_ee_target_delta_pose"]["gripper"]))
         return configs
+
+
+class LowPolyToolPanda(ToolPanda):
+    """The same robot (same uid, joints, collision meshes and controllers, so states transfer
+    between the two) drawn with decimated visual meshes for cheap camera observations; see
+    :mod:`atla_ms.tasks.robot_meshes`. Not registered: the task builds it when asked for
+    ``robot_meshes="low"``."""
+
+    @property
+    def urdf_path(self) -> str:
+        return str(low_poly_panda_urdf())

@@ -34,7 +34,9 @@ from mani_skill.utils.scene_builder.table import TableSceneBuilder
 from mani_skill.utils.structs import Actor, Pose
 from mani_skill.utils.structs.types import GPUMemoryConfig, SimConfig
 
-from atla_ms.tasks.agent import CONTROL_MODE, FINGERTIP_BELOW_TCP, ToolPanda
+from atla_ms.choices import RobotMeshes
+from atla_ms.choices import options as choices_of
+from atla_ms.tasks.agent import CONTROL_MODE, FINGERTIP_BELOW_TCP, LowPolyToolPanda, ToolPanda
 from atla_ms.tools import Tool, ToolError, get_tool, tool_names
 from atla_ms.tools.loader import build_tool
 
@@ -83,6 +85,9 @@ class TaskSpec:
     max_tool_size: float = 0.42
     success_fraction: float = 0.9
     """Success once the main distance has closed by this fraction of its start value."""
+    sim_freq: int = SIM_FREQ
+    """PhysX steps per second. Pushing runs at 50 (its scripted-policy results unchanged within
+    noise, docs/tasks.md); the grasping tasks keep 100, where halving it changed theirs."""
     extra: dict = field(default_factory=dict)
 
     @property
@@ -133,7 +138,22 @@ class ToolTaskEnv(BaseEnv):
     agent: ToolPanda
     task_spec: TaskSpec
 
-    def __init__(self, *args, robot_uids=ToolPanda.uid, tools=None, tool=None, tools_dir=None, **kwargs):
+    def __init__(
+        self,
+        *args,
+        robot_uids=ToolPanda.uid,
+        tools=None,
+        tool=None,
+        tools_dir=None,
+        robot_meshes: RobotMeshes = "low",
+        **kwargs,
+    ):
+        if robot_meshes not in choices_of(RobotMeshes):
+            allowed = ", ".join(map(repr, choices_of(RobotMeshes)))
+            raise ValueError(f"robot_meshes must be one of {allowed}, not {robot_meshes!r}")
+        #: "low": the Panda drawn with decimated visual meshes (cheap cameras, same physics);
+        #: "full": ManiSkill's meshes, for videos and previews.
+        self.robot_meshes = robot_meshes
         control_mode = kwargs.setdefault("control_mode", CONTROL_MODE)
         if control_mode != CONTROL_MODE:
             raise ValueError(
@@ -208,13 +228,17 @@ class ToolTaskEnv(BaseEnv):
     @property
     def _default_sim_config(self):
         return SimConfig(
-            sim_freq=SIM_FREQ,
+            sim_freq=self.task_spec.sim_freq,
             control_freq=CONTROL_FREQ,
             gpu_memory_config=GPUMemoryConfig(found_lost_pairs_capacity=2**25, max_rigid_patch_count=2**18),
         )
 
     def _load_agent(self, options: dict):
-        super()._load_agent(options, sapien.Pose(p=[ROBOT_BASE_X, 0, 0]))
+        pose = sapien.Pose(p=[ROBOT_BASE_X, 0, 0])
+        if self.robot_meshes == "low" and self.robot_uids == ToolPanda.uid:
+            self.agent = LowPolyToolPanda(self.scene, self._control_freq, self._control_mode, initial_pose=pose)
+        else:
+            super()._load_agent(options, pose)
 
     def _load_scene(self, options: dict):
         self.table_scene = TableSceneBuilder(env=self, robot_init_qpos_noise=0.0)
@@ -378,9 +402,17 @@ class ToolTaskEnv(BaseEnv):
                 lo, hi = self.world_spec.workspace[axis]
                 inside &= (tcp[:, k] >= lo) & (tcp[:, k] <= hi)
         info["fail"] = ~inside
-        info["is_grasped"] = self._held = self.agent.is_grasping(self.tool)
+        info["is_grasped"] = self._held = self._tool_grasped()
         info["gripper_closed"] = self._gripper_closed.clone()
         return info
+
+    def _tool_grasped(self) -> torch.Tensor:
+        """ManiSkill's grasp test (contact forces on both fingers), asked only where the answer
+        can be yes: a gripper held closed from the start (push) pinches nothing, and an open
+        one holds nothing. The contact queries are most of a state step's evaluation time."""
+        if self.task_spec.gripper == "closed" or not bool(self._gripper_closed.any()):
+            return torch.zeros(self.num_envs, dtype=torch.bool, device=self.device)
+        return self.agent.is_grasping(self.tool)
 
     def _closed_enough(self, info: dict, distance: str) -> torch.Tensor:
         """Success: ``distance`` has closed by the spec's fraction of its start value."""
@@ -426,7 +458,7 @@ class ToolTaskEnv(BaseEnv):
             self._gripper_closed[idx] = task["gripper_closed"][:, 0] > 0.5
             self._needs_reference[idx] = task["needs_reference"][:, 0] > 0.5
             self._reference[idx] = task["reference"]
-        self._held = self.agent.is_grasping(self.tool)
+        self._held = self._tool_grasped()
 
     def set_state(self, state, env_idx: torch.Tensor = None):
         state = common.to_tensor(state, device=self.device)

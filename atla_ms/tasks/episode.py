@@ -18,13 +18,15 @@ OBS_MODES = ("state", "rgb")
 
 def make_task_env(task: str, obs_mode: str = "state", tools: list[str] | None = None, render: bool = False, **kwargs):
     """``gym.make`` of a tool task by its short name (push, lift, sweep, hammer); ``render``
-    adds the 512x512 render camera for videos."""
+    adds the 512x512 render camera for videos, and draws the robot with its full meshes
+    unless ``robot_meshes`` says otherwise."""
     if task not in TASKS:
         raise ConfigError(f"unknown task {task!r}: choose one of {', '.join(TASKS)}")
     if obs_mode not in OBS_MODES:
         raise ConfigError(f"unknown observation mode {obs_mode!r}: use {' or '.join(map(repr, OBS_MODES))}")
     if render:
         kwargs["render_mode"] = "rgb_array"
+        kwargs.setdefault("robot_meshes", "full")
     return gym.make(f"atla_ms.tasks:{TASKS[task][0]}", obs_mode=obs_mode, tools=tools, **kwargs)
 
 

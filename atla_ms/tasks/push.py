@@ -33,6 +33,7 @@ PUSH = TaskSpec(
     workspace={"x": (0.2, 0.8), "y": (-0.3, 0.3)},
     gripper="closed",
     success_fraction=0.8,
+    sim_freq=50,
 )
 
 

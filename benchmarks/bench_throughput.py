@@ -1,0 +1,175 @@
+"""Cheaper transitions: today's task path against the one it replaced, in the same run.
+
+The replaced path is rebuilt beside the current one: the Panda's full visual meshes
+(``robot_meshes="full"``), 100 Hz physics for every task (``sim_config``), and ManiSkill's
+grasp test at every step. Figures:
+
+- rgb steps/s of push and sweep (target >= 3x);
+- state steps/s of every task (targets: push >= 1.8x, the others >= 1.5x);
+- collection transitions/s with a real SAC policy acting (the rollout worker's loop), state and
+  rgb push (targets 1.8x and 2.5x, which the issue sets for training end to end);
+- the time of a checkpoint's buffer write with a full rgb meta buffer against one a tenth as
+  full (target <= 1.5x), and against rewriting the whole buffer as before.
+
+Environments are stepped in alternating blocks so that machine noise hits both paths alike.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from atla_ms.learners.buffer_store import BufferStore, write_episodes
+from atla_ms.learners.buffers import Episode, ReplayBuffer
+from atla_ms.tasks import TASKS
+from atla_ms.tasks.base import SIM_FREQ
+from atla_ms.tasks.episode import make_task_env
+from benchmarks.common import Figure
+
+STATE_TARGETS = {"push": 1.8, "lift": 1.5, "sweep": 1.5, "hammer": 1.5}
+
+
+def _replaced_path_env(task: str, obs_mode: str):
+    env = make_task_env(task, obs_mode, tools=["hammer"], robot_meshes="full", sim_config=dict(sim_freq=SIM_FREQ))
+    u = env.unwrapped
+    u._tool_grasped = lambda: u.agent.is_grasping(u.tool)  # asked at every step, as before
+    return env
+
+
+def _current_env(task: str, obs_mode: str):
+    return make_task_env(task, obs_mode, tools=["hammer"])
+
+
+def _interleaved_rates(envs: dict, steps: int, blocks: int = 4) -> dict[str, float]:
+    """Steps/s of each env, stepped in alternating blocks of ``steps // blocks`` actions."""
+    elapsed = dict.fromkeys(envs, 0.0)
+    rng = np.random.default_rng(0)
+    for env in envs.values():  # warm-up: the first captures build the renderer's pipelines
+        env.reset(seed=0)
+        for _ in range(3):
+            env.step(env.action_space.sample())
+    per_block = max(1, steps // blocks)
+    for _ in range(blocks):
+        for name, env in envs.items():
+            actions = rng.uniform(-1, 1, (per_block, *env.action_space.shape)).astype(np.float32)
+            start = time.perf_counter()
+            for action in actions:
+                _, _, terminated, truncated, _ = env.step(action)
+                if bool(terminated) or bool(truncated):
+                    env.reset()
+            elapsed[name] += time.perf_counter() - start
+    return {name: per_block * blocks / t for name, t in elapsed.items()}
+
+
+def bench_steps(task: str, obs_mode: str, steps: int, target: float | None) -> Figure:
+    envs = {"current": _current_env(task, obs_mode), "replaced": _replaced_path_env(task, obs_mode)}
+    try:
+        rates = _interleaved_rates(envs, steps)
+    finally:
+        for env in envs.values():
+            env.close()
+    return Figure(
+        f"{task} {obs_mode} steps/s vs the replaced path", rates["current"], rates["replaced"], "steps/s", target=target
+    )
+
+
+def bench_collection(obs_mode: str, episodes: int, target: float) -> Figure:
+    """Transitions/s of the rollout loop (stochastic SAC actions, observations converted as a
+    worker does) on push."""
+    from atla_ms.learners.rollout import collect, task_shapes
+    from atla_ms.learners.sac import SAC
+
+    spec, action_dim = task_shapes("push", obs_mode)
+    policy = SAC(spec, action_dim, None)
+    torch.set_num_threads(1)
+    envs = {"current": _current_env("push", obs_mode), "replaced": _replaced_path_env("push", obs_mode)}
+    elapsed = dict.fromkeys(envs, 0.0)
+    counts = dict.fromkeys(envs, 0)
+    try:
+        for round_ in range(episodes):
+            for name, env in envs.items():
+                start = time.perf_counter()
+                got = collect(env, spec, policy.policy, None, None, "hammer", 1, seed=round_)
+                elapsed[name] += time.perf_counter() - start
+                counts[name] += sum(len(e) for e in got)
+    finally:
+        for env in envs.values():
+            env.close()
+    rate = {name: counts[name] / elapsed[name] for name in envs}
+    return Figure(
+        f"push {obs_mode} collection transitions/s vs replaced",
+        rate["current"],
+        rate["replaced"],
+        "trans/s",
+        target=target,
+    )
+
+
+def _rgb_episode(steps: int = 50) -> Episode:
+    frames = np.zeros((steps + 1, 128, 128, 3), np.uint8)
+    zeros = np.zeros(steps, np.float32)
+    state = np.zeros((steps + 1, 10), np.float32)
+    return Episode(
+        {"overhead": frames, "state": state},
+        np.zeros((steps, 3), np.float32),
+        zeros,
+        zeros,
+        zeros,
+        zeros.astype(np.int64),
+    )
+
+
+def bench_checkpoint(capacity: int, new_per_checkpoint: int = 500, checkpoints: int = 5) -> list[Figure]:
+    """A checkpoint after one iteration's new episodes, with the meta buffer a tenth full and
+    full (``capacity`` transitions of one 128x128 rgb view); the median of ``checkpoints``."""
+    episode = _rgb_episode()
+    times = {}
+    folder = Path(tempfile.mkdtemp(prefix="atla-bench-buffer-"))
+    try:
+        for fill in (capacity // 10, capacity):
+            store, buffer = BufferStore(folder / f"fill{fill}"), ReplayBuffer(capacity)
+            while len(buffer) < fill:
+                buffer.add(episode)
+            store.save(buffer)
+            os.sync()  # the first save's gigabytes must not still be flushing while we time
+            samples = []
+            for _ in range(checkpoints):
+                for _ in range(new_per_checkpoint // len(episode)):
+                    buffer.add(episode)
+                start = time.perf_counter()
+                store.save(buffer)
+                samples.append(time.perf_counter() - start)
+            times[fill] = float(np.median(samples))
+            shutil.rmtree(store.folder)
+        os.sync()
+        start = time.perf_counter()
+        write_episodes(folder / "whole.npz", list(buffer.episodes))  # what every checkpoint did before
+        whole = time.perf_counter() - start
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
+    small, full = times[capacity // 10], times[capacity]
+    return [
+        Figure(
+            f"checkpoint buffer write, full vs 1/10 ({capacity} rgb)",
+            full,
+            small,
+            "s",
+            higher_is_better=False,
+            target=1.5,
+        ),
+        Figure("checkpoint buffer write, full: incremental vs whole", full, whole, "s", higher_is_better=False),
+    ]
+
+
+def run(quick: bool = False) -> list[Figure]:
+    figures = [bench_steps(t, "rgb", 20 if quick else 80, 3.0) for t in ("push", "sweep")]
+    figures += [bench_steps(t, "state", 100 if quick else 600, STATE_TARGETS[t]) for t in TASKS]
+    figures += [bench_collection("state", 4 if quick else 16, 1.8), bench_collection("rgb", 2 if quick else 6, 2.5)]
+    figures += bench_checkpoint(3_000 if quick else 30_000)
+    return figures
