@@ -1,8 +1,8 @@
 """Cheaper transitions: today's task path against the one it replaced, in the same run.
 
 The replaced path is rebuilt beside the current one: the Panda's full visual meshes
-(``robot_meshes="full"``), 100 Hz physics for every task (``sim_config``), and ManiSkill's
-grasp test at every step. Figures:
+(``robot_meshes="full"``), 100 Hz physics for every task (``sim_config``), ManiSkill's grasp
+test at every step and ManiSkill's own end-effector controller step. Figures:
 
 - rgb steps/s of push and sweep (target >= 3x);
 - state steps/s of every task (targets: push >= 1.8x, the others >= 1.5x);
@@ -20,10 +20,12 @@ import os
 import shutil
 import tempfile
 import time
+import types
 from pathlib import Path
 
 import numpy as np
 import torch
+from mani_skill.agents.controllers.pd_ee_pose import PDEEPoseController
 
 from atla_ms.learners.buffer_store import BufferStore, write_episodes
 from atla_ms.learners.buffers import Episode, ReplayBuffer
@@ -39,6 +41,8 @@ def _replaced_path_env(task: str, obs_mode: str):
     env = make_task_env(task, obs_mode, tools=["hammer"], robot_meshes="full", sim_config=dict(sim_freq=SIM_FREQ))
     u = env.unwrapped
     u._tool_grasped = lambda: u.agent.is_grasping(u.tool)  # asked at every step, as before
+    arm = u.agent.controller.controllers["arm"]
+    arm.set_action = types.MethodType(PDEEPoseController.set_action, arm)  # the batched torch step
     return env
 
 

@@ -211,6 +211,32 @@ def test_low_poly_robot_keeps_the_physics_and_the_state_layout():
     assert sum(low for _, low in counts.values()) < 0.15 * sum(full for full, _ in counts.values())
 
 
+def test_one_env_controller_matches_maniskills():
+    """The numpy step of the end-effector controller gives ManiSkill's targets and states (to
+    float32 rounding) on a task whose physics does not amplify rounding (lift)."""
+    import types
+
+    from mani_skill.agents.controllers.pd_ee_pose import PDEEPoseController
+
+    ours, stock = make("lift"), make("lift")
+    arm = stock.unwrapped.agent.controller.controllers["arm"]
+    arm.set_action = types.MethodType(PDEEPoseController.set_action, arm)
+    try:
+        for env in (ours, stock):
+            env.reset(seed=5)
+            env.action_space.seed(5)
+        for _ in range(20):
+            action = ours.action_space.sample()
+            ours.step(action)
+            stock.step(action)
+            targets = [e.unwrapped.agent.controller.controllers["arm"]._target_pose.raw_pose for e in (ours, stock)]
+            assert torch.allclose(*targets, atol=1e-5)
+            assert torch.allclose(ours.unwrapped.get_state(), stock.unwrapped.get_state(), atol=1e-3)
+    finally:
+        ours.close()
+        stock.close()
+
+
 def test_low_poly_cache_is_built_once_and_whole(tmp_path):
     from atla_ms.tasks import robot_meshes
 
