@@ -16,7 +16,6 @@ Environments are stepped in alternating blocks so that machine noise hits both p
 
 from __future__ import annotations
 
-import os
 import shutil
 import tempfile
 import time
@@ -129,35 +128,33 @@ def _rgb_episode(steps: int = 50) -> Episode:
     )
 
 
-def bench_checkpoint(capacity: int, new_per_checkpoint: int = 500, checkpoints: int = 5) -> list[Figure]:
-    """A checkpoint after one iteration's new episodes, with the meta buffer a tenth full and
-    full (``capacity`` transitions of one 128x128 rgb view); the median of ``checkpoints``."""
+def bench_checkpoint(capacity: int, new_per_checkpoint: int = 500, window: int = 5) -> list[Figure]:
+    """Checkpoints as training makes them: ``new_per_checkpoint`` transitions (one 128x128 rgb
+    view) added between two, from an empty meta buffer until it has been full for ``window``
+    checkpoints. The median time of the ``window`` checkpoints around a tenth full against
+    the last ``window`` (full); and the last against rewriting the whole buffer, as every
+    checkpoint did before."""
     episode = _rgb_episode()
-    times = {}
+    per_checkpoint = max(1, new_per_checkpoint // len(episode))
     folder = Path(tempfile.mkdtemp(prefix="atla-bench-buffer-"))
     try:
-        for fill in (capacity // 10, capacity):
-            store, buffer = BufferStore(folder / f"fill{fill}"), ReplayBuffer(capacity)
-            while len(buffer) < fill:
+        store, buffer = BufferStore(folder / "buffer"), ReplayBuffer(capacity)
+        fills, times = [], []
+        while len(times) < window or fills[-window] < capacity:
+            for _ in range(per_checkpoint):
                 buffer.add(episode)
+            start = time.perf_counter()
             store.save(buffer)
-            os.sync()  # the first save's gigabytes must not still be flushing while we time
-            samples = []
-            for _ in range(checkpoints):
-                for _ in range(new_per_checkpoint // len(episode)):
-                    buffer.add(episode)
-                start = time.perf_counter()
-                store.save(buffer)
-                samples.append(time.perf_counter() - start)
-            times[fill] = float(np.median(samples))
-            shutil.rmtree(store.folder)
-        os.sync()
+            times.append(time.perf_counter() - start)
+            fills.append(len(buffer))
+        tenth = int(np.argmin(np.abs(np.array(fills) - capacity / 10)))
+        around_tenth = times[max(0, tenth - window // 2) : tenth + window // 2 + 1]
         start = time.perf_counter()
-        write_episodes(folder / "whole.npz", list(buffer.episodes))  # what every checkpoint did before
+        write_episodes(folder / "whole.npz", list(buffer.episodes))
         whole = time.perf_counter() - start
     finally:
         shutil.rmtree(folder, ignore_errors=True)
-    small, full = times[capacity // 10], times[capacity]
+    full, small = float(np.median(times[-window:])), float(np.median(around_tenth))
     return [
         Figure(
             f"checkpoint buffer write, full vs 1/10 ({capacity} rgb)",
