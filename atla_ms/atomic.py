@@ -60,7 +60,12 @@ def atomic_dir(path: str | Path, keep_existing: bool = False) -> Iterator[Path]:
             os.replace(staging, path)
             shutil.rmtree(retired)
         else:
-            os.replace(staging, path)
+            try:
+                os.replace(staging, path)
+            except OSError:
+                if not (keep_existing and path.exists()):
+                    raise
+                shutil.rmtree(staging)  # someone else finished first, between our check and rename
     except BaseException:
         shutil.rmtree(staging, ignore_errors=True)
         raise

@@ -168,7 +168,11 @@ def _given(args, *names: str) -> dict:
 def _experiment_config(args, **fixed):
     from atla_ms.eval.experiment import ExperimentConfig
 
-    given = _given(args, "task", "seeds", "budget", "ablation", "rollout_workers", "eval_seeds", "obs", "eval_episodes")
+    given = _given(
+        args,
+        *("task", "seeds", "budget", "ablation", "rollout_workers", "eval_seeds", "obs", "eval_episodes"),
+        *("concurrent_runs", "max_failures"),
+    )
     for name in ("methods", "tools", "test_tools"):
         if getattr(args, name, None):
             given[name] = _split(getattr(args, name))
@@ -529,6 +533,18 @@ def build_parser() -> argparse.ArgumentParser:
         type=int,
         default=unset,
         help="deterministic episodes per evaluation point (default: the budget's)",
+    )
+    p.add_argument(
+        "--concurrent-runs",
+        type=int,
+        default=unset,
+        help="runs at once, as Ray Tune trials in their own placement groups (default: 1, one after another)",
+    )
+    p.add_argument(
+        "--max-failures",
+        type=int,
+        default=unset,
+        help="with concurrent runs: retries of a run whose node died, from its last checkpoint (default: 2)",
     )
     p.add_argument("--out", help="report folder (default: runs/experiments/TASK-BUDGET)")
     p.set_defaults(handler=_experiment)

@@ -140,7 +140,7 @@ def bench_checkpoint(capacity: int, new_per_checkpoint: int = 500, window: int =
     try:
         store, buffer = BufferStore(folder / "buffer"), ReplayBuffer(capacity)
         fills, times = [], []
-        while len(times) < window or fills[-window] < capacity:
+        while len(times) < window or fills[-window] < capacity - len(episode):
             for _ in range(per_checkpoint):
                 buffer.add(episode)
             start = time.perf_counter()

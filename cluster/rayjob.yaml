@@ -20,7 +20,7 @@ spec:
         spec:
           containers:
             - name: ray-head
-              image: atla-ms:latest   # an image built with scripts/setup.sh
+              image: atla-ms:latest   # built from cluster/Dockerfile (docs/scaling.md)
               resources: {limits: {cpu: "4", memory: 16Gi}}
               volumeMounts: [{name: runs, mountPath: /data/runs}]
           volumes: [{name: runs, persistentVolumeClaim: {claimName: atla-ms-runs}}]

@@ -357,14 +357,16 @@ def test_buffer_store_writes_only_new_episodes_and_drops_evicted_ones(tmp_path):
     from atla_ms.learners.buffer_store import BufferStore
 
     store, buffer = BufferStore(tmp_path / "buffer"), ReplayBuffer(capacity=12)  # 3 episodes of 4
-    written = []
+    manifest, written = None, []
     for number in range(7):
         buffer.add(_numbered_episode(number))
         if number % 2 == 0:
-            written.append(store.save(buffer))
+            manifest = store.save(buffer, manifest)
+            store.commit(manifest)
+            written.append(manifest["segments"][-1]["end"] - manifest["segments"][-1]["start"])
     assert written == [1, 2, 2, 2], "each save writes only what was added since the last"
-    files = sorted(p.name for p in (tmp_path / "buffer").glob("episodes-*.npz"))
-    assert files == ["episodes-000000003-000000005.npz", "episodes-000000005-000000007.npz"], "evicted segments go"
+    files = sorted(p.name[:29] for p in (tmp_path / "buffer").glob("episodes-*.npz"))
+    assert files == ["episodes-000000003-000000005-", "episodes-000000005-000000007-"], "evicted segments go"
     restored = store.load(ReplayBuffer(capacity=12))
     assert [e.tool for e in restored.episodes] == ["t4", "t5", "t6"] and restored.added == 7
     rng_a, rng_b = np.random.default_rng(0), np.random.default_rng(0)
@@ -372,24 +374,34 @@ def test_buffer_store_writes_only_new_episodes_and_drops_evicted_ones(tmp_path):
     assert np.array_equal(a.obs["state"], b.obs["state"]) and np.array_equal(a.rewards, b.rewards)
 
 
-def test_interrupted_buffer_save_leaves_the_last_one_readable(tmp_path, monkeypatch):
+def test_interrupted_buffer_save_leaves_the_last_checkpoint_readable(tmp_path, monkeypatch):
     from atla_ms.learners import buffer_store
 
     store, buffer = buffer_store.BufferStore(tmp_path / "buffer"), ReplayBuffer()
     buffer.add(_numbered_episode(0))
-    store.save(buffer)
+    committed = store.save(buffer)
+    store.commit(committed)
     buffer.add(_numbered_episode(1))
+    orphan = store.save(buffer, committed)  # its checkpoint was never written: not committed
+    assert [e.tool for e in store.load(ReplayBuffer()).episodes] == ["t0"]
+    assert [e.tool for e in store.load(ReplayBuffer(), committed).episodes] == ["t0"]
 
     def crash(path, episodes):
         raise KeyboardInterrupt
 
     monkeypatch.setattr(buffer_store, "write_episodes", crash)
     with pytest.raises(KeyboardInterrupt):
-        store.save(buffer)
-    assert [e.tool for e in store.load(ReplayBuffer()).episodes] == ["t0"]
+        store.save(buffer, committed)
+    monkeypatch.undo()
+    buffer.add(_numbered_episode(2))
+    store.commit(store.save(buffer, committed))
+    assert not (tmp_path / "buffer" / orphan["segments"][-1]["file"]).exists(), "the dead save's segment is gone"
+    assert [e.tool for e in store.load(ReplayBuffer()).episodes] == ["t0", "t1", "t2"]
     (tmp_path / "buffer" / "manifest.json").write_text("{not json")
     with pytest.raises(CheckpointError, match="manifest.json is damaged"):
         store.load(ReplayBuffer())
+    with pytest.raises(CheckpointError, match="manifest of .* is damaged"):
+        store.load(ReplayBuffer(), {"added": 1, "live": 1, "segments": [{"file": "x"}]})
 
 
 def test_first_cut_buffer_file_still_loads(tmp_path):

@@ -48,7 +48,10 @@ def buffer_arrays(run_dir: Path) -> dict[str, np.ndarray]:
     arrays = {}
     for i, e in enumerate(buffer.episodes):
         arrays.update({f"{i}/obs/{k}": v for k, v in e.obs.items()})
-        arrays.update({f"{i}/{k}": getattr(e, k) for k in ("actions", "rewards", "terminated", "language")})
+        arrays.update(
+            {f"{i}/{k}": getattr(e, k) for k in ("actions", "rewards", "terminated", "truncated", "language")}
+        )
+        arrays[f"{i}/tool"] = np.array(e.tool)
     return arrays
 
 

@@ -192,9 +192,11 @@ def test_low_poly_robot_draws_the_same_scene(task):
 
 def test_low_poly_robot_keeps_the_physics_and_the_state_layout():
     """Only the visual meshes differ: the same actions give bit-identical states."""
+    from atla_ms.tasks.agent import LowPolyToolPanda
     from atla_ms.tasks.robot_meshes import triangle_counts
 
     full, low = make("lift", robot_meshes="full"), make("lift", robot_meshes="low")
+    assert isinstance(low.unwrapped.agent, LowPolyToolPanda) and not isinstance(full.unwrapped.agent, LowPolyToolPanda)
     try:
         states = []
         for env in (full, low):
@@ -221,6 +223,7 @@ def test_one_env_controller_matches_maniskills():
     ours, stock = make("lift"), make("lift")
     arm = stock.unwrapped.agent.controller.controllers["arm"]
     arm.set_action = types.MethodType(PDEEPoseController.set_action, arm)
+    fast = ours.unwrapped.agent.controller.controllers["arm"]
     try:
         for env in (ours, stock):
             env.reset(seed=5)
@@ -232,17 +235,46 @@ def test_one_env_controller_matches_maniskills():
             targets = [e.unwrapped.agent.controller.controllers["arm"]._target_pose.raw_pose for e in (ours, stock)]
             assert torch.allclose(*targets, atol=1e-5)
             assert torch.allclose(ours.unwrapped.get_state(), stock.unwrapped.get_state(), atol=1e-3)
+        assert fast.one_env_steps == 20, "the numpy path was the one taken"
     finally:
         ours.close()
         stock.close()
 
 
-def test_low_poly_cache_is_built_once_and_whole(tmp_path):
+def test_one_env_controller_composes_rotations_as_maniskill_does():
+    """The tasks only turn about z, where any Euler convention agrees: check all three axes."""
+    from mani_skill.utils.geometry.rotation_conversions import (
+        euler_angles_to_matrix,
+        matrix_to_quaternion,
+        quaternion_multiply,
+    )
+
+    from atla_ms.tasks.agent import next_target
+
+    rng = np.random.default_rng(0)
+    for _ in range(50):
+        delta = rng.uniform(-0.5, 0.5, 6).astype(np.float32)
+        quaternion = rng.normal(size=4).astype(np.float32)
+        previous = np.concatenate([rng.normal(size=3), quaternion / np.linalg.norm(quaternion)]).astype(np.float32)
+        rotation = quaternion_multiply(
+            matrix_to_quaternion(euler_angles_to_matrix(torch.from_numpy(delta[3:])[None], "XYZ")),
+            torch.from_numpy(previous[3:])[None],
+        )[0].numpy()
+        position, ours = next_target(previous, delta)
+        assert np.allclose(position, previous[:3] + delta[:3]) and np.allclose(ours, rotation, atol=1e-6)
+
+
+def test_low_poly_cache_is_built_once_and_whole(tmp_path, monkeypatch):
     from atla_ms.tasks import robot_meshes
 
-    urdf = robot_meshes.low_poly_panda_urdf(tmp_path)
-    stamp = urdf.stat().st_mtime_ns
-    assert robot_meshes.low_poly_panda_urdf(tmp_path) == urdf and urdf.stat().st_mtime_ns == stamp
+    build = robot_meshes.low_poly_panda_urdf.__wrapped__  # past the per-process memo
+    urdf = build(tmp_path)
+
+    def decimate_again(*args):
+        raise AssertionError("the cache was built a second time")
+
+    monkeypatch.setattr(robot_meshes, "decimate_glb", decimate_again)
+    assert build(tmp_path) == urdf
     text = urdf.read_text()
     for mesh in robot_meshes._visual_meshes(text):
         assert (urdf.parent / mesh).is_file(), f"{mesh} missing from the cache"

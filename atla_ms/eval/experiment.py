@@ -1,6 +1,8 @@
 """Experiments: train each method x seed, evaluate each run with the adaptation protocol,
 and write one report directory. Resumable: finished runs and evaluations are skipped, a
-half-finished run is resumed from its last checkpoint.
+half-finished run is resumed from its last checkpoint. Each (method, seed) is one
+:class:`~atla_ms.eval.trial.Trial`; trials run one after another in this process, or, with
+``concurrent_runs`` > 1, side by side as Ray Tune trials (:mod:`atla_ms.eval.fanout`).
 
     report_dir/
       runs/<method>[-<ablation>]-seed<k>/   one training run each (+ eval.json, timing.json)
@@ -13,14 +15,14 @@ import json
 import os
 import platform
 import time
-from contextlib import nullcontext
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from atla_ms.atomic import write_text_atomic
 from atla_ms.choices import Ablation, Budget, MethodName, ObsMode, TaskName, options
 from atla_ms.errors import ConfigError
-from atla_ms.eval.protocol import AdaptationProtocol, Curve, evaluate_run, load_curves, log_curves, save_curves
+from atla_ms.eval.fanout import run_on_tune
+from atla_ms.eval.protocol import AdaptationProtocol, Curve
 from atla_ms.eval.report import (
     markdown_table,
     paper_table,
@@ -29,12 +31,11 @@ from atla_ms.eval.report import (
     write_aggregates,
     write_results_csv,
 )
+from atla_ms.eval.trial import Trial, evaluate_and_record
 from atla_ms.learners.config import CorpusEdit, TrainConfig
 from atla_ms.learners.methods import get_method
 from atla_ms.learners.reptile import ReptileConfig
-from atla_ms.learners.run import Run
-from atla_ms.learners.trainer import start_trainer
-from atla_ms.runtime.ray_runtime import RayRuntime, RuntimeConfig, ray_session
+from atla_ms.runtime.ray_runtime import RuntimeConfig, ray_session
 
 #: Budgets: meta iterations, episodes per collection, base iterations B, adaptation iterations
 #: B_nu, exploration episodes per adaptation iteration, deterministic evaluation episodes K
@@ -96,8 +97,14 @@ class ExperimentConfig:
     obs: ObsMode = "state"
     eval_episodes: int | None = None
     """K deterministic evaluation episodes per evaluation point (default: the budget's)."""
+    concurrent_runs: int = 1
+    """Runs trained and evaluated at the same time, as Ray Tune trials in placement groups of
+    their own (on a cluster: as many as its CPUs allow). 1: one after another in this process."""
+    max_failures: int = 2
+    """With concurrent runs: retries of a run whose process or node died, each resuming from
+    the run's last checkpoint."""
     extra: dict = field(default_factory=dict)
-    """More TrainConfig fields for every run (tests and benchmarks)."""
+    """More TrainConfig fields for every run, overriding the budget's (tests and benchmarks)."""
 
     def __post_init__(self):
         for name, value, choice in (("budget", self.budget, Budget), ("task", self.task, TaskName)):
@@ -109,16 +116,18 @@ class ExperimentConfig:
             get_method(method)
         if not self.methods:
             raise ConfigError("methods is empty: name at least one (atla, at, sac-la, sac, ...)")
-        for name in ("seeds", "eval_seeds"):
+        for name in ("seeds", "eval_seeds", "concurrent_runs"):
             if getattr(self, name) < 1:
                 raise ConfigError(f"{name.replace('_', ' ')} must be 1 or more, not {getattr(self, name)}")
         if self.rollout_workers < 0:
             raise ConfigError(f"rollout workers must be 0 (in-process) or more, not {self.rollout_workers}")
+        if self.max_failures < 0:
+            raise ConfigError(f"max failures must be 0 or more, not {self.max_failures}")
 
 
 def _train_config(exp: ExperimentConfig, method: str, seed: int) -> TrainConfig:
     b = BUDGETS[exp.budget]
-    return TrainConfig(
+    fields = dict(
         task=exp.task,
         method=method,
         obs=exp.obs,
@@ -130,60 +139,12 @@ def _train_config(exp: ExperimentConfig, method: str, seed: int) -> TrainConfig:
         reptile=ReptileConfig(use_meta_buffer=exp.ablation != "no-meta-buffer"),
         language="random" if exp.ablation == "random-language" else "text",
         corpus_edits=CORPUS_EDITS.get(exp.ablation, ()),
-        **exp.extra,
     )
+    return TrainConfig(**{**fields, **exp.extra})
 
 
 def _run_name(method: str, ablation: str | None, seed: int) -> str:
     return f"{method}{'-' + ablation if ablation else ''}-seed{seed}"
-
-
-def _finished(run_dir: Path, iterations: int) -> bool:
-    metrics = run_dir / "metrics.csv"
-    if not metrics.is_file() or not (run_dir / "checkpoints" / "best.pt").is_file():
-        return False
-    lines = metrics.read_text().strip().splitlines()
-    return len(lines) > 1 and int(lines[-1].split(",")[0]) >= iterations
-
-
-def _add_time(run_dir: Path, key: str, seconds: float, replace: bool = False) -> None:
-    """Training time adds up over resumes; an evaluation made again replaces the last one's."""
-    path = run_dir / "timing.json"
-    timing = json.loads(path.read_text()) if path.exists() else {}
-    timing[key] = seconds if replace else timing.get(key, 0.0) + seconds
-    write_text_atomic(path, json.dumps(timing))
-
-
-def train_run(config: TrainConfig, run_dir: Path, rollout_workers: int, progress: bool = True) -> None:
-    """Train one run to its budget, resuming it from ``last.pt`` if it was interrupted."""
-    runtime, session = None, nullcontext()
-    if rollout_workers > 0:
-        runtime = RayRuntime(RuntimeConfig(rollout_workers=rollout_workers))
-        session = ray_session(runtime.config)
-    start = time.perf_counter()
-    resume = (run_dir / "checkpoints" / "last.pt").is_file()
-    run = Run.open(run_dir, progress) if resume else Run.create(config, run_dir, progress)
-    with session:
-        trainer = start_trainer(run, runtime, resume=resume, progress=progress)
-        try:
-            trainer.train(iterations=config.iterations)  # the budget asked for now, also on resume
-            write_text_atomic(run_dir / "parameters.json", json.dumps(trainer.learner.parameter_counts()))
-        finally:
-            trainer.close()
-    _add_time(run_dir, "train_s", time.perf_counter() - start)
-
-
-def evaluate_and_record(
-    run_dir: Path, protocol: AdaptationProtocol, rollout_workers: int, progress: bool = True
-) -> list[Curve]:
-    """Evaluate one run and keep the result beside it: ``eval.json`` (reused while the
-    protocol is the same), TensorBoard curves under ``tb/eval`` and the time it took."""
-    start = time.perf_counter()
-    curves = evaluate_run(run_dir, protocol, progress, rollout_workers=rollout_workers)
-    save_curves(run_dir / "eval.json", curves, protocol)
-    log_curves(run_dir, curves)
-    _add_time(run_dir, "eval_s", time.perf_counter() - start, replace=True)
-    return curves
 
 
 def evaluate_runs(
@@ -203,11 +164,25 @@ def evaluate_runs(
     }
 
 
-def run_experiment(exp: ExperimentConfig, report_dir: str | Path, progress: bool = True) -> dict[str, Path]:
-    report_dir = Path(report_dir)
+def experiment_trials(exp: ExperimentConfig, report_dir: Path) -> list[Trial]:
+    """One trial per (method, seed), in the order of the report (validates every config)."""
+    protocol = experiment_protocol(exp)
+    return [
+        Trial(
+            _run_name(method, exp.ablation, seed),
+            report_dir / "runs" / _run_name(method, exp.ablation, seed),
+            _train_config(exp, method, seed),
+            protocol,
+            exp.rollout_workers,
+        )
+        for method in exp.methods
+        for seed in range(exp.seeds)
+    ]
+
+
+def experiment_protocol(exp: ExperimentConfig) -> AdaptationProtocol:
     b = BUDGETS[exp.budget]
-    configs = [(m, s, _train_config(exp, m, s)) for m in exp.methods for s in range(exp.seeds)]  # validates first
-    protocol = AdaptationProtocol(
+    return AdaptationProtocol(
         iterations=b["adapt_iterations"],
         episodes_per_iteration=b["adapt_episodes"],
         tools=exp.test_tools,
@@ -215,28 +190,38 @@ def run_experiment(exp: ExperimentConfig, report_dir: str | Path, progress: bool
         eval_episodes=b["eval_episodes"] if exp.eval_episodes is None else exp.eval_episodes,
         eval_every=b["eval_every"],
     )
-    started = time.perf_counter()
-    curves: list[Curve] = []
-    run_dirs = []
-    for method, seed, config in configs:
-        run_dir = report_dir / "runs" / _run_name(method, exp.ablation, seed)
-        run_dirs.append(run_dir)
-        if _finished(run_dir, config.iterations):
-            print(f"[experiment] {run_dir.name}: trained already, skipping")
-        else:
-            print(f"[experiment] training {run_dir.name} ({config.iterations} iterations)")
-            train_run(config, run_dir, exp.rollout_workers, progress)
-        cached = load_curves(run_dir / "eval.json", protocol)
-        if cached is None:
-            print(f"[experiment] adapting {run_dir.name} to {len(protocol.tools or ()) or 'the test'} tools")
-            cached = evaluate_and_record(run_dir, protocol, exp.rollout_workers, progress)
-        else:
-            print(f"[experiment] {run_dir.name}: evaluated already, skipping")
-        curves.extend(cached)
+
+
+def _labelled(exp: ExperimentConfig, curves: list[Curve]) -> list[Curve]:
     for c in curves:  # an ablation's rows are labelled with it
-        if exp.ablation:
+        if exp.ablation and not c.method.endswith(f"({exp.ablation})"):
             c.method = f"{c.method} ({exp.ablation})"
-    return write_report(report_dir, exp, curves, run_dirs, protocol, time.perf_counter() - started)
+    return curves
+
+
+def run_experiment(exp: ExperimentConfig, report_dir: str | Path, progress: bool = True) -> dict[str, Path]:
+    report_dir = Path(report_dir)
+    trials = experiment_trials(exp, report_dir)
+    started = time.perf_counter()
+    if exp.concurrent_runs == 1:
+        curves = [c for trial in trials for c in trial.run(progress)]
+    else:
+        pending = [t for t in trials if t.recorded_curves() is None]
+        for t in trials:
+            if t not in pending:
+                print(f"[experiment] {t.name}: trained and evaluated already, skipping")
+
+        def partial_results(done: list[Curve]) -> None:
+            write_results_csv(report_dir / "results.csv", _labelled(exp, done))
+
+        if pending:
+            print(f"[experiment] {len(pending)} run(s) on Ray Tune, up to {exp.concurrent_runs} at a time")
+            with ray_session(RuntimeConfig(rollout_workers=exp.rollout_workers)):
+                run_on_tune(pending, report_dir / "tune", exp.concurrent_runs, exp.max_failures, partial_results)
+        curves = [c for t in trials for c in t.recorded_curves()]
+    curves = _labelled(exp, curves)
+    run_dirs = [t.run_dir for t in trials]
+    return write_report(report_dir, exp, curves, run_dirs, trials[0].protocol, time.perf_counter() - started)
 
 
 def write_report(

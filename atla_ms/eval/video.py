@@ -24,7 +24,9 @@ from atla_ms.tools.importer import import_mesh
 def record_policy(run: Run, sac: SAC, tool: str, path: Path, seed: int = 0) -> tuple[Path, float]:
     """One deterministic episode of ``sac``'s policy with ``tool``, as MP4; returns its return.
     The policy reads the tool's first description."""
-    env = make_task_env(run.config.task, run.config.obs, tools=[tool], render=True)
+    # An rgb policy sees the robot as it was trained to (low-poly); the video shows the same scene.
+    meshes = "low" if run.config.obs == "rgb" else "full"
+    env = make_task_env(run.config.task, run.config.obs, tools=[tool], render=True, robot_meshes=meshes)
     try:
         language = -1 if run.table is None else int(run.table.rows(tool)[0])
         steps = run_episode(

@@ -11,17 +11,17 @@ evicted ones included); a buffer evicts oldest first, so the live ones are the l
 ``len(buffer.episodes)`` numbers. The folder holds::
 
     manifest.json                 {"added": N, "live": L, "segments": [{"file", "start", "end"}]}
-    episodes-<start>-<end>.npz    episodes start .. end - 1
+    episodes-<start>-<end>-<id>.npz    episodes start .. end - 1
 
-The manifest is the commit point: a segment is written first, the manifest then names it
-(each atomically), and only then are unnamed segments removed, so an interrupted checkpoint
-leaves the previous one readable. Loading restores the live episodes in order, so a resumed
-buffer samples exactly as the saved one would have.
+The checkpoint file that goes with the buffer holds the same manifest, and its rename is the
+commit point of both (see :class:`BufferStore`). Loading restores the live episodes in
+order, so a resumed buffer samples exactly as the saved one would have.
 """
 
 from __future__ import annotations
 
 import json
+import uuid
 from pathlib import Path
 
 import numpy as np
@@ -65,8 +65,30 @@ def read_episodes(path: Path) -> list[Episode]:
     return episodes
 
 
+def _checked(manifest, where: Path) -> dict:
+    try:
+        checked = {"added": int(manifest["added"]), "live": int(manifest["live"]), "segments": []}
+        for segment in manifest["segments"]:
+            checked["segments"].append(
+                {"file": str(segment["file"]), "start": int(segment["start"]), "end": int(segment["end"])}
+            )
+    except (ValueError, KeyError, TypeError) as exc:
+        raise CheckpointError(
+            f"the replay-buffer manifest of {where} is damaged ({type(exc).__name__}: {exc}); "
+            f"delete {where} to resume without the replay buffer"
+        ) from exc
+    return checked
+
+
 class BufferStore:
-    """One buffer's folder (``checkpoints/buffer`` of a run)."""
+    """One buffer's folder (``checkpoints/buffer`` of a run).
+
+    A checkpoint is three steps: :meth:`save` writes the new segment and returns the manifest
+    that names it; the caller stores that manifest inside its checkpoint file (whose atomic
+    rename commits model and buffer together); :meth:`commit` then writes ``manifest.json``
+    and removes the files no manifest names. A crash at any point leaves the last committed
+    checkpoint's segments in place, so resuming from it restores exactly its buffer.
+    """
 
     def __init__(self, folder: Path):
         self.folder = Path(folder)
@@ -74,46 +96,51 @@ class BufferStore:
     def exists(self) -> bool:
         return (self.folder / MANIFEST).is_file()
 
-    def _manifest(self) -> dict | None:
+    def manifest(self) -> dict | None:
+        """The committed ``manifest.json``, if any."""
         if not self.exists():
             return None
         try:
             manifest = json.loads((self.folder / MANIFEST).read_text())
-            int(manifest["added"]), int(manifest["live"]), list(manifest["segments"])
-        except (ValueError, KeyError, TypeError) as exc:
+        except ValueError as exc:
             raise CheckpointError(
                 f"{self.folder / MANIFEST} is damaged ({exc}); delete {self.folder} to resume without the replay buffer"
             ) from exc
-        return manifest
+        return _checked(manifest, self.folder)
 
-    def save(self, buffer: ReplayBuffer) -> int:
-        """Write the episodes added since the last save; returns how many were written."""
+    def save(self, buffer: ReplayBuffer, previous: dict | None = None) -> dict:
+        """Write the episodes added since ``previous`` (default: the committed manifest) as one
+        segment; returns the new manifest, not yet committed."""
         live = len(buffer.episodes)
         live_start = buffer.added - live
-        manifest = self._manifest()
+        manifest = previous if previous is not None else self.manifest()
         if manifest is None or manifest["added"] > buffer.added:  # nothing saved, or another buffer's
             manifest = {"added": live_start, "segments": []}
         start = max(manifest["added"], live_start)
         segments = [s for s in manifest["segments"] if s["end"] > live_start]
         if start < buffer.added:
-            name = f"episodes-{start:09d}-{buffer.added:09d}.npz"
+            # A unique name: a segment never overwrites one that a committed manifest names.
+            name = f"episodes-{start:09d}-{buffer.added:09d}-{uuid.uuid4().hex[:8]}.npz"
             write_episodes(self.folder / name, list(buffer.episodes)[start - live_start :])
             segments.append({"file": name, "start": start, "end": buffer.added})
+        return {"added": buffer.added, "live": live, "segments": segments}
+
+    def commit(self, manifest: dict) -> None:
+        """Make ``manifest`` the folder's own and drop every segment it does not name
+        (evicted episodes, a dead attempt's segments, staging files of a killed write)."""
         self.folder.mkdir(parents=True, exist_ok=True)
-        write_text_atomic(
-            self.folder / MANIFEST, json.dumps({"added": buffer.added, "live": live, "segments": segments}, indent=1)
-        )
-        named = {s["file"] for s in segments}
-        for stale in self.folder.glob("episodes-*.npz"):
+        write_text_atomic(self.folder / MANIFEST, json.dumps(manifest, indent=1))
+        named = {s["file"] for s in manifest["segments"]}
+        for stale in [*self.folder.glob("episodes-*.npz"), *self.folder.glob(".episodes-*.partial.npz")]:
             if stale.name not in named:
                 stale.unlink(missing_ok=True)
-        return buffer.added - start
 
-    def load(self, buffer: ReplayBuffer) -> ReplayBuffer:
-        """Replace ``buffer``'s episodes with the saved live ones."""
-        manifest = self._manifest()
+    def load(self, buffer: ReplayBuffer, manifest: dict | None = None) -> ReplayBuffer:
+        """Replace ``buffer``'s episodes with the live ones of ``manifest`` (default: the
+        committed one)."""
+        manifest = self.manifest() if manifest is None else _checked(manifest, self.folder)
         if manifest is None:
-            raise CheckpointError(f"no replay buffer saved in {self.folder}")
+            raise CheckpointError(f"no replay buffer saved in {self.folder} (no {MANIFEST})")
         live_start = manifest["added"] - manifest["live"]
         buffer.clear()
         for segment in manifest["segments"]:

@@ -185,16 +185,20 @@ class Learner:
         """What a resumed run needs again: the meta buffer, or the multi-task replay."""
         return self.reptile.meta_buffer if self.reptile is not None else self.buffer
 
-    def save_buffer(self, folder) -> int:
-        """Extend the buffer folder with the episodes added since the last save."""
-        return BufferStore(folder).save(self._persistent_buffer())
+    def save_buffer(self, folder, previous: dict | None = None) -> dict:
+        """Write the episodes added since ``previous`` (a manifest) into the buffer folder;
+        returns the new manifest, for the checkpoint to hold before :meth:`commit_buffer`."""
+        return BufferStore(folder).save(self._persistent_buffer(), previous)
 
-    def load_buffer(self, path) -> None:
-        """From a buffer folder, or a first-cut ``buffer.npz`` file."""
-        if Path(path).is_dir():
-            BufferStore(path).load(self._persistent_buffer())
-        else:
+    def commit_buffer(self, folder, manifest: dict) -> None:
+        BufferStore(folder).commit(manifest)
+
+    def load_buffer(self, path, manifest: dict | None = None) -> None:
+        """From a buffer folder (``manifest``: the checkpoint's), or a first-cut ``buffer.npz``."""
+        if Path(path).suffix == ".npz":
             load_legacy_buffer(path, self._persistent_buffer())
+        else:
+            BufferStore(path).load(self._persistent_buffer(), manifest)
 
     def buffer_sizes(self) -> dict[str, int]:
         if self.reptile is not None:

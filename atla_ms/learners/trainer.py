@@ -32,6 +32,8 @@ class Trainer:
         self.recent: dict[str, deque[float]] = {}
         """Each training tool's latest returns; the best checkpoint weighs every tool equally."""
         self.best = -float("inf")
+        self.buffer_manifest: dict | None = None
+        """The replay-buffer manifest in the last ``last.pt`` (what the next save extends)."""
 
     # --- Alg. 1: one meta iteration ----------------------------------------------------------
 
@@ -160,9 +162,17 @@ class Trainer:
         }
 
     def save(self, path) -> None:
-        save_checkpoint(path, self.state())
-        if path == self.run.last_checkpoint and self.run.config.save_buffers:
-            self.learner.save_buffer(self.run.buffer_path)
+        """A checkpoint; ``last.pt`` also carries the replay buffer's manifest, so that its
+        atomic rename commits the model and the buffer segments it names together."""
+        state = self.state()
+        with_buffer = path == self.run.last_checkpoint and self.run.config.save_buffers
+        if with_buffer:
+            state["buffer"] = self.buffer_manifest = self.learner.save_buffer(
+                self.run.buffer_path, self.buffer_manifest
+            )
+        save_checkpoint(path, state)
+        if with_buffer:
+            self.learner.commit_buffer(self.run.buffer_path, self.buffer_manifest)
 
     def load_state(self, state: dict) -> None:
         """Continue from a checkpoint's state (and the buffers saved beside last.pt)."""
@@ -180,9 +190,10 @@ class Trainer:
                 self.recent[tool] = deque(returns, maxlen=self.run.config.running_average)
         else:  # the first cut kept one window over all tools: the average, and its best, start afresh
             self.best = -float("inf")
-        if self.run.buffer_path.is_dir():
-            self.learner.load_buffer(self.run.buffer_path)
-        elif self.run.legacy_buffer_path.is_file():
+        if state.get("buffer") is not None:
+            self.buffer_manifest = state["buffer"]
+            self.learner.load_buffer(self.run.buffer_path, self.buffer_manifest)
+        elif self.run.legacy_buffer_path.is_file():  # a first-cut run
             self.learner.load_buffer(self.run.legacy_buffer_path)
 
     def close(self) -> None:
@@ -203,7 +214,8 @@ def start_trainer(run: Run, runtime=None, resume: bool = False, progress: bool =
         collector = LocalCollector(env, run.spec, learner.sac.policy, learner.sac.embeddings, run.table)
     else:
         learner, collector = runtime.start(run)
-    logger = RunLogger(run.run_dir, keep_until=None if state is None else state["counters"]["iteration"])
+    # A fresh start keeps no rows: an attempt that died before its first checkpoint left some.
+    logger = RunLogger(run.run_dir, keep_until=0 if state is None else state["counters"]["iteration"])
     trainer = Trainer(run, learner, collector, logger, progress)
     if state is not None:
         trainer.load_state(state)

@@ -30,7 +30,19 @@ ROOT_FRAME = "root_translation:root_aligned_body_rotation"
 FINGERTIP_BELOW_TCP = 0.0095
 
 
+def next_target(previous: np.ndarray, delta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The target after ``delta`` (dx, dy, dz, then rotation as intrinsic X-Y-Z Euler angles,
+    ManiSkill's "XYZ") from ``previous`` (position, quaternion wxyz), in the root frame: the
+    translation added, the rotation composed on the left, the real part kept non-negative."""
+    position = (previous[:3] + delta[:3]).astype(np.float32)
+    rotation = qmult(euler2quat(*delta[3:6], axes="rxyz"), previous[3:]).astype(np.float32)
+    return position, -rotation if rotation[0] < 0 else rotation
+
+
 class OneEnvTargetDeltaPoseController(PDEEPoseController):
+    one_env_steps = 0
+    """How many steps took the numpy path (tests check that it is the one used)."""
+
     """ManiSkill's target-delta end-effector controller, with the step for one CPU env done
     in numpy: the same target pose (translation and rotation in the root frame, composed onto
     the last target) and the same pinocchio IK call, without the batched torch pose algebra
@@ -38,18 +50,23 @@ class OneEnvTargetDeltaPoseController(PDEEPoseController):
     batched or GPU scene, or another frame, takes the stock path. Tests check both paths give
     the same states."""
 
+    one_env_steps = 0
+    """How many steps took the numpy path (tests check that it is the one used)."""
+
     def set_action(self, action):
-        if self.scene.gpu_sim_enabled or self.scene.num_envs != 1 or self.config.frame != ROOT_FRAME:
+        c = self.config
+        if (
+            self.scene.gpu_sim_enabled
+            or self.scene.num_envs != 1
+            or c.frame != ROOT_FRAME
+            or not (c.use_target and c.use_delta)
+        ):
             return super().set_action(action)
+        self.one_env_steps += 1
         action = self._preprocess_action(action)
         self._step = 0
         self._start_qpos = self.qpos
-        delta = action[0].cpu().numpy()
-        previous = self._target_pose.raw_pose[0].cpu().numpy()
-        position = (previous[:3] + delta[:3]).astype(np.float32)
-        rotation = qmult(euler2quat(*delta[3:6], axes="rxyz"), previous[3:]).astype(np.float32)
-        if rotation[0] < 0:  # ManiSkill keeps the real part non-negative
-            rotation = -rotation
+        position, rotation = next_target(self._target_pose.raw_pose[0].cpu().numpy(), action[0].cpu().numpy())
         self._target_pose = Pose.create_from_pq(
             torch.from_numpy(position)[None], torch.from_numpy(rotation)[None], device=self.device
         )

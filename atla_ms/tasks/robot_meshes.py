@@ -17,6 +17,7 @@ the lifting task sees them from a few centimetres.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import re
@@ -57,7 +58,8 @@ def _cache_key(source: Path) -> str:
     environment (the URDF names the source's collision meshes by absolute path) rebuilds."""
     text = source.read_text()
     recipe = json.dumps([RECIPE_VERSION, LINK_FRACTION, KEPT_FRACTION, MIN_TRIANGLES], sort_keys=True)
-    parts = [recipe, str(source.resolve()), text]
+    srdf = source.with_suffix(".srdf")
+    parts = [recipe, str(source.resolve()), text, srdf.read_text() if srdf.exists() else ""]
     parts += [f"{m}:{(source.parent / m).stat().st_size}" for m in _visual_meshes(text)]
     return hashlib.sha256("\n".join(parts).encode()).hexdigest()[:16]
 
@@ -84,9 +86,11 @@ def decimate_glb(source: Path, target: Path, fraction: float) -> tuple[int, int]
     return before, after
 
 
+@functools.cache
 def low_poly_panda_urdf(cache_dir: Path | None = None) -> Path:
-    """The cached low-poly Panda URDF, built on first use (about 2 s) and atomically, so that
-    concurrent rollout workers and interrupted builds never see a partial copy."""
+    """The cached low-poly Panda URDF, built on first use (about 3 s) and atomically, so that
+    concurrent rollout workers and interrupted builds never see a partial copy. Remembered
+    per process: an env reads it at every reconfigure."""
     source = full_panda_urdf()
     folder = (cache_dir or default_cache_dir()) / f"panda_v2-{_cache_key(source)}"
     urdf = folder / source.name

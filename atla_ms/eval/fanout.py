@@ -1,0 +1,88 @@
+"""An experiment's trials side by side on a Ray cluster, as Ray Tune trials.
+
+Tune is used as a scheduler and nothing else: each :class:`~atla_ms.eval.trial.Trial` is one
+Tune trial (a grid over trial indices, no search), which reserves its driver and its rollout
+actors as one placement group packed on one node (``STRICT_PACK``: the learner and its workers
+exchange weights and episodes every iteration). Tune runs as many at once as the cluster's
+resources and ``concurrent`` allow, and retries a trial whose process or node died
+(``max_failures``). It keeps no checkpoints of its own: a retried trial resumes from its run
+directory's ``last.pt``, which is why run directories must live on a path every node reaches.
+
+Results stream: each time a trial completes, ``results.csv`` is rewritten from the
+``eval.json`` of every trial done so far (one file per run, so nothing is counted twice).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+from atla_ms.errors import EvaluationError
+from atla_ms.eval.protocol import Curve
+from atla_ms.eval.trial import Trial, end_attempt, note_attempt
+
+
+def _trainable(config: dict, trials: list[Trial]) -> None:
+    import ray
+    from ray import tune
+
+    trial = trials[config["index"]]
+    attempt = note_attempt(trial.run_dir, ray.get_runtime_context().get_node_id())
+    curves = trial.run(progress=False, say=lambda line: print(line, flush=True))
+    end_attempt(trial.run_dir, attempt)
+    tune.report({"curves": len(curves)})
+
+
+def _stream_results(ours: list[Trial], on_result: Callable[[list[Curve]], None]):
+    """A Tune callback that hands the results of every trial done so far to ``on_result``
+    each time one completes (Tune is imported only when an experiment fans out)."""
+    from ray import tune
+
+    class StreamResults(tune.Callback):
+        def on_trial_complete(self, iteration, trials, trial, **info):
+            done = [t.recorded_curves() for t in ours]
+            on_result([c for curves in done if curves for c in curves])
+
+    return StreamResults()
+
+
+def run_on_tune(
+    trials: list[Trial],
+    storage: Path,
+    concurrent: int,
+    max_failures: int,
+    on_result: Callable[[list[Curve]], None] | None = None,
+    verbose: int = 1,
+) -> list[Curve]:
+    """Run ``trials`` as Tune trials (Ray must be initialised); returns their curves, in the
+    order of ``trials``. ``storage``: Tune's own folder (trial logs, experiment state)."""
+    from ray import tune
+
+    resources = tune.PlacementGroupFactory(trials[0].bundles(), strategy="STRICT_PACK")
+    trainable = tune.with_resources(tune.with_parameters(_trainable, trials=trials), resources)
+    callbacks = [_stream_results(trials, on_result)] if on_result is not None else []
+    tuner = tune.Tuner(
+        trainable,
+        param_space={"index": tune.grid_search(list(range(len(trials))))},
+        tune_config=tune.TuneConfig(max_concurrent_trials=concurrent, reuse_actors=False),
+        run_config=tune.RunConfig(
+            name=f"trials-{time.strftime('%Y%m%d-%H%M%S')}",
+            storage_path=str(Path(storage).resolve()),
+            failure_config=tune.FailureConfig(max_failures=max_failures),
+            callbacks=callbacks,
+            verbose=verbose,
+        ),
+    )
+    grid = tuner.fit()
+    failed = [trials[r.config["index"]].name for r in grid if r.error is not None]
+    if failed:
+        raise EvaluationError(
+            f"{len(failed)} trial(s) failed after {max_failures} retries: {', '.join(failed)} "
+            f"(logs under {storage}); run the same command again to resume them from their checkpoints"
+        )
+    curves = [t.recorded_curves() for t in trials]
+    missing = [t.name for t, c in zip(trials, curves) if c is None]
+    if missing:
+        raise EvaluationError(f"trial(s) finished without an evaluation on disk: {', '.join(missing)}")
+    return [c for trial_curves in curves for c in trial_curves]

@@ -1,0 +1,140 @@
+"""One trial of an experiment: a (method, seed) run trained to its budget and evaluated with
+the adaptation protocol. Whatever runs it (the sequential driver, or a Ray Tune trial on a
+cluster) calls :meth:`Trial.run`, which picks up where the run directory stands: a finished
+training is not repeated, an interrupted one resumes from ``last.pt``, and an evaluation
+already recorded for the same protocol is read back. So a trial that is retried after its
+process or node died continues from its last checkpoint, and its results exist once, in its
+``eval.json``.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from contextlib import nullcontext
+from dataclasses import dataclass
+from pathlib import Path
+
+from atla_ms.atomic import write_text_atomic
+from atla_ms.eval.protocol import AdaptationProtocol, Curve, evaluate_run, load_curves, log_curves, save_curves
+from atla_ms.learners.config import TrainConfig
+from atla_ms.learners.run import Run
+from atla_ms.learners.trainer import start_trainer
+from atla_ms.runtime.ray_runtime import RayRuntime, RuntimeConfig, ray_session
+
+
+def trained_iterations(run_dir: Path) -> int:
+    """The last iteration in ``metrics.csv`` (0 when there is none)."""
+    metrics = run_dir / "metrics.csv"
+    if not metrics.is_file():
+        return 0
+    lines = metrics.read_text().strip().splitlines()
+    return int(lines[-1].split(",")[0]) if len(lines) > 1 else 0
+
+
+def finished_training(run_dir: Path, iterations: int) -> bool:
+    return (run_dir / "checkpoints" / "best.pt").is_file() and trained_iterations(run_dir) >= iterations
+
+
+def timing(run_dir: Path) -> dict:
+    """``timing.json``: train_s and eval_s, the iterations training resumed from, and (for
+    Tune trials) each attempt's node and wall-clock start and end."""
+    path = run_dir / "timing.json"
+    return json.loads(path.read_text()) if path.exists() else {}
+
+
+def _update_timing(run_dir: Path, **changes) -> None:
+    run_dir.mkdir(parents=True, exist_ok=True)
+    write_text_atomic(run_dir / "timing.json", json.dumps({**timing(run_dir), **changes}))
+
+
+def _add_time(run_dir: Path, key: str, seconds: float, replace: bool = False) -> None:
+    """Training time adds up over resumes; an evaluation made again replaces the last one's."""
+    _update_timing(run_dir, **{key: seconds if replace else timing(run_dir).get(key, 0.0) + seconds})
+
+
+def _note_resume(run_dir: Path, iteration: int) -> None:
+    _update_timing(run_dir, resumed_from=[*timing(run_dir).get("resumed_from", []), iteration])
+
+
+def note_attempt(run_dir: Path, node: str) -> int:
+    """Record that an attempt at this run started on ``node``; returns its number."""
+    attempts = [*timing(run_dir).get("attempts", []), {"node": node, "start": time.time(), "end": None}]
+    _update_timing(run_dir, attempts=attempts)
+    return len(attempts) - 1
+
+
+def end_attempt(run_dir: Path, number: int) -> None:
+    attempts = timing(run_dir)["attempts"]
+    attempts[number]["end"] = time.time()
+    _update_timing(run_dir, attempts=attempts)
+
+
+def train_run(config: TrainConfig, run_dir: Path, rollout_workers: int, progress: bool = True) -> None:
+    """Train one run to its budget, resuming it from ``last.pt`` if it was interrupted."""
+    runtime, session = None, nullcontext()
+    if rollout_workers > 0:
+        runtime = RayRuntime(RuntimeConfig(rollout_workers=rollout_workers))
+        session = ray_session(runtime.config)
+    start = time.perf_counter()
+    resume = (run_dir / "checkpoints" / "last.pt").is_file()
+    if resume:
+        _note_resume(run_dir, trained_iterations(run_dir))
+    run = Run.open(run_dir, progress) if resume else Run.create(config, run_dir, progress)
+    with session:
+        trainer = start_trainer(run, runtime, resume=resume, progress=progress)
+        try:
+            trainer.train(iterations=config.iterations)  # the budget asked for now, also on resume
+            write_text_atomic(run_dir / "parameters.json", json.dumps(trainer.learner.parameter_counts()))
+        finally:
+            trainer.close()
+    _add_time(run_dir, "train_s", time.perf_counter() - start)
+
+
+def evaluate_and_record(
+    run_dir: Path, protocol: AdaptationProtocol, rollout_workers: int, progress: bool = True
+) -> list[Curve]:
+    """Evaluate one run and keep the result beside it: ``eval.json`` (reused while the
+    protocol is the same), TensorBoard curves under ``tb/eval`` and the time it took."""
+    start = time.perf_counter()
+    curves = evaluate_run(run_dir, protocol, progress, rollout_workers=rollout_workers)
+    save_curves(run_dir / "eval.json", curves, protocol)
+    log_curves(run_dir, curves)
+    _add_time(run_dir, "eval_s", time.perf_counter() - start, replace=True)
+    return curves
+
+
+@dataclass(frozen=True)
+class Trial:
+    """Picklable: it travels to the Ray Tune trial that runs it."""
+
+    name: str
+    run_dir: Path
+    config: TrainConfig
+    protocol: AdaptationProtocol
+    rollout_workers: int
+    """0: train and adapt in the trial's own process; otherwise on that many rollout actors."""
+
+    def recorded_curves(self) -> list[Curve] | None:
+        """The evaluation on disk, if training is done and it was made with this protocol."""
+        if not finished_training(self.run_dir, self.config.iterations):
+            return None
+        return load_curves(self.run_dir / "eval.json", self.protocol)
+
+    def run(self, progress: bool = True, say=print) -> list[Curve]:
+        if finished_training(self.run_dir, self.config.iterations):
+            say(f"[experiment] {self.name}: trained already, skipping")
+        else:
+            say(f"[experiment] training {self.name} ({self.config.iterations} iterations)")
+            train_run(self.config, self.run_dir, self.rollout_workers, progress)
+        curves = load_curves(self.run_dir / "eval.json", self.protocol)
+        if curves is not None:
+            say(f"[experiment] {self.name}: evaluated already, skipping")
+            return curves
+        say(f"[experiment] adapting {self.name} to {len(self.protocol.tools or ()) or 'the test'} tools")
+        return evaluate_and_record(self.run_dir, self.protocol, self.rollout_workers, progress)
+
+    def bundles(self, runtime: RuntimeConfig = RuntimeConfig()) -> list[dict[str, float]]:
+        """The trial's placement group: one CPU for its driver (the trainer, and the learner
+        actor, which reserves none), one bundle per rollout actor."""
+        return [{"CPU": 1.0}] + [{"CPU": runtime.worker_cpus} for _ in range(self.rollout_workers)]
