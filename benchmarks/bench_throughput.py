@@ -7,7 +7,9 @@ test at every step and ManiSkill's own end-effector controller step. Figures:
 - rgb steps/s of push and sweep (target >= 3x);
 - state steps/s of every task (targets: push >= 1.8x, the others >= 1.5x);
 - collection transitions/s with a real SAC policy acting (the rollout worker's loop), state and
-  rgb push (targets 1.8x and 2.5x, which the issue sets for training end to end);
+  rgb push;
+- training transitions/s end to end in one process (collection and ATLA's updates), state
+  and rgb push (targets 1.8x and 2.5x);
 - the time of a checkpoint's buffer write with a full rgb meta buffer against one a tenth as
   full (target <= 1.5x), and against rewriting the whole buffer as before.
 
@@ -36,8 +38,9 @@ from benchmarks.common import Figure
 STATE_TARGETS = {"push": 1.8, "lift": 1.5, "sweep": 1.5, "hammer": 1.5}
 
 
-def _replaced_path_env(task: str, obs_mode: str):
-    env = make_task_env(task, obs_mode, tools=["hammer"], robot_meshes="full", sim_config=dict(sim_freq=SIM_FREQ))
+def _replaced_path_env(task: str, obs_mode: str, tools: list[str] | None = None):
+    tools = tools or ["hammer"]
+    env = make_task_env(task, obs_mode, tools=tools, robot_meshes="full", sim_config=dict(sim_freq=SIM_FREQ))
     u = env.unwrapped
     u._tool_grasped = lambda: u.agent.is_grasping(u.tool)  # asked at every step, as before
     arm = u.agent.controller.controllers["arm"]
@@ -82,7 +85,7 @@ def bench_steps(task: str, obs_mode: str, steps: int, target: float | None) -> F
     )
 
 
-def bench_collection(obs_mode: str, episodes: int, target: float) -> Figure:
+def bench_collection(obs_mode: str, episodes: int, target: float | None) -> Figure:
     """Transitions/s of the rollout loop (stochastic SAC actions, observations converted as a
     worker does) on push."""
     from atla_ms.learners.rollout import collect, task_shapes
@@ -109,6 +112,40 @@ def bench_collection(obs_mode: str, episodes: int, target: float) -> Figure:
         f"push {obs_mode} collection transitions/s vs replaced",
         rate["current"],
         rate["replaced"],
+        "trans/s",
+        target=target,
+    )
+
+
+def bench_training(obs_mode: str, iterations: int, target: float) -> Figure:
+    """Training end to end in one process (``atla-ms train --rollout-workers 0``): ATLA on push,
+    collection and learning, transitions/s over ``iterations`` meta iterations after one of
+    warm-up; the replaced path swaps the trainer's env for the old one."""
+    from atla_ms.learners import Run, TrainConfig, start_trainer
+
+    tools = ["hammer", "wrench"]
+    cfg = TrainConfig(
+        method="atla", obs=obs_mode, iterations=iterations + 1, episodes_per_collect=2, base_iterations=2,
+        tools=tools, save_buffers=False, checkpoint_every=10**6,
+    )  # fmt: skip
+    rates = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for path in ("current", "replaced"):
+            trainer = start_trainer(Run.create(cfg, Path(tmp) / path, progress=False), progress=False)
+            if path == "replaced":
+                trainer.collector.env.close()
+                trainer.collector.env = _replaced_path_env("push", obs_mode, tools)
+            try:
+                trainer.train(iterations=1)  # warm-up: renderer, first updates
+                start, moved = time.perf_counter(), trainer.transitions
+                trainer.train(iterations=iterations + 1)
+                rates[path] = (trainer.transitions - moved) / (time.perf_counter() - start)
+            finally:
+                trainer.close()
+    return Figure(
+        f"push {obs_mode} training transitions/s (ATLA, in-process) vs replaced",
+        rates["current"],
+        rates["replaced"],
         "trans/s",
         target=target,
     )
@@ -171,6 +208,7 @@ def bench_checkpoint(capacity: int, new_per_checkpoint: int = 500, window: int =
 def run(quick: bool = False) -> list[Figure]:
     figures = [bench_steps(t, "rgb", 20 if quick else 80, 3.0) for t in ("push", "sweep")]
     figures += [bench_steps(t, "state", 100 if quick else 600, STATE_TARGETS[t]) for t in TASKS]
-    figures += [bench_collection("state", 4 if quick else 16, 1.8), bench_collection("rgb", 2 if quick else 6, 2.5)]
+    figures += [bench_collection("state", 4 if quick else 16, None), bench_collection("rgb", 2 if quick else 6, None)]
+    figures += [bench_training("state", 2 if quick else 6, 1.8), bench_training("rgb", 1 if quick else 3, 2.5)]
     figures += bench_checkpoint(3_000 if quick else 30_000)
     return figures

@@ -19,4 +19,9 @@ case "${1:-}" in
     -*|"") ;;
     *) echo "usage: cluster/submit.sh [train|experiment] OPTIONS... (not '$1')" >&2; exit 2 ;;
 esac
+if [ "$COMMAND" = experiment ] && [[ " $* " != *" --out "* ]]; then
+    # The job runs in a temporary copy of the working tree: a relative default would vanish.
+    echo "cluster/submit.sh experiment needs --out PATH on storage every node mounts" >&2
+    exit 2
+fi
 exec "$RAY" job submit --working-dir . --runtime-env cluster/runtime_env.yaml -- atla-ms "$COMMAND" "$@"

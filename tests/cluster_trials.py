@@ -1,4 +1,4 @@
-"""Run by tests/test_cluster.py in a process of its own (a simulated cluster must not meet the
+"""Run by tests/test_tune_fanout.py in a process of its own (a simulated cluster must not meet the
 test session's local Ray instance): an experiment of two trials on a ``ray.cluster_utils``
 cluster of two 2-CPU nodes, each trial needing both CPUs of a node (its driver and one
 rollout actor). With ``node-loss`` the node of the first trial that has checkpointed is

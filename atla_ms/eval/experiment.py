@@ -200,7 +200,8 @@ def _labelled(exp: ExperimentConfig, curves: list[Curve]) -> list[Curve]:
 
 
 def run_experiment(exp: ExperimentConfig, report_dir: str | Path, progress: bool = True) -> dict[str, Path]:
-    report_dir = Path(report_dir)
+    # Absolute: a Tune trial runs in a working directory of its own, perhaps on another node.
+    report_dir = Path(report_dir).resolve()
     trials = experiment_trials(exp, report_dir)
     started = time.perf_counter()
     if exp.concurrent_runs == 1:
@@ -217,7 +218,9 @@ def run_experiment(exp: ExperimentConfig, report_dir: str | Path, progress: bool
         if pending:
             print(f"[experiment] {len(pending)} run(s) on Ray Tune, up to {exp.concurrent_runs} at a time")
             with ray_session(RuntimeConfig(rollout_workers=exp.rollout_workers)):
-                run_on_tune(pending, report_dir / "tune", exp.concurrent_runs, exp.max_failures, partial_results)
+                run_on_tune(
+                    pending, report_dir / "tune", exp.concurrent_runs, exp.max_failures, partial_results, trials
+                )
         curves = [c for t in trials for c in t.recorded_curves()]
     curves = _labelled(exp, curves)
     run_dirs = [t.run_dir for t in trials]

@@ -18,7 +18,7 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-from atla_ms.errors import EvaluationError
+from atla_ms.errors import ConfigError, EvaluationError
 from atla_ms.eval.protocol import Curve
 from atla_ms.eval.trial import Trial, end_attempt, note_attempt
 
@@ -47,21 +47,46 @@ def _stream_results(ours: list[Trial], on_result: Callable[[list[Curve]], None])
     return StreamResults()
 
 
+def check_fits(bundles: list[dict[str, float]]) -> None:
+    """A trial's placement group must fit on one node, or Tune would wait for it forever. On a
+    cluster that may still grow (``RAY_ADDRESS`` set: an autoscaler may add nodes) only warn."""
+    import os
+
+    import ray
+
+    need = sum(b.get("CPU", 0.0) for b in bundles)
+    biggest = max((n["Resources"].get("CPU", 0.0) for n in ray.nodes() if n["Alive"]), default=0.0)
+    if need <= biggest:
+        return
+    message = (
+        f"each run needs {need:g} CPUs on one node (1 for its driver + 1 per rollout worker) but the largest "
+        f"node has {biggest:g}: lower --rollout-workers to {max(0, int(biggest) - 1)} or use bigger nodes"
+    )
+    if os.environ.get("RAY_ADDRESS"):
+        print(f"[experiment] warning: {message} (waiting, in case the cluster scales up)", flush=True)
+    else:
+        raise ConfigError(message)
+
+
 def run_on_tune(
     trials: list[Trial],
     storage: Path,
     concurrent: int,
     max_failures: int,
     on_result: Callable[[list[Curve]], None] | None = None,
+    report: list[Trial] | None = None,
     verbose: int = 1,
 ) -> list[Curve]:
     """Run ``trials`` as Tune trials (Ray must be initialised); returns their curves, in the
-    order of ``trials``. ``storage``: Tune's own folder (trial logs, experiment state)."""
+    order of ``trials``. ``storage``: Tune's own folder (trial logs, experiment state).
+    ``on_result`` receives the curves of every finished trial of ``report`` (default:
+    ``trials``), those finished before this call included, each time one completes."""
     from ray import tune
 
+    check_fits(trials[0].bundles())
     resources = tune.PlacementGroupFactory(trials[0].bundles(), strategy="STRICT_PACK")
     trainable = tune.with_resources(tune.with_parameters(_trainable, trials=trials), resources)
-    callbacks = [_stream_results(trials, on_result)] if on_result is not None else []
+    callbacks = [_stream_results(report or trials, on_result)] if on_result is not None else []
     tuner = tune.Tuner(
         trainable,
         param_space={"index": tune.grid_search(list(range(len(trials))))},
@@ -72,6 +97,7 @@ def run_on_tune(
             failure_config=tune.FailureConfig(max_failures=max_failures),
             callbacks=callbacks,
             verbose=verbose,
+            log_to_file=True,  # each trial's output beside Tune's error files
         ),
     )
     grid = tuner.fit()
@@ -83,6 +109,9 @@ def run_on_tune(
         )
     curves = [t.recorded_curves() for t in trials]
     missing = [t.name for t, c in zip(trials, curves) if c is None]
-    if missing:
-        raise EvaluationError(f"trial(s) finished without an evaluation on disk: {', '.join(missing)}")
+    if missing:  # Tune returns normally after Ctrl-C, leaving the rest unfinished
+        raise EvaluationError(
+            f"interrupted before {len(missing)} run(s) finished ({', '.join(missing)}): "
+            "run the same command again to resume them from their checkpoints"
+        )
     return [c for trial_curves in curves for c in trial_curves]

@@ -33,7 +33,13 @@ def trained_iterations(run_dir: Path) -> int:
 
 
 def finished_training(run_dir: Path, iterations: int) -> bool:
-    return (run_dir / "checkpoints" / "best.pt").is_file() and trained_iterations(run_dir) >= iterations
+    """Trained to ``iterations``: ``parameters.json`` is written once training has returned (a
+    run that died after logging its last row but before its last checkpoint is not done)."""
+    return (
+        (run_dir / "parameters.json").is_file()
+        and (run_dir / "checkpoints" / "best.pt").is_file()
+        and trained_iterations(run_dir) >= iterations
+    )
 
 
 def timing(run_dir: Path) -> dict:
@@ -78,11 +84,12 @@ def train_run(config: TrainConfig, run_dir: Path, rollout_workers: int, progress
         session = ray_session(runtime.config)
     start = time.perf_counter()
     resume = (run_dir / "checkpoints" / "last.pt").is_file()
-    if resume:
-        _note_resume(run_dir, trained_iterations(run_dir))
+    (run_dir / "parameters.json").unlink(missing_ok=True)  # "done" only once this call returns
     run = Run.open(run_dir, progress) if resume else Run.create(config, run_dir, progress)
     with session:
         trainer = start_trainer(run, runtime, resume=resume, progress=progress)
+        if resume:
+            _note_resume(run_dir, trainer.iteration)  # the checkpoint's, not the log's last row
         try:
             trainer.train(iterations=config.iterations)  # the budget asked for now, also on resume
             write_text_atomic(run_dir / "parameters.json", json.dumps(trainer.learner.parameter_counts()))

@@ -109,11 +109,12 @@ class BufferStore:
         return _checked(manifest, self.folder)
 
     def save(self, buffer: ReplayBuffer, previous: dict | None = None) -> dict:
-        """Write the episodes added since ``previous`` (default: the committed manifest) as one
-        segment; returns the new manifest, not yet committed."""
+        """Write the episodes added since ``previous`` (the manifest of the last checkpoint;
+        None: nothing saved yet, whatever the folder holds) as one segment; returns the new
+        manifest, not yet committed."""
         live = len(buffer.episodes)
         live_start = buffer.added - live
-        manifest = previous if previous is not None else self.manifest()
+        manifest = previous
         if manifest is None or manifest["added"] > buffer.added:  # nothing saved, or another buffer's
             manifest = {"added": live_start, "segments": []}
         start = max(manifest["added"], live_start)

@@ -9,6 +9,7 @@ Ray actors behind the same methods (``atla_ms.runtime``); the loop is the same.
 
 from __future__ import annotations
 
+import json
 import time
 from collections import deque
 
@@ -193,6 +194,9 @@ class Trainer:
         if state.get("buffer") is not None:
             self.buffer_manifest = state["buffer"]
             self.learner.load_buffer(self.run.buffer_path, self.buffer_manifest)
+        elif (self.run.buffer_path / "manifest.json").is_file():  # saved before last.pt named it
+            self.learner.load_buffer(self.run.buffer_path)
+            self.buffer_manifest = json.loads((self.run.buffer_path / "manifest.json").read_text())
         elif self.run.legacy_buffer_path.is_file():  # a first-cut run
             self.learner.load_buffer(self.run.legacy_buffer_path)
 

@@ -1,7 +1,9 @@
 """Experiments fanned out over a simulated Ray cluster (``ray.cluster_utils.Cluster``, two
 nodes of 2 CPUs, each trial needing 2), and the same experiment locally with Tune giving the
 sequential driver's results. The cluster runs in a process of its own
-(tests/cluster_trials.py)."""
+(tests/cluster_trials.py). The file sorts after test_runtime.py on purpose: its local test
+starts the session's shared Ray instance, with which test_runtime's job-submission head never
+brings up its job agent."""
 
 from __future__ import annotations
 
@@ -46,19 +48,28 @@ def test_a_trial_whose_node_dies_resumes_from_its_checkpoint(tmp_path):
     assert len(record["attempts"]) == 2 and record["attempts"][0]["node"] == node
     assert record["attempts"][0]["end"] is None, "the first attempt died with its node"
     assert record["attempts"][1]["node"] != node and record["attempts"][1]["end"] is not None
-    assert record["resumed_from"] and record["resumed_from"][0] >= at_iteration >= 2, "resumed, not restarted"
+    # Removed once iteration k was logged: its checkpoint holds k or (if the row came first) k - 1.
+    assert record["resumed_from"] and record["resumed_from"][0] >= at_iteration - 1 >= 1, "resumed, not restarted"
     metrics = (tmp_path / "runs" / name / "metrics.csv").read_text().strip().splitlines()[1:]
     assert [int(line.split(",")[0]) for line in metrics] == list(range(1, 9)), "each iteration logged once"
     keys = _result_keys(tmp_path / "results.csv")
     assert {k[0] for k in keys} == {"at", "sac"} and len(keys) == len(set(keys)), "complete and duplicate-free"
 
 
-def test_concurrent_runs_locally_give_the_sequential_results(ray_local, tmp_path):
+def test_concurrent_runs_locally_give_the_sequential_results(ray_local, tmp_path, monkeypatch):
+    from atla_ms.eval.experiment import experiment_trials
+    from atla_ms.eval.fanout import _stream_results
+
     common = dict(methods=("at", "sac"), seeds=1, budget="tiny", tools=("hammer", "wrench"), test_tools=("crowbar",))
     run_experiment(ExperimentConfig(**common, rollout_workers=0), tmp_path / "sequential", progress=False)
-    run_experiment(ExperimentConfig(**common, rollout_workers=0, concurrent_runs=2), tmp_path / "tune", progress=False)
+    monkeypatch.chdir(tmp_path)  # a relative report folder: trials run in working directories of their own
+    run_experiment(ExperimentConfig(**common, rollout_workers=0, concurrent_runs=2), Path("tune"), progress=False)
     sequential, tuned = ((tmp_path / d / "results.csv").read_text() for d in ("sequential", "tune"))
     assert tuned == sequential
+    streamed = []
+    trials = experiment_trials(ExperimentConfig(**common, rollout_workers=0), tmp_path / "tune")
+    _stream_results(trials, streamed.extend).on_trial_complete(0, [], None)
+    assert {c.method for c in streamed} == {"at", "sac"}, "partial results cover runs finished earlier too"
     again = run_experiment(
         ExperimentConfig(**common, rollout_workers=0, concurrent_runs=2), tmp_path / "tune", progress=False
     )
@@ -79,10 +90,13 @@ def _submitted(tmp_path: Path, *args: str) -> subprocess.CompletedProcess:
 
 
 def test_submit_script_sends_a_whole_experiment_as_one_ray_job(tmp_path):
-    result = _submitted(tmp_path, "experiment", "--task", "push", "--concurrent-runs", "12")
+    result = _submitted(tmp_path, "experiment", "--task", "push", "--concurrent-runs", "12", "--out", "/data/x")
     assert result.returncode == 0, result.stderr
     job = ["job", "submit", "--working-dir", ".", "--runtime-env", "cluster/runtime_env.yaml", "--", "atla-ms"]
-    assert (tmp_path / "args").read_text().split() == [*job, "experiment", "--task", "push", "--concurrent-runs", "12"]
+    sent = [*job, "experiment", "--task", "push", "--concurrent-runs", "12", "--out", "/data/x"]
+    assert (tmp_path / "args").read_text().split() == sent
+    no_out = _submitted(tmp_path, "experiment", "--task", "push")
+    assert no_out.returncode == 2 and "needs --out PATH" in no_out.stderr
     assert _submitted(tmp_path, "--task", "push").returncode == 0
     assert (tmp_path / "args").read_text().split() == [*job, "train", "--task", "push"], "options alone: train"
     wrong = _submitted(tmp_path, "evaluate")
@@ -102,3 +116,13 @@ def test_dockerfile_installs_with_setup_and_warms_real_commands():
         assert f"atla-ms {command}" in text
         parser.parse_args(command.split())  # exits on an unknown command
     assert "image: atla-ms:latest" in (ROOT / "cluster" / "rayjob.yaml").read_text()
+
+
+def test_a_run_too_big_for_any_node_is_refused(ray_local, tmp_path):
+    import pytest
+
+    from atla_ms.errors import ConfigError
+
+    exp = ExperimentConfig(methods=("at", "sac"), seeds=1, budget="tiny", rollout_workers=2, concurrent_runs=2)
+    with pytest.raises(ConfigError, match="each run needs 3 CPUs on one node .* lower --rollout-workers to 1"):
+        run_experiment(exp, tmp_path, progress=False)
