@@ -413,6 +413,26 @@ def test_first_cut_buffer_file_still_loads(tmp_path):
     assert [e.tool for e in buffer.episodes] == ["t0", "t1"] and len(buffer) == 8
 
 
+def test_a_run_keeps_the_physics_it_was_trained_with(tmp_path, capsys):
+    """config.json records the task's physics rate; one written before it did ran at 100 Hz,
+    and opening it builds 100 Hz envs (push itself now runs at 50)."""
+    import json
+
+    cfg = TrainConfig(method="sac", iterations=1, tools=TOOLS, base_iterations=1)
+    run = Run.create(cfg, tmp_path / "run", progress=False)
+    assert run.config.sim_freq == 50 and json.loads((tmp_path / "run" / "config.json").read_text())["sim_freq"] == 50
+    config = json.loads((tmp_path / "run" / "config.json").read_text())
+    del config["sim_freq"]
+    (tmp_path / "run" / "config.json").write_text(json.dumps(config))
+    old = Run.open(tmp_path / "run")
+    assert old.config.sim_freq == 100 and "simulates push at 100 Hz, as it was trained" in capsys.readouterr().err
+    trainer = start_trainer(old, progress=False)
+    try:
+        assert trainer.collector.env.unwrapped.sim_freq == 100
+    finally:
+        trainer.close()
+
+
 def test_resume_continues_exactly(tmp_path):
     cfg = TrainConfig(method="sac", iterations=2, episodes_per_collect=1, tools=TOOLS, base_iterations=1)
     straight = start_trainer(Run.create(cfg, tmp_path / "straight", progress=False), progress=False)

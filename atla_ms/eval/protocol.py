@@ -180,7 +180,7 @@ def evaluate_run(
 
 
 def _adapt_here(run: Run, sac_state: dict, jobs: list, protocol: AdaptationProtocol, done) -> list[AdaptationResult]:
-    env = make_collection_env(run.config.task, run.config.obs, [jobs[0][0]])
+    env = make_collection_env(run.config.task, run.config.obs, [jobs[0][0]], run.config.sim_freq)
     try:
         results = []
         for tool, seed in jobs:

@@ -26,7 +26,9 @@ def record_policy(run: Run, sac: SAC, tool: str, path: Path, seed: int = 0) -> t
     The policy reads the tool's first description."""
     # An rgb policy sees the robot as it was trained to (low-poly); the video shows the same scene.
     meshes = "low" if run.config.obs == "rgb" else "full"
-    env = make_task_env(run.config.task, run.config.obs, tools=[tool], render=True, robot_meshes=meshes)
+    env = make_task_env(
+        run.config.task, run.config.obs, tools=[tool], render=True, sim_freq=run.config.sim_freq, robot_meshes=meshes
+    )
     try:
         language = -1 if run.table is None else int(run.table.rows(tool)[0])
         steps = run_episode(
@@ -43,7 +45,7 @@ def record_policy(run: Run, sac: SAC, tool: str, path: Path, seed: int = 0) -> t
 
 
 def _adapted_state(run: Run, state: dict, tool: str, iterations: int, seed: int):
-    env = make_collection_env(run.config.task, run.config.obs, [tool])
+    env = make_collection_env(run.config.task, run.config.obs, [tool], run.config.sim_freq)
     try:
         return adapt(run, state, tool, env, iterations=iterations, seed=seed, keep_state=True)
     finally:

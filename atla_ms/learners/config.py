@@ -21,6 +21,9 @@ from atla_ms.learners.reptile import ReptileConfig
 from atla_ms.learners.sac import SACConfig
 
 MAX_DESCRIPTIONS_PER_TOOL = 800
+#: The physics rate of every task before each task chose its own: what a config.json without
+#: ``sim_freq`` ran at.
+SIM_FREQ_BEFORE_PER_TASK = 100
 
 
 @dataclass(frozen=True)
@@ -89,6 +92,10 @@ class TrainConfig:
     """Save replay buffers with last.pt so that a resumed run continues exactly."""
     torch_threads: int = 1
     """torch intra-op threads of the learner."""
+    sim_freq: int | None = None
+    """PhysX steps per second of the run's envs (None: the task's own, which config.json then
+    records), so that a run keeps the physics it was trained with when a task's default
+    changes (push moved from 100 to 50 Hz)."""
     overlap_collection: bool = False
     """Multi-task baselines: collect the next round while the learner updates on this one, with
     the weights from before that update (one round stale; the last round of an iteration is
@@ -111,6 +118,8 @@ class TrainConfig:
             ("torch_threads", 1),
         ):
             _at_least(name, getattr(self, name), low)
+        if self.sim_freq is not None:
+            _at_least("sim_freq", self.sim_freq, 1)
         if self.descriptions_per_tool > MAX_DESCRIPTIONS_PER_TOOL:
             raise ConfigError(
                 f"descriptions_per_tool is at most {MAX_DESCRIPTIONS_PER_TOOL}, not {self.descriptions_per_tool}"
@@ -140,6 +149,7 @@ class TrainConfig:
         if not isinstance(d, dict):
             raise ConfigError(f"a config must be a JSON object, not {type(d).__name__}")
         kwargs = {f.name: d[f.name] for f in fields(cls) if f.name in d}
+        kwargs.setdefault("sim_freq", SIM_FREQ_BEFORE_PER_TASK)  # written before tasks chose their own
         sac, reptile = dict(d.get("sac") or {}), dict(d.get("reptile") or {})
         if "base_iterations" in reptile or "replay_ratio" in reptile:
             # Written by the first cut, which built every network at its method's width

@@ -32,7 +32,7 @@ def draw_seed(rng: np.random.Generator) -> int:
 _heap_frozen = False
 
 
-def make_collection_env(task: str, obs_mode: str, tools: list[str] | None = None):
+def make_collection_env(task: str, obs_mode: str, tools: list[str] | None = None, sim_freq: int | None = None):
     """:func:`~atla_ms.tasks.episode.make_task_env` for a process that collects episodes.
 
     Every tool change builds a new scene, and ManiSkill then runs a full ``gc.collect()``. In
@@ -48,7 +48,7 @@ def make_collection_env(task: str, obs_mode: str, tools: list[str] | None = None
         gc.collect()
         gc.freeze()
         _heap_frozen = True
-    return make_task_env(task, obs_mode, tools)
+    return make_task_env(task, obs_mode, tools, sim_freq=sim_freq)
 
 
 @cache

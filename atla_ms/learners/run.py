@@ -13,6 +13,7 @@ none of them needs a trainer to know what a run is.
 from __future__ import annotations
 
 import json
+import sys
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -29,6 +30,7 @@ from atla_ms.learners.learner import LearnerSpec
 from atla_ms.learners.methods import MethodSpec, get_method
 from atla_ms.learners.networks import ObsSpec
 from atla_ms.learners.rollout import task_shapes
+from atla_ms.tasks import TASKS
 from atla_ms.tools import get_tool, tool_names
 
 CONFIG_FILE = "config.json"
@@ -73,6 +75,8 @@ class Run:
     def build(cls, config: TrainConfig, run_dir: str | Path, progress: bool = True) -> Run:
         """The run of ``config`` in ``run_dir``, touching no file there."""
         config = config.resolved()
+        if config.sim_freq is None:
+            config = replace(config, sim_freq=TASKS[config.task][1].sim_freq)
         method = get_method(config.method)
         tools = tuple(config.tools or tool_names("train"))
         for name in tools:
@@ -108,6 +112,13 @@ class Run:
             raise CheckpointError(f"{path} is damaged ({exc}); restore it or train the run again") from None
         except UserFacingError as exc:
             raise CheckpointError(f"{path} is not a valid run config: {exc}") from None
+        now = TASKS[config.task][1].sim_freq
+        if config.sim_freq != now:
+            print(
+                f"note: {run_dir} simulates {config.task} at {config.sim_freq} Hz, as it was trained; "
+                f"new {config.task} runs use {now} Hz (docs/tasks.md), so do not mix the two in one comparison",
+                file=sys.stderr,
+            )
         return cls.build(config, run_dir, progress)
 
     def with_tools(self, extra: list[str], progress: bool = False) -> Run:

@@ -214,7 +214,7 @@ def start_trainer(run: Run, runtime=None, resume: bool = False, progress: bool =
         torch.set_num_threads(run.config.torch_threads)  # this process is the learner
         spec = run.learner_spec()
         learner = Learner(spec, spec.training_mode)
-        env = make_collection_env(run.config.task, run.config.obs, list(run.tools))
+        env = make_collection_env(run.config.task, run.config.obs, list(run.tools), run.config.sim_freq)
         collector = LocalCollector(env, run.spec, learner.sac.policy, learner.sac.embeddings, run.table)
     else:
         learner, collector = runtime.start(run)

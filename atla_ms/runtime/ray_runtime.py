@@ -130,7 +130,15 @@ class RayRuntime:
         c = run.config
         return [
             worker_cls.remote(
-                c.task, c.obs, list(run.tools), run.spec, embed_dim, run.action_dim, c.sac.hidden, cfg.worker_threads
+                c.task,
+                c.obs,
+                list(run.tools),
+                run.spec,
+                embed_dim,
+                run.action_dim,
+                c.sac.hidden,
+                cfg.worker_threads,
+                c.sim_freq,
             )
             for _ in range(cfg.rollout_workers)
         ]

@@ -44,10 +44,12 @@ class RolloutWorker:
         action_dim: int,
         hidden: int,
         threads: int = 1,
+        sim_freq: int | None = None,
     ):
         torch.set_num_threads(threads)  # this actor's own process
         policy = Policy(spec, embed_dim, action_dim, hidden)
-        self.local = LocalCollector(make_collection_env(task, obs_mode, tools), spec, policy, None, None)
+        env = make_collection_env(task, obs_mode, tools, sim_freq)
+        self.local = LocalCollector(env, spec, policy, None, None)
         """Collects and evaluates in this process, as the in-process driver does."""
         self.version: tuple[str, int] | None = None
 

@@ -16,14 +16,24 @@ from atla_ms.tasks import TASKS
 OBS_MODES = ("state", "rgb")
 
 
-def make_task_env(task: str, obs_mode: str = "state", tools: list[str] | None = None, render: bool = False, **kwargs):
+def make_task_env(
+    task: str,
+    obs_mode: str = "state",
+    tools: list[str] | None = None,
+    render: bool = False,
+    sim_freq: int | None = None,
+    **kwargs,
+):
     """``gym.make`` of a tool task by its short name (push, lift, sweep, hammer); ``render``
     adds the 512x512 render camera for videos, and draws the robot with its full meshes
-    unless ``robot_meshes`` says otherwise."""
+    unless ``robot_meshes`` says otherwise; ``sim_freq`` overrides the task's physics rate
+    (a run's recorded one)."""
     if task not in TASKS:
         raise ConfigError(f"unknown task {task!r}: choose one of {', '.join(TASKS)}")
     if obs_mode not in OBS_MODES:
         raise ConfigError(f"unknown observation mode {obs_mode!r}: use {' or '.join(map(repr, OBS_MODES))}")
+    if sim_freq is not None:
+        kwargs["sim_config"] = {**kwargs.get("sim_config", {}), "sim_freq": sim_freq}
     if render:
         kwargs["render_mode"] = "rgb_array"
         kwargs.setdefault("robot_meshes", "full")
