@@ -285,3 +285,22 @@ def test_a_single_seed_table_says_n_1(tmp_path):
 
     table = markdown_table([Curve("atla", 0, 0, "crowbar", [1.0, 2.0], eval_updates=[0, 2], eval_returns=[3.0, 4.0])])
     assert "4.0 (n = 1)" in table and "±" not in table
+
+
+def test_experiment_estimates_its_wall_time_and_shows_progress_over_runs(tmp_path, capsys):
+    from atla_ms.eval.estimate import RunClock
+
+    exp = ExperimentConfig(
+        methods=("sac",), seeds=2, budget="tiny", tools=TOOLS, test_tools=("crowbar",), rollout_workers=0
+    )
+    run_experiment(exp, tmp_path, progress=True)
+    out = capsys.readouterr().out
+    estimate = next(line for line in out.splitlines() if "estimate from a warm-up iteration" in line)
+    assert "2 run(s), one after another: about" in estimate
+    assert "1/2 runs done (sac-seed0" in out and "about" in out.split("1/2 runs done")[1].splitlines()[0]
+    assert "2/2 runs done (sac-seed1" in out
+    run_experiment(exp, tmp_path, progress=True)
+    assert "estimate from" not in capsys.readouterr().out, "nothing left to do: no warm-up"
+    clock = RunClock(3)
+    assert clock.finished("a", 0.1) == "[experiment] 1/3 runs done (a, 0 s)", "a run read back predicts nothing"
+    assert clock.finished("b", 120.0).endswith("; about 2 min left")

@@ -21,6 +21,7 @@ from pathlib import Path
 from atla_ms.atomic import write_text_atomic
 from atla_ms.choices import Ablation, Budget, MethodName, ObsMode, TaskName, options
 from atla_ms.errors import ConfigError
+from atla_ms.eval.estimate import RunClock, estimate
 from atla_ms.eval.fanout import run_on_tune
 from atla_ms.eval.protocol import AdaptationProtocol, Curve
 from atla_ms.eval.report import (
@@ -204,8 +205,15 @@ def run_experiment(exp: ExperimentConfig, report_dir: str | Path, progress: bool
     report_dir = Path(report_dir).resolve()
     trials = experiment_trials(exp, report_dir)
     started = time.perf_counter()
+    to_do = [t for t in trials if t.recorded_curves() is None]
+    if progress and len(to_do) > 1:
+        print(estimate(to_do, exp.concurrent_runs).line(), flush=True)
     if exp.concurrent_runs == 1:
-        curves = [c for trial in trials for c in trial.run(progress)]
+        curves, clock = [], RunClock(len(trials))
+        for trial in trials:
+            run_started = time.perf_counter()
+            curves.extend(trial.run(progress))
+            print(clock.finished(trial.name, time.perf_counter() - run_started), flush=True)
     else:
         pending = [t for t in trials if t.recorded_curves() is None]
         for t in trials:

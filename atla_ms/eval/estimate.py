@@ -1,0 +1,94 @@
+"""How long an experiment will take, said before it starts and updated as runs finish.
+
+Before: two training iterations of the first pending run's config in a scratch folder, in
+this process (the first one pays the start-up costs and is not counted), give the time of
+one iteration and the transitions per second with learning; evaluation is costed at that
+rate from the protocol's episode counts (exploration episodes, plus K evaluation episodes at
+each of up to B_nu + 1 points, an upper bound). After each run, the mean time of the runs
+done so far predicts the rest.
+"""
+
+from __future__ import annotations
+
+import math
+import tempfile
+import time
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+from atla_ms.eval.trial import Trial
+from atla_ms.learners.run import Run
+from atla_ms.learners.trainer import start_trainer
+from atla_ms.tasks import TASKS
+from atla_ms.tools import tool_names
+
+
+@dataclass(frozen=True)
+class Estimate:
+    iteration_s: float
+    """One training iteration, measured."""
+    transitions_per_s: float
+    """Collection and learning together, during that iteration."""
+    train_s: float
+    """Per run."""
+    eval_s: float
+    """Per run, at the training rate (an upper bound on the evaluation points)."""
+    runs: int
+    concurrent: int
+
+    @property
+    def total_s(self) -> float:
+        return (self.train_s + self.eval_s) * math.ceil(self.runs / self.concurrent)
+
+    def line(self) -> str:
+        at_a_time = f"{self.concurrent} at a time" if self.concurrent > 1 else "one after another"
+        return (
+            f"[experiment] estimate from a warm-up iteration ({self.iteration_s:.1f} s, "
+            f"{self.transitions_per_s:.0f} transitions/s with learning, in this process): per run about "
+            f"{self.train_s / 60:.1f} min training + {self.eval_s / 60:.1f} min evaluation; "
+            f"{self.runs} run(s), {at_a_time}: about {duration(self.total_s)}"
+        )
+
+
+def duration(seconds: float) -> str:
+    if seconds < 90:
+        return f"{seconds:.0f} s"
+    return f"{seconds / 3600:.1f} h" if seconds >= 5400 else f"{seconds / 60:.0f} min"
+
+
+def estimate(trials: list[Trial], concurrent: int = 1) -> Estimate:
+    """Measured on ``trials[0]``'s config; ``trials`` are the runs still to do."""
+    trial = trials[0]
+    config = replace(trial.config, iterations=2, save_buffers=False, checkpoint_every=10**6)
+    with tempfile.TemporaryDirectory(prefix="atla-estimate-") as scratch:
+        trainer = start_trainer(Run.create(config, Path(scratch) / "run", progress=False), progress=False)
+        try:
+            trainer.train(iterations=1)
+            start, moved = time.perf_counter(), trainer.transitions
+            trainer.train(iterations=2)
+            iteration_s = time.perf_counter() - start
+            rate = (trainer.transitions - moved) / iteration_s
+        finally:
+            trainer.close()
+    p = trial.protocol
+    horizon = TASKS[trial.config.task][1].horizon
+    tools = len(p.tools or tool_names("test"))
+    episodes = p.iterations * p.episodes_per_iteration + (p.iterations + 1) * p.eval_episodes
+    eval_s = tools * len(p.eval_seeds) * episodes * horizon / rate
+    return Estimate(iteration_s, rate, iteration_s * trial.config.iterations, eval_s, len(trials), concurrent)
+
+
+class RunClock:
+    """Progress over the runs of an experiment: how many are done and, from the mean time of
+    those that had work to do, about how long the rest will take."""
+
+    def __init__(self, total: int):
+        self.total, self.done, self.worked = total, 0, []
+
+    def finished(self, name: str, seconds: float) -> str:
+        self.done += 1
+        if seconds > 0.5:  # a run read back from disk (milliseconds) says nothing about the rest
+            self.worked.append(seconds)
+        left = self.total - self.done
+        eta = f"; about {duration(left * sum(self.worked) / len(self.worked))} left" if self.worked and left else ""
+        return f"[experiment] {self.done}/{self.total} runs done ({name}, {duration(seconds)}){eta}"
