@@ -504,9 +504,9 @@ def build_parser() -> argparse.ArgumentParser:
         "--eval-episodes",
         type=int,
         default=unset,
-        help="deterministic episodes per evaluation point (default: 10; 0: none)",
+        help="deterministic episodes per evaluation point (default: 40; 0: none)",
     )
-    p.add_argument("--eval-every", type=int, default=unset, help="updates between evaluation points (default: 2)")
+    p.add_argument("--eval-every", type=int, default=unset, help="updates between evaluation points (default: 5)")
     p.add_argument("--eval-set", type=int, default=unset, help="which fixed sample of evaluation starts (default: 0)")
     p.add_argument("--fresh-optimizers", action="store_true", default=unset, help="Alg. 2 variant: Adam afresh")
     p.add_argument(

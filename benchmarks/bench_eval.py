@@ -14,7 +14,8 @@ Figures, in the paper's units:
 
 Set ATLA_MS_BENCH_RUN to a trained push run (e.g. runs/quickstart/runs/atla-seed0) to measure a
 real policy; otherwise a 2-iteration run is trained first (a nearly untrained policy).
-ATLA_MS_BENCH_EVAL_EPISODES sets K (default 10).
+ATLA_MS_BENCH_EVAL_EPISODES sets K (default 10), ATLA_MS_BENCH_EVAL_EVERY the updates between
+evaluation points (default 2).
 """
 
 from __future__ import annotations
@@ -52,9 +53,10 @@ def run(quick: bool = False) -> list[Figure]:
     tools = TOOLS if quick else None
     iterations = 4 if quick else 10
     episodes = int(os.environ.get("ATLA_MS_BENCH_EVAL_EPISODES", 10))
+    every = int(os.environ.get("ATLA_MS_BENCH_EVAL_EVERY", 2))
     with tempfile.TemporaryDirectory() as tmp:
         run_dir = _trained_run(Path(tmp))
-        common = dict(iterations=iterations, tools=tools, eval_episodes=episodes, eval_every=2)
+        common = dict(iterations=iterations, tools=tools, eval_episodes=episodes, eval_every=every)
         first = evaluate_run(run_dir, AdaptationProtocol(**common, eval_seeds=(0, 1), eval_set=0), progress=False)
         second = evaluate_run(run_dir, AdaptationProtocol(**common, eval_seeds=(0,), eval_set=1), progress=False)
     a = {c.tool: c for c in first if c.eval_seed == 0}
@@ -67,7 +69,13 @@ def run(quick: bool = False) -> list[Figure]:
     explore_sd = _rms_half_difference([a[t].returns[0] for t in names], [a1[t].returns[0] for t in names])
     old_best_sd = _rms_half_difference([a[t].explore_best for t in names], [a1[t].explore_best for t in names])
     figures = [
-        Figure(f"SD of one eval point, K={episodes} (exploration point)", point_sd, explore_sd, "reward", False),
+        Figure(
+            f"SD of one eval point, K={episodes}, every {every} (exploration point)",
+            point_sd,
+            explore_sd,
+            "reward",
+            False,
+        ),
         Figure("SD of one eval point against the target 1.0", point_sd, 1.0, "reward", False, target=1.0),
     ]
     for metric in ("best", "first", "final", "mean"):

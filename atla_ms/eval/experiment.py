@@ -48,15 +48,15 @@ BUDGETS = {
     ),
     "quick": dict(
         iterations=30, episodes_per_collect=2, base_iterations=5, adapt_iterations=10, adapt_episodes=2,
-        eval_episodes=10, eval_every=2,
+        eval_episodes=40, eval_every=5,
     ),
     "small": dict(
         iterations=100, episodes_per_collect=2, base_iterations=5, adapt_iterations=10, adapt_episodes=2,
-        eval_episodes=10, eval_every=2,
+        eval_episodes=40, eval_every=5,
     ),
     "paper": dict(
         iterations=1000, episodes_per_collect=20, base_iterations=5, adapt_iterations=10, adapt_episodes=20,
-        eval_episodes=20, eval_every=1,
+        eval_episodes=40, eval_every=5,
     ),
 }  # fmt: skip
 

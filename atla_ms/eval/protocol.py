@@ -45,9 +45,9 @@ class AdaptationProtocol:
     """Tools to adapt to (default: the test split)."""
     eval_seeds: tuple[int, ...] = (0,)
     """Seeds of the adaptation runs (each gives one curve per tool)."""
-    eval_episodes: int = 10
+    eval_episodes: int = 40
     """K: deterministic evaluation episodes per evaluation point (0: none, the first cut's protocol)."""
-    eval_every: int = 2
+    eval_every: int = 5
     """Evaluate before the first update, after every this many updates and after the last."""
     eval_set: int = 0
     """Which fixed sample of K start states and description draws per tool."""

@@ -88,8 +88,10 @@ class EvaluationPlan:
     numbers), so differences between them are paired; another ``eval_set`` is another sample
     of starts, which measures the protocol's own noise."""
 
-    episodes: int = 10
-    every: int = 2
+    episodes: int = 40
+    every: int = 5
+    """K = 40 at 3 points (0, 5, 10 of 10) costs twice the 60 episodes of K = 10 at 6 points
+    and brings one point's SD from 1.52 to 0.89 on push (docs/results.md), under the 1.0 target."""
     eval_set: int = 0
 
     def points(self, iterations: int) -> list[int]:
