@@ -11,7 +11,7 @@ import torch
 
 from atla_ms.learners import METHODS, Learner, Mode, Run, TrainConfig, adapt, start_trainer
 from atla_ms.learners.buffers import Episode, NonFiniteError, ReplayBuffer, sample_mixed
-from atla_ms.learners.checkpoint import CheckpointError, load_checkpoint
+from atla_ms.learners.checkpoint import CheckpointError, load_checkpoint, save_checkpoint
 from atla_ms.learners.networks import ObsSpec
 from atla_ms.learners.reptile import Reptile, ReptileConfig, updates_for
 from atla_ms.learners.rollout import make_collection_env
@@ -431,6 +431,24 @@ def test_a_run_keeps_the_physics_it_was_trained_with(tmp_path, capsys):
         assert trainer.collector.env.unwrapped.sim_freq == 100
     finally:
         trainer.close()
+
+
+def test_a_checkpoint_that_names_no_buffer_resumes_with_the_folders_committed_one(tmp_path):
+    """last.pt files written before they carried the buffer manifest: manifest.json is used."""
+    cfg = TrainConfig(method="atla", iterations=1, episodes_per_collect=1, tools=TOOLS, base_iterations=1)
+    first = start_trainer(Run.create(cfg, tmp_path / "run", progress=False), progress=False)
+    first.train()
+    first.close()
+    saved = len(first.learner.reptile.meta_buffer)
+    state = load_checkpoint(tmp_path / "run" / "checkpoints" / "last.pt")
+    del state["buffer"]
+    save_checkpoint(tmp_path / "run" / "checkpoints" / "last.pt", {k: v for k, v in state.items() if k != "format"})
+    resumed = start_trainer(Run.open(tmp_path / "run"), resume=True, progress=False)
+    try:
+        assert saved > 0 and len(resumed.learner.reptile.meta_buffer) == saved
+        assert resumed.buffer_manifest is not None and resumed.buffer_manifest["live"] > 0
+    finally:
+        resumed.close()
 
 
 def test_resume_continues_exactly(tmp_path):

@@ -215,19 +215,18 @@ def run_experiment(exp: ExperimentConfig, report_dir: str | Path, progress: bool
             curves.extend(trial.run(progress))
             print(clock.finished(trial.name, time.perf_counter() - run_started), flush=True)
     else:
-        pending = [t for t in trials if t.recorded_curves() is None]
         for t in trials:
-            if t not in pending:
+            if t not in to_do:
                 print(f"[experiment] {t.name}: trained and evaluated already, skipping")
 
         def partial_results(done: list[Curve]) -> None:
             write_results_csv(report_dir / "results.csv", _labelled(exp, done))
 
-        if pending:
-            print(f"[experiment] {len(pending)} run(s) on Ray Tune, up to {exp.concurrent_runs} at a time")
+        if to_do:
+            print(f"[experiment] {len(to_do)} run(s) on Ray Tune, up to {exp.concurrent_runs} at a time")
             with ray_session(RuntimeConfig(rollout_workers=exp.rollout_workers)):
                 run_on_tune(
-                    pending, report_dir / "tune", exp.concurrent_runs, exp.max_failures, partial_results, trials
+                    to_do, report_dir / "tune", exp.concurrent_runs, exp.max_failures, partial_results, trials
                 )
         curves = [c for t in trials for c in t.recorded_curves()]
     curves = _labelled(exp, curves)

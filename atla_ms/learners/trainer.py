@@ -9,7 +9,6 @@ Ray actors behind the same methods (``atla_ms.runtime``); the loop is the same.
 
 from __future__ import annotations
 
-import json
 import time
 from collections import deque
 
@@ -17,6 +16,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
+from atla_ms.learners.buffer_store import BufferStore
 from atla_ms.learners.checkpoint import load_checkpoint, save_checkpoint
 from atla_ms.learners.learner import Learner
 from atla_ms.learners.logger import RunLogger
@@ -194,9 +194,9 @@ class Trainer:
         if state.get("buffer") is not None:
             self.buffer_manifest = state["buffer"]
             self.learner.load_buffer(self.run.buffer_path, self.buffer_manifest)
-        elif (self.run.buffer_path / "manifest.json").is_file():  # saved before last.pt named it
-            self.learner.load_buffer(self.run.buffer_path)
-            self.buffer_manifest = json.loads((self.run.buffer_path / "manifest.json").read_text())
+        elif (committed := BufferStore(self.run.buffer_path).manifest()) is not None:  # before last.pt named it
+            self.buffer_manifest = committed
+            self.learner.load_buffer(self.run.buffer_path, committed)
         elif self.run.legacy_buffer_path.is_file():  # a first-cut run
             self.learner.load_buffer(self.run.legacy_buffer_path)
 

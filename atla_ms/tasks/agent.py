@@ -40,9 +40,6 @@ def next_target(previous: np.ndarray, delta: np.ndarray) -> tuple[np.ndarray, np
 
 
 class OneEnvTargetDeltaPoseController(PDEEPoseController):
-    one_env_steps = 0
-    """How many steps took the numpy path (tests check that it is the one used)."""
-
     """ManiSkill's target-delta end-effector controller, with the step for one CPU env done
     in numpy: the same target pose (translation and rotation in the root frame, composed onto
     the last target) and the same pinocchio IK call, without the batched torch pose algebra
