@@ -225,9 +225,7 @@ def run_experiment(exp: ExperimentConfig, report_dir: str | Path, progress: bool
         if to_do:
             print(f"[experiment] {len(to_do)} run(s) on Ray Tune, up to {exp.concurrent_runs} at a time")
             with ray_session(RuntimeConfig(rollout_workers=exp.rollout_workers)):
-                run_on_tune(
-                    to_do, report_dir / "tune", exp.concurrent_runs, exp.max_failures, partial_results, trials
-                )
+                run_on_tune(to_do, report_dir / "tune", exp.concurrent_runs, exp.max_failures, partial_results, trials)
         curves = [c for t in trials for c in t.recorded_curves()]
     curves = _labelled(exp, curves)
     run_dirs = [t.run_dir for t in trials]
