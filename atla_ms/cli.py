@@ -230,6 +230,11 @@ def _video(args) -> int:
 
 def _adapt(args) -> int:
     from atla_ms.eval.video import adapt_user_tool
+    from atla_ms.learners.adaptation import EvaluationPlan
+
+    plan = EvaluationPlan(episodes=getattr(args, "eval_episodes", EvaluationPlan.episodes))
+    if plan.episodes < 2:
+        raise UserError(f"--eval-episodes must be 2 or more (it measures before and after), not {plan.episodes}")
 
     r = adapt_user_tool(
         args.run_dir,
@@ -239,14 +244,26 @@ def _adapt(args) -> int:
         scale=args.scale,
         mass=args.mass,
         iterations=args.iterations,
+        plan=plan,
     )
-    print(f"adapted to {r.tool}: returns per iteration " + ", ".join(f"{x:.2f}" for x in r.curve.returns))
-    print(f"episode return before {r.before_return:.3f}, after {r.after_return:.3f}")
+    print(f"adapted to {r.tool}: exploration returns per iteration " + ", ".join(f"{x:.2f}" for x in r.curve.returns))
+    points = ", ".join(f"{u}: {x:.2f}" for u, x in zip(r.curve.eval_updates, r.curve.eval_returns))
+    print(f"deterministic return (mean of {r.episodes} episodes, same starts) after N updates: {points}")
+    print(
+        f"before {r.before_return:.2f} +- {r.before_stderr:.2f}, after {r.after_return:.2f} +- {r.after_stderr:.2f} "
+        "(standard errors)"
+    )
+    if r.worse_after:
+        print(
+            "note: adaptation lowered the return on this tool; the trained policy (best.pt) did better. "
+            "At small budgets a few hundred transitions can pull a policy down (docs/results.md, "
+            "'Adaptation that unlearns')"
+        )
     for label, path in (
         ("checkpoint", r.checkpoint),
         ("curve", r.plot),
-        ("video before", r.before),
-        ("video after", r.after),
+        ("video before (one episode)", r.before),
+        ("video after (one episode)", r.after),
     ):
         print(f"{label}: {path}")
     return 0
@@ -578,6 +595,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--scale", type=float, default=1.0)
     p.add_argument("--mass", type=float, default=0.3)
     p.add_argument("--iterations", type=int, default=10)
+    p.add_argument(
+        "--eval-episodes",
+        type=int,
+        default=unset,
+        help="deterministic episodes that measure the return before and after adapting (default: 40)",
+    )
     p.set_defaults(handler=_adapt)
 
     p = groups.add_parser(

@@ -2,7 +2,8 @@
 
 The replaced path is rebuilt beside the current one: the Panda's full visual meshes
 (``robot_meshes="full"``), 100 Hz physics for every task (``sim_config``), ManiSkill's grasp
-test at every step and ManiSkill's own end-effector controller step. Figures:
+test at every step and ManiSkill's own end-effector controller step; in training also the
+learner's per-tensor Adam and target updates. Figures:
 
 - rgb steps/s of push and sweep (target >= 3x);
 - state steps/s of every task (targets: push >= 1.8x, the others >= 1.5x);
@@ -22,12 +23,14 @@ import shutil
 import tempfile
 import time
 import types
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 import torch
 from mani_skill.agents.controllers.pd_ee_pose import PDEEPoseController
 
+from atla_ms.learners import sac as sac_module
 from atla_ms.learners.buffer_store import BufferStore, write_episodes
 from atla_ms.learners.buffers import Episode, ReplayBuffer
 from atla_ms.tasks import TASKS
@@ -117,6 +120,25 @@ def bench_collection(obs_mode: str, episodes: int, target: float | None) -> Figu
     )
 
 
+@contextmanager
+def _replaced_learner_steps(active: bool):
+    """The learner's replaced per-tensor target update (its optimisers are rebuilt unfused)."""
+    if not active:
+        yield
+        return
+
+    def per_tensor(target, source, tau):
+        with torch.no_grad():
+            for t, s in zip(target.parameters(), source.parameters()):
+                t.lerp_(s, tau)
+
+    current, sac_module.soft_update = sac_module.soft_update, per_tensor
+    try:
+        yield
+    finally:
+        sac_module.soft_update = current
+
+
 def bench_training(obs_mode: str, iterations: int, target: float) -> Figure:
     """Training end to end in one process (``atla-ms train --rollout-workers 0``): ATLA on push,
     collection and learning, transitions/s over ``iterations`` meta iterations after one of
@@ -135,11 +157,13 @@ def bench_training(obs_mode: str, iterations: int, target: float) -> Figure:
             if path == "replaced":
                 trainer.collector.env.close()
                 trainer.collector.env = _replaced_path_env("push", obs_mode, tools)
+                trainer.learner.sac.reset_optimizers(fused=False)
             try:
-                trainer.train(iterations=1)  # warm-up: renderer, first updates
-                start, moved = time.perf_counter(), trainer.transitions
-                trainer.train(iterations=iterations + 1)
-                rates[path] = (trainer.transitions - moved) / (time.perf_counter() - start)
+                with _replaced_learner_steps(path == "replaced"):
+                    trainer.train(iterations=1)  # warm-up: renderer, first updates
+                    start, moved = time.perf_counter(), trainer.transitions
+                    trainer.train(iterations=iterations + 1)
+                    rates[path] = (trainer.transitions - moved) / (time.perf_counter() - start)
             finally:
                 trainer.close()
     return Figure(

@@ -15,6 +15,7 @@ import trimesh
 
 from atla_ms.eval.experiment import ExperimentConfig, run_experiment
 from atla_ms.eval.protocol import AdaptationProtocol, EvaluationError, evaluate_run
+from atla_ms.learners.adaptation import EvaluationPlan
 from atla_ms.tools import tool_names
 
 TOOLS = ("hammer", "wrench")
@@ -189,8 +190,13 @@ def test_adapt_to_a_users_own_mesh(tiny_experiment, tmp_path, monkeypatch):
         mesh,
         ["A paddle has a flat blade on a short handle.", "It is used to push things."],
         iterations=2,
+        plan=EvaluationPlan(episodes=3, every=1),
     )
     assert result.tool == "paddle" and len(result.curve.returns) == 2
+    # Before and after are means of K deterministic episodes on common starts, not one episode.
+    assert result.episodes == 3 and result.curve.eval_updates == [0, 1, 2]
+    assert (result.before_return, result.after_return) == (result.curve.eval_returns[0], result.curve.eval_returns[-1])
+    assert result.before_stderr >= 0 and result.after_stderr >= 0
     for path in (result.checkpoint, result.plot, result.before, result.after):
         assert path.stat().st_size > 0
 
@@ -220,6 +226,8 @@ def test_bad_input_gives_one_clear_error(tmp_path, tiny_experiment):
     )
     workers = cli("evaluate", str(out / "runs" / "at-seed0"), "--rollout-workers", "-1")
     assert workers.returncode == 2 and "rollout workers must be 0" in workers.stderr
+    few = cli("adapt", str(out / "runs" / "at-seed0"), "--mesh", str(tmp_path / "m.stl"), "--eval-episodes", "1")
+    assert few.returncode == 2 and "--eval-episodes must be 2 or more" in few.stderr
     with pytest.raises(EvaluationError):
         evaluate_run(tmp_path / "empty")
 

@@ -3,6 +3,7 @@ own mesh to an adapted policy."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -10,7 +11,7 @@ from atla_ms.errors import LanguageError
 from atla_ms.eval.protocol import Curve, open_trained_run
 from atla_ms.eval.report import plot_curves
 from atla_ms.language.corpus import add_free_descriptions, user_corpus_dir
-from atla_ms.learners.adaptation import adapt, sac_from_state
+from atla_ms.learners.adaptation import EvaluationPlan, adapt, sac_from_state
 from atla_ms.learners.checkpoint import save_checkpoint
 from atla_ms.learners.rollout import make_collection_env, obs_arrays
 from atla_ms.learners.run import Run
@@ -44,10 +45,10 @@ def record_policy(run: Run, sac: SAC, tool: str, path: Path, seed: int = 0) -> t
     return Path(path), steps.episode_return
 
 
-def _adapted_state(run: Run, state: dict, tool: str, iterations: int, seed: int):
+def _adapted_state(run: Run, state: dict, tool: str, iterations: int, seed: int, plan: EvaluationPlan | None = None):
     env = make_collection_env(run.config.task, run.config.obs, [tool], run.config.sim_freq)
     try:
-        return adapt(run, state, tool, env, iterations=iterations, seed=seed, keep_state=True)
+        return adapt(run, state, tool, env, iterations=iterations, seed=seed, keep_state=True, plan=plan)
     finally:
         env.close()
 
@@ -72,7 +73,18 @@ class UserToolResult:
     before: Path
     after: Path
     before_return: float
+    """Mean return of the evaluation plan's K deterministic episodes before any update."""
     after_return: float
+    """The same after the last update (same starts, so the difference is paired)."""
+    before_stderr: float
+    after_stderr: float
+    episodes: int
+    """K, the evaluation episodes behind each of the two figures."""
+
+    @property
+    def worse_after(self) -> bool:
+        """Whether adaptation lowered the return by more than twice the difference's standard error."""
+        return self.before_return - self.after_return > 2 * math.hypot(self.before_stderr, self.after_stderr)
 
 
 def adapt_user_tool(
@@ -85,9 +97,12 @@ def adapt_user_tool(
     iterations: int = 10,
     seed: int = 0,
     out: Path | None = None,
+    plan: EvaluationPlan = EvaluationPlan(),
 ) -> UserToolResult:
     """Import ``mesh`` as a tool with its descriptions, embed them, adapt the meta-trained
-    policy to it, and save the adapted checkpoint, its reward curve and before/after videos."""
+    policy to it, and save the adapted checkpoint, its reward curve and before/after videos.
+    Before and after are judged by ``plan``'s K deterministic episodes on common starts: one
+    episode each (what the videos show) varies more with its start than adaptation moves it."""
     texts = [d.strip() for d in descriptions if d and d.strip()]
     if not texts:
         raise LanguageError("give at least one non-empty --describe: a sentence or two about the tool's shape and use")
@@ -99,15 +114,41 @@ def adapt_user_tool(
     out = Path(out or Path(run_dir) / "adapted" / tool.name)
     out.mkdir(parents=True, exist_ok=True)
     trained = run.trained_sac_state()
-    before, before_return = record_policy(run, sac_from_state(run, trained), tool.name, out / "before.mp4", seed=seed)
-    result = _adapted_state(run, trained, tool.name, iterations, seed)
+    before, _ = record_policy(run, sac_from_state(run, trained), tool.name, out / "before.mp4", seed=seed)
+    result = _adapted_state(run, trained, tool.name, iterations, seed, plan)
     checkpoint = save_checkpoint(
         out / "adapted.pt",
-        {"identity": run.identity, "tool": tool.name, "sac": result.sac_state, "returns": result.returns},
+        {
+            "identity": run.identity,
+            "tool": tool.name,
+            "sac": result.sac_state,
+            "returns": result.returns,
+            "eval": {"updates": result.eval_updates, "returns": result.eval_returns, "episodes": plan.episodes},
+        },
     )
-    after, after_return = record_policy(
-        run, sac_from_state(run, result.sac_state), tool.name, out / "after.mp4", seed=seed
+    after, _ = record_policy(run, sac_from_state(run, result.sac_state), tool.name, out / "after.mp4", seed=seed)
+    curve = Curve(
+        run.method.name,
+        run.config.seed,
+        seed,
+        tool.name,
+        result.returns,
+        result.successes,
+        result.eval_updates,
+        result.eval_returns,
+        result.eval_successes,
     )
-    curve = Curve(run.method.name, run.config.seed, seed, tool.name, result.returns, result.successes)
     plot = plot_curves(out / "curve.png", [curve], f"adapting to {tool.name}")
-    return UserToolResult(tool.name, curve, checkpoint, plot, before, after, before_return, after_return)
+    return UserToolResult(
+        tool.name,
+        curve,
+        checkpoint,
+        plot,
+        before,
+        after,
+        result.eval_returns[0],
+        result.eval_returns[-1],
+        result.eval_stderrs[0],
+        result.eval_stderrs[-1],
+        plan.episodes,
+    )

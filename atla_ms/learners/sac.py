@@ -59,9 +59,10 @@ class SACConfig:
 
 
 def soft_update(target: torch.nn.Module, source: torch.nn.Module, tau: float) -> None:
+    """target <- target + tau (source - target), all tensors in one call (per-tensor calls
+    cost more than the arithmetic at these sizes)."""
     with torch.no_grad():
-        for t, s in zip(target.parameters(), source.parameters()):
-            t.lerp_(s, tau)
+        torch._foreach_lerp_(list(target.parameters()), list(source.parameters()), tau)
 
 
 def hard_update(target: torch.nn.Module, source: torch.nn.Module) -> None:
@@ -119,12 +120,14 @@ class SAC:
         self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=config.lr) if config.auto_alpha else None
         self.updates = 0
 
-    def reset_optimizers(self) -> None:
-        """Fresh Adam optimisers (no moments) for the actor and the critic side."""
-        lr = self.config.lr
+    def reset_optimizers(self, fused: bool = True) -> None:
+        """Fresh Adam optimisers (no moments) for the actor and the critic side. ``fused``: one
+        kernel for all tensors (the same arithmetic; torch's default loops over them)."""
+        lr, fused = self.config.lr, fused or None
         # The critic optimiser owns the encoder and language head: they learn from the critic loss only.
-        self.critic_opt = torch.optim.Adam([*self.policy.encoder.parameters(), *self.critic.parameters()], lr=lr)
-        self.actor_opt = torch.optim.Adam(self.policy.actor.parameters(), lr=lr)
+        critic_side = [*self.policy.encoder.parameters(), *self.critic.parameters()]
+        self.critic_opt = torch.optim.Adam(critic_side, lr=lr, fused=fused)
+        self.actor_opt = torch.optim.Adam(self.policy.actor.parameters(), lr=lr, fused=fused)
 
     # --- modules ---------------------------------------------------------------------------
 
