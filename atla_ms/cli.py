@@ -197,7 +197,9 @@ def _evaluate(args) -> int:
         raise UserError(f"--seeds must be 1 or more, not {args.seeds}")
     protocol = AdaptationProtocol(
         **_given(
-            args, "iterations", "eval_episodes", "eval_every", "eval_set", "fresh_optimizers", "warmup_transitions"
+            args,
+            *("iterations", "eval_episodes", "eval_every", "eval_set"),
+            *("fresh_optimizers", "warmup_transitions", "adapt_lr"),
         ),
         episodes_per_iteration=args.episodes,
         tools=_split(args.tools),
@@ -528,6 +530,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--fresh-optimizers", action="store_true", default=unset, help="Alg. 2 variant: Adam afresh")
     p.add_argument(
         "--warmup-transitions", type=int, default=unset, help="Alg. 2 variant: no update before N transitions"
+    )
+    p.add_argument(
+        "--adapt-lr",
+        type=float,
+        default=unset,
+        help="Alg. 2 variant: base learning rate while adapting (default: the run's)",
     )
     p.add_argument("--out", type=Path, help="report folder (default: RUN_DIR/eval)")
     workers_help = "Ray rollout workers (default: 2); 0 works in-process"

@@ -628,3 +628,10 @@ def test_adaptation_variants_warm_up_and_fresh_optimisers(tmp_path):
     fresh = Learner(run.learner_spec(), Mode.ADAPTING, trained, AdaptationOptions(fresh_optimizers=True))
     carried = Learner(run.learner_spec(), Mode.ADAPTING, trained)
     assert not fresh.sac.critic_opt.state_dict()["state"] and carried.sac.critic_opt.state_dict()["state"]
+
+    slow = Learner(run.learner_spec(), Mode.ADAPTING, trained, AdaptationOptions(lr=1e-4))
+    lrs = {g["lr"] for opt in (slow.sac.critic_opt, slow.sac.actor_opt) for g in opt.param_groups}
+    assert lrs == {1e-4} and slow.sac.critic_opt.state_dict()["state"], "a smaller step, the moments kept"
+    assert {g["lr"] for g in carried.sac.critic_opt.param_groups} == {run.config.sac.lr}
+    with pytest.raises(ValueError, match="learning rate must be > 0"):
+        AdaptationOptions(lr=0.0)

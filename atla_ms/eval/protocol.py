@@ -55,6 +55,8 @@ class AdaptationProtocol:
     """Alg. 2 variant: Adam moments afresh at the start of each adaptation."""
     warmup_transitions: int = 0
     """Alg. 2 variant: no update until the new tool's buffer holds this many transitions."""
+    adapt_lr: float | None = None
+    """Alg. 2 variant: the base learning rate while adapting (None: the run's)."""
 
     def __post_init__(self):
         if self.iterations < 1:
@@ -67,6 +69,8 @@ class AdaptationProtocol:
             raise EvaluationError(
                 f"eval set and warm-up transitions must be 0 or more, not {self.eval_set} / {self.warmup_transitions}"
             )
+        if self.adapt_lr is not None and not self.adapt_lr > 0:
+            raise EvaluationError(f"the adaptation learning rate must be > 0, not {self.adapt_lr}")
         if self.eval_episodes < 0 or self.eval_every < 1:
             raise EvaluationError(
                 "eval episodes must be 0 or more and eval every 1 or more, "
@@ -79,7 +83,7 @@ class AdaptationProtocol:
 
     @property
     def options(self) -> AdaptationOptions:
-        return AdaptationOptions(self.fresh_optimizers, self.warmup_transitions)
+        return AdaptationOptions(self.fresh_optimizers, self.warmup_transitions, self.adapt_lr)
 
 
 @dataclass
@@ -109,6 +113,7 @@ PROTOCOL_FIELDS_ADDED = {
     "eval_set": 0,
     "fresh_optimizers": False,
     "warmup_transitions": 0,
+    "adapt_lr": None,
 }
 
 

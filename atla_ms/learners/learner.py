@@ -68,10 +68,15 @@ class AdaptationOptions:
     warmup_transitions: int = 0
     """No update until the new tool's buffer holds this many transitions (the first rounds'
     updates otherwise fit the critic to 50 transitions)."""
+    lr: float | None = None
+    """The base learning rate while adapting (None: the run's): smaller steps move the policy
+    less towards a critic refit to the new tool's few transitions."""
 
     def __post_init__(self):
         if self.warmup_transitions < 0:
             raise ValueError(f"warmup_transitions must be 0 or more, not {self.warmup_transitions}")
+        if self.lr is not None and not self.lr > 0:
+            raise ValueError(f"the adaptation learning rate must be > 0, not {self.lr}")
 
 
 class Learner:
@@ -96,6 +101,8 @@ class Learner:
             self.sac.generator.manual_seed(spec.seed)  # each adaptation's update noise from its own seed
             if adaptation.fresh_optimizers:
                 self.sac.reset_optimizers()
+            if adaptation.lr is not None:
+                self.sac.set_lr(adaptation.lr)
         self.adaptation = adaptation
         self.reptile = Reptile(self.sac, spec.reptile, seed=spec.seed) if mode is Mode.META else None
         self.buffer = {

@@ -129,6 +129,12 @@ class SAC:
         self.critic_opt = torch.optim.Adam(critic_side, lr=lr, fused=fused)
         self.actor_opt = torch.optim.Adam(self.policy.actor.parameters(), lr=lr, fused=fused)
 
+    def set_lr(self, lr: float) -> None:
+        """The actor's and critic's learning rate from now on (their moments kept)."""
+        for optimizer in (self.critic_opt, self.actor_opt):
+            for group in optimizer.param_groups:
+                group["lr"] = lr
+
     # --- modules ---------------------------------------------------------------------------
 
     def online_modules(self) -> dict[str, torch.nn.Module]:
