@@ -261,6 +261,10 @@ def _adapt(args) -> int:
             "At small budgets a few hundred transitions can pull a policy down (docs/results.md, "
             "'Adaptation that unlearns')"
         )
+    print(
+        f"{r.tool} stays in your tool library, test split ({r.tool_dir}): experiments and evaluations "
+        "that take the test split by default include it; delete that folder to leave it out"
+    )
     for label, path in (
         ("checkpoint", r.checkpoint),
         ("curve", r.plot),

@@ -635,3 +635,26 @@ def test_adaptation_variants_warm_up_and_fresh_optimisers(tmp_path):
     assert {g["lr"] for g in carried.sac.critic_opt.param_groups} == {run.config.sac.lr}
     with pytest.raises(ValueError, match="learning rate must be > 0"):
         AdaptationOptions(lr=0.0)
+
+
+def test_a_run_keeps_its_training_tools_when_the_library_grows(tmp_path, monkeypatch):
+    """config.json names the tools the run resolved, so that a tool imported later (into the
+    train split) neither joins the run on resume nor shifts its description rows."""
+    import json
+
+    import trimesh
+
+    from atla_ms.tools import tool_names
+    from atla_ms.tools.importer import import_mesh
+
+    monkeypatch.setenv("ATLA_MS_TOOLS_DIR", str(tmp_path / "tools"))
+    run = Run.create(TrainConfig(method="atla"), tmp_path / "run", progress=False)
+    train_split = tool_names("train")
+    assert list(run.tools) == train_split == json.loads((tmp_path / "run" / "config.json").read_text())["tools"]
+    rows = run.table.rows("hammer").tolist()
+    src = tmp_path / "aaa.stl"  # sorts first: it would shift every description row
+    trimesh.creation.box(extents=[0.2, 0.03, 0.03]).export(src)
+    import_mesh(src, "aaa-bar")  # no descriptions either: a run that took it in would fail
+    assert tool_names("train") == ["aaa-bar", *train_split]
+    again = Run.open(tmp_path / "run")
+    assert again.tools == run.tools and again.table.rows("hammer").tolist() == rows

@@ -80,6 +80,8 @@ class UserToolResult:
     after_stderr: float
     episodes: int
     """K, the evaluation episodes behind each of the two figures."""
+    tool_dir: Path
+    """Where the imported tool lives (the user's library, test split)."""
 
     @property
     def worse_after(self) -> bool:
@@ -151,4 +153,5 @@ def adapt_user_tool(
         result.eval_stderrs[0],
         result.eval_stderrs[-1],
         plan.episodes,
+        tool.directory,
     )

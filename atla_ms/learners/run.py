@@ -81,6 +81,9 @@ class Run:
         tools = tuple(config.tools or tool_names("train"))
         for name in tools:
             get_tool(name)  # an unknown tool fails before the corpus is embedded
+        # Written out, so that a tool imported later does not join this run when it resumes
+        # (nor shift its description rows, which its replay buffer refers to).
+        config = replace(config, tools=tools)
         spec, action_dim = task_shapes(config.task, config.obs)
         table = build_language(config, method, list(tools), progress)
         return cls(config, method, tools, spec, action_dim, table, Path(run_dir))
