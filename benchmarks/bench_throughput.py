@@ -3,7 +3,8 @@
 The replaced path is rebuilt beside the current one: the Panda's full visual meshes
 (``robot_meshes="full"``), 100 Hz physics for every task (``sim_config``), ManiSkill's grasp
 test at every step and ManiSkill's own end-effector controller step; in training also the
-learner's per-tensor Adam and target updates. Figures:
+learner's per-tensor Adam and target updates, and image conversion in every encoder call
+with contiguous conv kernels. Figures:
 
 - rgb steps/s of push and sweep (target >= 3x);
 - state steps/s of every task (targets: push >= 1.8x, the others >= 1.5x);
@@ -33,6 +34,7 @@ from mani_skill.agents.controllers.pd_ee_pose import PDEEPoseController
 from atla_ms.learners import sac as sac_module
 from atla_ms.learners.buffer_store import BufferStore, write_episodes
 from atla_ms.learners.buffers import Episode, ReplayBuffer
+from atla_ms.learners.networks import ImageEncoder
 from atla_ms.tasks import TASKS
 from atla_ms.tasks.base import SIM_FREQ
 from atla_ms.tasks.episode import make_task_env
@@ -120,9 +122,18 @@ def bench_collection(obs_mode: str, episodes: int, target: float | None) -> Figu
     )
 
 
+def _replaced_learner(sac) -> None:
+    """The learner as it was: contiguous conv kernels, per-tensor Adam (with the per-tensor
+    target update and per-encoder image conversion of :func:`_replaced_learner_steps`)."""
+    for module in (sac.policy, sac.target_encoder):
+        module.to(memory_format=torch.contiguous_format)
+    sac.reset_optimizers(fused=False)
+
+
 @contextmanager
 def _replaced_learner_steps(active: bool):
-    """The learner's replaced per-tensor target update (its optimisers are rebuilt unfused)."""
+    """The learner's replaced steps: per-tensor target updates, and each encoder converting
+    the images itself from channels-last uint8 (three conversions per update, not two)."""
     if not active:
         yield
         return
@@ -132,11 +143,15 @@ def _replaced_learner_steps(active: bool):
             for t, s in zip(target.parameters(), source.parameters()):
                 t.lerp_(s, tau)
 
-    current, sac_module.soft_update = sac_module.soft_update, per_tensor
+    def per_encoder(self, obs):
+        return torch.cat([self.convs[v](obs[v].permute(0, 3, 1, 2).float() / 255.0) for v in self.views], 1)
+
+    saved = sac_module.soft_update, ImageEncoder.prepare, ImageEncoder.forward
+    sac_module.soft_update, ImageEncoder.prepare, ImageEncoder.forward = per_tensor, lambda self, obs: obs, per_encoder
     try:
         yield
     finally:
-        sac_module.soft_update = current
+        sac_module.soft_update, ImageEncoder.prepare, ImageEncoder.forward = saved
 
 
 def bench_training(obs_mode: str, iterations: int, target: float) -> Figure:
@@ -157,7 +172,7 @@ def bench_training(obs_mode: str, iterations: int, target: float) -> Figure:
             if path == "replaced":
                 trainer.collector.env.close()
                 trainer.collector.env = _replaced_path_env("push", obs_mode, tools)
-                trainer.learner.sac.reset_optimizers(fused=False)
+                _replaced_learner(trainer.learner.sac)
             try:
                 with _replaced_learner_steps(path == "replaced"):
                     trainer.train(iterations=1)  # warm-up: renderer, first updates

@@ -13,9 +13,11 @@ updates 0, 5, 10), so every difference from ``alg2`` is paired:
   buffer, or a baseline's replay), as meta-training's inner loop samples;
 - ``warmup-200``: no update before the new tool's buffer holds 200 transitions.
 
-Usage (one CSV row per run, variant, tool and evaluation point; in-process, one core)::
+Usage (one CSV row per run, variant, tool and evaluation point; in-process, one core), and
+the table docs/results.md shows, from that CSV::
 
     python scripts/adaptation_mechanisms.py OUT.csv RUN_DIR... [--variants a,b] [--episodes 20]
+    python scripts/adaptation_mechanisms.py --summary OUT.csv
 """
 
 from __future__ import annotations
@@ -26,11 +28,13 @@ import io
 import sys
 from pathlib import Path
 
+import numpy as np
 import torch
 from tqdm import tqdm
 
 from atla_ms.atomic import write_text_atomic
 from atla_ms.eval.protocol import paper_units
+from atla_ms.eval.statistics import mean_interval
 from atla_ms.learners.adaptation import EvaluationPlan, run_adaptation
 from atla_ms.learners.buffers import ReplayBuffer, sample_mixed
 from atla_ms.learners.learner import AdaptationOptions, Learner, Mode
@@ -85,7 +89,46 @@ def training_replay(run: Run) -> ReplayBuffer:
     return learner._persistent_buffer()
 
 
+def summary(path: Path) -> str:
+    """Per method and variant: the mean curve, the change from zero-shot to the last point and
+    the paired difference from ``alg2`` at the last point (95% intervals over (tool, seed),
+    seeds resampled within tools), and on how many pairs the last point is below zero-shot."""
+    values: dict[tuple[str, str], dict[tuple[str, int], dict[int, float]]] = {}
+    with path.open() as f:
+        for row in csv.DictReader(f):
+            run = values.setdefault((row["method"], row["variant"]), {})
+            run.setdefault((row["tool"], int(row["seed"])), {})[int(row["updates"])] = float(row["eval_return"])
+    lines = [
+        "| method | variant | zero-shot | after 5 | after 10 | after 10 - zero-shot | after 10 - alg2 (paired) "
+        "| after 10 < zero-shot |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for (method, variant), runs in values.items():
+        last = max(next(iter(runs.values())))
+        base = values[(method, "alg2")]
+        change = {k: v[last] - v[0] for k, v in runs.items()}
+        paired = {k: v[last] - base[k][last] for k, v in runs.items()}
+        means = [np.mean([v[u] for v in runs.values()]) for u in sorted(next(iter(runs.values())))]
+        below = sum(c < 0 for c in change.values())
+
+        def interval(scores):
+            i = mean_interval(scores)
+            return f"{i.estimate:+.2f} [{i.low:+.2f}, {i.high:+.2f}]"
+
+        lines.append(
+            f"| {method} | {variant} | "
+            + " | ".join(f"{m:.2f}" for m in means)
+            + f" | {interval(change)} | {'' if variant == 'alg2' else interval(paired)} | {below}/{len(runs)} |"
+        )
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
+    if argv is None:
+        argv = sys.argv[1:]
+    if argv[:1] == ["--summary"] and len(argv) == 2:
+        print(summary(Path(argv[1])))
+        return 0
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("out", type=Path)
     parser.add_argument("runs", type=Path, nargs="+")

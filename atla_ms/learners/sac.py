@@ -193,7 +193,11 @@ class SAC:
     def critic_step(self, batch: Batch) -> tuple[torch.Tensor, dict[str, float]]:
         """Critic loss -> encoder, language head and critics. Returns the batch's features."""
         cfg = self.config
-        obs, next_obs = obs_to_torch(batch.obs, self.device), obs_to_torch(batch.next_obs, self.device)
+        prepare = self.policy.encoder.prepare  # images converted once, read by both encoders
+        obs, next_obs = (
+            prepare(obs_to_torch(batch.obs, self.device)),
+            prepare(obs_to_torch(batch.next_obs, self.device)),
+        )
         actions = torch.as_tensor(batch.actions, device=self.device)
         rewards = torch.as_tensor(batch.rewards, device=self.device)
         not_done = 1.0 - torch.as_tensor(batch.terminated, device=self.device)  # truncation still bootstraps
