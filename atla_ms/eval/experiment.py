@@ -40,23 +40,37 @@ from atla_ms.runtime.ray_runtime import RuntimeConfig, ray_session
 
 #: Budgets: meta iterations, episodes per collection, base iterations B, adaptation iterations
 #: B_nu, exploration episodes per adaptation iteration, deterministic evaluation episodes K
-#: per evaluation point and how many updates apart the points are.
+#: per evaluation point and how many updates apart the points are, the meta transitions a
+#: fresh base buffer starts with, and the episodes per training tool of the running average
+#: that picks best.pt.
+#:
+#: ``medium`` is 1/30 of the paper's transitions (3,330 episodes: 83k transitions on push
+#: and lift, 133k on sweep and hammer), split as the pilot in docs/results.md chose. It
+#: scales the base buffer's start with the episodes per collection (1000 x episodes / 20),
+#: so that the inner loop's share of own-tool samples is the paper's (about 23% of a batch
+#: after the first collection, 50% after the fifth), and its running average spans one visit
+#: of a tool (B x episodes). ``quick`` and ``small`` keep the first cut's 1000 and 10 (their
+#: published results used them): there 3% to 14% of a batch is the tool's own.
 BUDGETS = {
     "tiny": dict(
         iterations=2, episodes_per_collect=1, base_iterations=2, adapt_iterations=2, adapt_episodes=1,
-        eval_episodes=2, eval_every=1,
+        eval_episodes=2, eval_every=1, base_init_transitions=1000, running_average=10,
     ),
     "quick": dict(
         iterations=30, episodes_per_collect=2, base_iterations=5, adapt_iterations=10, adapt_episodes=2,
-        eval_episodes=40, eval_every=5,
+        eval_episodes=40, eval_every=5, base_init_transitions=1000, running_average=10,
     ),
     "small": dict(
         iterations=100, episodes_per_collect=2, base_iterations=5, adapt_iterations=10, adapt_episodes=2,
-        eval_episodes=40, eval_every=5,
+        eval_episodes=40, eval_every=5, base_init_transitions=1000, running_average=10,
+    ),
+    "medium": dict(
+        iterations=333, episodes_per_collect=2, base_iterations=5, adapt_iterations=10, adapt_episodes=2,
+        eval_episodes=40, eval_every=5, base_init_transitions=100, running_average=10,
     ),
     "paper": dict(
         iterations=1000, episodes_per_collect=20, base_iterations=5, adapt_iterations=10, adapt_episodes=20,
-        eval_episodes=40, eval_every=5,
+        eval_episodes=40, eval_every=5, base_init_transitions=1000, running_average=100,
     ),
 }  # fmt: skip
 
@@ -137,7 +151,10 @@ def _train_config(exp: ExperimentConfig, method: str, seed: int) -> TrainConfig:
         episodes_per_collect=b["episodes_per_collect"],
         seed=seed,
         tools=exp.tools,
-        reptile=ReptileConfig(use_meta_buffer=exp.ablation != "no-meta-buffer"),
+        reptile=ReptileConfig(
+            use_meta_buffer=exp.ablation != "no-meta-buffer", base_init_transitions=b["base_init_transitions"]
+        ),
+        running_average=b["running_average"],
         language="random" if exp.ablation == "random-language" else "text",
         corpus_edits=CORPUS_EDITS.get(exp.ablation, ()),
     )
