@@ -134,7 +134,8 @@ def run_adaptation(
     """Alg. 2's loop over an adapting learner and a collector. The reward of an iteration is
     that of the exploration episodes collected before its update; with a ``plan``, the
     deterministic evaluation episodes are run at its points (they never enter the buffer and
-    draw nothing from the exploration's random streams)."""
+    draw nothing from the exploration's random streams; the physics, though, keeps a trace of
+    earlier episodes, see docs/results.md, so exploration after them is not bit-identical)."""
     rng = np.random.default_rng(seed)
     result = AdaptationResult(tool, seed, [], [], 0)
     points = set(plan.points(iterations)) if plan is not None and plan.episodes > 0 else set()
