@@ -250,10 +250,11 @@ def _adapt(args) -> int:
     )
     print(f"adapted to {r.tool}: exploration returns per iteration " + ", ".join(f"{x:.2f}" for x in r.curve.returns))
     points = ", ".join(f"{u}: {x:.2f}" for u, x in zip(r.curve.eval_updates, r.curve.eval_returns))
-    print(f"deterministic return (mean of {r.episodes} episodes, same starts) after N updates: {points}")
+    print(f"deterministic return (mean of {len(r.before_returns)} episodes, same starts) after N rounds: {points}")
     print(
-        f"before {r.before_return:.2f} +- {r.before_stderr:.2f}, after {r.after_return:.2f} +- {r.after_stderr:.2f} "
-        "(standard errors)"
+        f"before {r.before_return:.2f}, after {r.after_return:.2f}: change "
+        f"{r.after_return - r.before_return:+.2f} +- {r.change_stderr:.2f} (standard error over the paired starts; "
+        "the paper's reward units)"
     )
     if r.worse_after:
         print(

@@ -38,6 +38,7 @@ def _episode(spec: ObsSpec, length: int, rng: np.random.Generator) -> Episode:
 def _bare_step(sac: SAC, batch) -> None:
     """The same forward and backward passes and optimiser steps, on tensors already staged."""
     obs, next_obs, actions, rewards, language = batch
+    obs, next_obs = sac.policy.encoder.prepare(obs), sac.policy.encoder.prepare(next_obs)  # as SAC does
     with torch.no_grad():
         a2, lp2 = sac.policy.actor(sac.policy.encoder(next_obs, language))
         t1, t2 = sac.target_critic(sac.target_encoder(next_obs, language), a2)

@@ -7,7 +7,7 @@ updates 0, 5, 10), so every difference from ``alg2`` is paired:
 
 - ``alg2``: the paper's Alg. 2, the default;
 - ``critic-frozen``: only the actor learns, on the trained critic;
-- ``actor-frozen``: only the critic (and the encoder it trains) learns;
+- ``actor-frozen``: only the critic (and the encoder it trains) learns, its targets following;
 - ``lr-1e-4``: both learn, with a third of the base learning rate;
 - ``replay-training``: 30% of each batch from the run's own training replay (its meta
   buffer, or a baseline's replay), as meta-training's inner loop samples;
@@ -41,6 +41,7 @@ from atla_ms.learners.learner import AdaptationOptions, Learner, Mode
 from atla_ms.learners.reptile import updates_for
 from atla_ms.learners.rollout import LocalCollector, make_collection_env
 from atla_ms.learners.run import Run
+from atla_ms.learners.sac import soft_update
 from atla_ms.tools.library import tool_names
 
 VARIANTS = ("alg2", "critic-frozen", "actor-frozen", "lr-1e-4", "replay-training", "warmup-200")
@@ -75,6 +76,8 @@ class VariantLearner(Learner):
                 sac.actor_step(features)
             elif self.variant == "actor-frozen":
                 sac.critic_step(batch)
+                soft_update(sac.target_encoder, sac.policy.encoder, config.tau)  # targets follow, as in Alg. 2
+                soft_update(sac.target_critic, sac.critic, config.tau)
             else:
                 sac.update(batch)
         self.version += 1

@@ -194,9 +194,10 @@ def test_adapt_to_a_users_own_mesh(tiny_experiment, tmp_path, monkeypatch):
     )
     assert result.tool == "paddle" and len(result.curve.returns) == 2
     # Before and after are means of K deterministic episodes on common starts, not one episode.
-    assert result.episodes == 3 and result.curve.eval_updates == [0, 1, 2]
-    assert (result.before_return, result.after_return) == (result.curve.eval_returns[0], result.curve.eval_returns[-1])
-    assert result.before_stderr >= 0 and result.after_stderr >= 0
+    assert len(result.before_returns) == len(result.after_returns) == 3 and result.curve.eval_updates == [0, 1, 2]
+    assert result.before_return == pytest.approx(result.curve.eval_returns[0])
+    assert result.after_return == pytest.approx(result.curve.eval_returns[-1])
+    assert result.change_stderr >= 0
     for path in (result.checkpoint, result.plot, result.before, result.after):
         assert path.stat().st_size > 0
 

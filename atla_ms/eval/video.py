@@ -3,12 +3,13 @@ own mesh to an adapted policy."""
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from atla_ms.errors import LanguageError
-from atla_ms.eval.protocol import Curve, open_trained_run
+from atla_ms.eval.protocol import Curve, EvaluationError, open_trained_run, paper_units
 from atla_ms.eval.report import plot_curves
 from atla_ms.language.corpus import add_free_descriptions, user_corpus_dir
 from atla_ms.learners.adaptation import EvaluationPlan, adapt, sac_from_state
@@ -72,21 +73,32 @@ class UserToolResult:
     plot: Path
     before: Path
     after: Path
-    before_return: float
-    """Mean return of the evaluation plan's K deterministic episodes before any update."""
-    after_return: float
-    """The same after the last update (same starts, so the difference is paired)."""
-    before_stderr: float
-    after_stderr: float
-    episodes: int
-    """K, the evaluation episodes behind each of the two figures."""
+    before_returns: list[float]
+    """Returns of the evaluation plan's K deterministic episodes before any update, in the
+    paper's units (as ``atla-ms evaluate`` reports them)."""
+    after_returns: list[float]
+    """The same after the last update, from the same K starts (so the two are paired)."""
     tool_dir: Path
     """Where the imported tool lives (the user's library, test split)."""
 
     @property
+    def before_return(self) -> float:
+        return float(np.mean(self.before_returns))
+
+    @property
+    def after_return(self) -> float:
+        return float(np.mean(self.after_returns))
+
+    @property
+    def change_stderr(self) -> float:
+        """Standard error of the mean change, over the K paired starts."""
+        change = np.subtract(self.after_returns, self.before_returns)
+        return float(change.std(ddof=1) / np.sqrt(len(change)))
+
+    @property
     def worse_after(self) -> bool:
-        """Whether adaptation lowered the return by more than twice the difference's standard error."""
-        return self.before_return - self.after_return > 2 * math.hypot(self.before_stderr, self.after_stderr)
+        """Whether adapting lowered the return by more than twice the change's standard error."""
+        return self.before_return - self.after_return > 2 * self.change_stderr
 
 
 def adapt_user_tool(
@@ -105,6 +117,10 @@ def adapt_user_tool(
     policy to it, and save the adapted checkpoint, its reward curve and before/after videos.
     Before and after are judged by ``plan``'s K deterministic episodes on common starts: one
     episode each (what the videos show) varies more with its start than adaptation moves it."""
+    if plan.episodes < 2:
+        raise EvaluationError(
+            f"the evaluation plan needs 2 or more episodes to compare before and after, not {plan.episodes}"
+        )
     texts = [d.strip() for d in descriptions if d and d.strip()]
     if not texts:
         raise LanguageError("give at least one non-empty --describe: a sentence or two about the tool's shape and use")
@@ -125,22 +141,29 @@ def adapt_user_tool(
             "tool": tool.name,
             "sac": result.sac_state,
             "returns": result.returns,
-            "eval": {"updates": result.eval_updates, "returns": result.eval_returns, "episodes": plan.episodes},
+            "eval": {
+                "updates": result.eval_updates,
+                "returns": [x * paper_units(run.config.task) for x in result.eval_returns],
+                "units": "paper",
+                "episodes": plan.episodes,
+            },
         },
     )
     after, _ = record_policy(run, sac_from_state(run, result.sac_state), tool.name, out / "after.mp4", seed=seed)
+    scale = paper_units(run.config.task)
     curve = Curve(
         run.method.name,
         run.config.seed,
         seed,
         tool.name,
-        result.returns,
+        [x * scale for x in result.returns],
         result.successes,
         result.eval_updates,
-        result.eval_returns,
+        [x * scale for x in result.eval_returns],
         result.eval_successes,
     )
     plot = plot_curves(out / "curve.png", [curve], f"adapting to {tool.name}")
+    first, last = result.eval_episode_returns[0], result.eval_episode_returns[-1]
     return UserToolResult(
         tool.name,
         curve,
@@ -148,10 +171,7 @@ def adapt_user_tool(
         plot,
         before,
         after,
-        result.eval_returns[0],
-        result.eval_returns[-1],
-        result.eval_stderrs[0],
-        result.eval_stderrs[-1],
-        plan.episodes,
+        [x * scale for x in first],
+        [x * scale for x in last],
         tool.directory,
     )

@@ -117,8 +117,8 @@ class AdaptationResult(RewardCurve):
     eval_updates: list[int] = field(default_factory=list)
     eval_returns: list[float] = field(default_factory=list)
     eval_successes: list[float] = field(default_factory=list)
-    eval_stderrs: list[float] = field(default_factory=list)
-    """Standard error of each evaluation point's mean over its K episodes."""
+    eval_episode_returns: list[list[float]] = field(default_factory=list, repr=False)
+    """Each evaluation point's K returns, in the plan's order of starts (paired across points)."""
 
 
 def run_adaptation(
@@ -143,10 +143,10 @@ def run_adaptation(
 
     def evaluate(updates: int) -> None:
         outcomes = collector.evaluate(tool, starts)
-        returns = np.array([r for r, _ in outcomes], float)
+        returns = [float(r) for r, _ in outcomes]
         result.eval_updates.append(updates)
-        result.eval_returns.append(float(returns.mean()))
-        result.eval_stderrs.append(float(returns.std(ddof=1) / np.sqrt(len(returns))) if len(returns) > 1 else 0.0)
+        result.eval_returns.append(float(np.mean(returns)))
+        result.eval_episode_returns.append(returns)
         result.eval_successes.append(float(np.mean([s for _, s in outcomes])))
 
     for i in range(iterations):

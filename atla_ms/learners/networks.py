@@ -69,7 +69,8 @@ class ImageEncoder(nn.Module):
             self.out_dim = sum(int(self.convs[v](dummy).shape[1]) for v in views)
 
     def prepare(self, obs: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
-        """uint8 (B, H, W, 3) views -> float in [0, 1], channels first; prepared views pass.
+        """uint8 (B, H, W, 3) views -> float in [0, 1], channels first; prepared (float) views
+        pass as they are, so images must arrive as uint8.
         Converted before the permute (contiguous memory, 3x faster, the same values), once per
         batch however many encoders then read it."""
         views = set(self.views)

@@ -122,7 +122,8 @@ class SAC:
 
     def reset_optimizers(self, fused: bool = True) -> None:
         """Fresh Adam optimisers (no moments) for the actor and the critic side. ``fused``: one
-        kernel for all tensors (the same arithmetic; torch's default loops over them)."""
+        call for all tensors (the same arithmetic; torch's default on the CPU steps them one by
+        one). A checkpoint saved before this keeps its unfused setting when loaded."""
         lr, fused = self.config.lr, fused or None
         # The critic optimiser owns the encoder and language head: they learn from the critic loss only.
         critic_side = [*self.policy.encoder.parameters(), *self.critic.parameters()]
