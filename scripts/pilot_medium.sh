@@ -17,7 +17,9 @@ train() {  # name seed iterations episodes [extra options]
   local name=$1 seed=$2 iterations=$3 episodes=$4
   shift 4
   local dir="$out/$name-seed$seed"
-  if [[ -f $dir/parameters.json ]]; then return; fi
+  if [[ -f $dir/metrics.csv ]] && [[ $(tail -n 1 "$dir/metrics.csv" | cut -d, -f1) == "$iterations" ]]; then
+    return  # trained to the end already
+  fi
   if [[ -f $dir/checkpoints/last.pt ]]; then
     "$atla" train --resume "$dir"
     return
