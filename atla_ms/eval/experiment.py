@@ -44,13 +44,16 @@ from atla_ms.runtime.ray_runtime import RuntimeConfig, ray_session
 #: fresh base buffer starts with, and the episodes per training tool of the running average
 #: that picks best.pt.
 #:
-#: ``medium`` is 1/30 of the paper's transitions (3,330 episodes: 83k transitions on push
-#: and lift, 133k on sweep and hammer), split as the pilot in docs/results.md chose. It
+#: ``medium`` is 1/30 of the paper's transitions (3,350 episodes: 84k transitions on push
+#: and lift, 134k on sweep and hammer), split as the pilot in docs/results.md chose (67
+#: iterations of 10-episode collections beat 333 of 2-episode ones at equal data). It
 #: scales the base buffer's start with the episodes per collection (1000 x episodes / 20),
 #: so that the inner loop's share of own-tool samples is the paper's (about 23% of a batch
 #: after the first collection, 50% after the fifth), and its running average spans one visit
-#: of a tool (B x episodes). ``quick`` and ``small`` keep the first cut's 1000 and 10 (their
-#: published results used them): there 3% to 14% of a batch is the tool's own.
+#: of a tool (B x episodes; ``paper`` follows the same rule, 100). ``quick`` and ``small``
+#: keep the first cut's 1000 and 10 (their published results used them): there 3% to 14% of
+#: a batch is the tool's own. Adaptation keeps 2 episodes per round at every budget but
+#: ``paper`` (20), as the pilot measured it.
 BUDGETS = {
     "tiny": dict(
         iterations=2, episodes_per_collect=1, base_iterations=2, adapt_iterations=2, adapt_episodes=1,
@@ -65,8 +68,8 @@ BUDGETS = {
         eval_episodes=40, eval_every=5, base_init_transitions=1000, running_average=10,
     ),
     "medium": dict(
-        iterations=333, episodes_per_collect=2, base_iterations=5, adapt_iterations=10, adapt_episodes=2,
-        eval_episodes=40, eval_every=5, base_init_transitions=100, running_average=10,
+        iterations=67, episodes_per_collect=10, base_iterations=5, adapt_iterations=10, adapt_episodes=2,
+        eval_episodes=40, eval_every=5, base_init_transitions=500, running_average=50,
     ),
     "paper": dict(
         iterations=1000, episodes_per_collect=20, base_iterations=5, adapt_iterations=10, adapt_episodes=20,
