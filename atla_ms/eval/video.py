@@ -134,6 +134,7 @@ def adapt_user_tool(
     trained = run.trained_sac_state()
     before, _ = record_policy(run, sac_from_state(run, trained), tool.name, out / "before.mp4", seed=seed)
     result = _adapted_state(run, trained, tool.name, iterations, seed, plan)
+    scale = paper_units(run.config.task)
     checkpoint = save_checkpoint(
         out / "adapted.pt",
         {
@@ -143,14 +144,13 @@ def adapt_user_tool(
             "returns": result.returns,
             "eval": {
                 "updates": result.eval_updates,
-                "returns": [x * paper_units(run.config.task) for x in result.eval_returns],
+                "returns": [x * scale for x in result.eval_returns],
                 "units": "paper",
                 "episodes": plan.episodes,
             },
         },
     )
     after, _ = record_policy(run, sac_from_state(run, result.sac_state), tool.name, out / "after.mp4", seed=seed)
-    scale = paper_units(run.config.task)
     curve = Curve(
         run.method.name,
         run.config.seed,
