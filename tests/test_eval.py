@@ -297,7 +297,11 @@ def test_a_single_seed_table_says_n_1(tmp_path):
 
 
 def test_experiment_estimates_its_wall_time_and_shows_progress_over_runs(tmp_path, capsys):
-    from atla_ms.eval.estimate import RunClock
+    from atla_ms.eval.estimate import RunClock, evaluation_episodes
+
+    # 10 rounds of 2 exploration episodes, K = 40 at rounds 0, 5 and 10; none without K
+    assert evaluation_episodes(AdaptationProtocol(iterations=10, episodes_per_iteration=2)) == 20 + 3 * 40
+    assert evaluation_episodes(AdaptationProtocol(iterations=10, episodes_per_iteration=2, eval_episodes=0)) == 20
 
     exp = ExperimentConfig(
         methods=("sac",), seeds=2, budget="tiny", tools=TOOLS, test_tools=("crowbar",), rollout_workers=0

@@ -4,8 +4,8 @@ Before: two training iterations of the first pending run's config in a scratch f
 this process (the first one pays the start-up costs and is not counted), give the time of
 one iteration and the transitions per second with learning; evaluation is costed at that
 rate from the protocol's episode counts (exploration episodes, plus K evaluation episodes at
-each of up to B_nu + 1 points, an upper bound). After each run, the mean time of the runs
-done so far predicts the rest.
+each of the plan's points; at the training rate, an upper bound, since evaluation episodes
+need no updates). After each run, the mean time of the runs done so far predicts the rest.
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ class Estimate:
     train_s: float
     """Per run."""
     eval_s: float
-    """Per run, at the training rate (an upper bound on the evaluation points)."""
+    """Per run, at the training rate (an upper bound: evaluation episodes need no updates)."""
     runs: int
     concurrent: int
 
@@ -73,9 +73,15 @@ def estimate(trials: list[Trial], concurrent: int = 1) -> Estimate:
     p = trial.protocol
     horizon = TASKS[trial.config.task][1].horizon
     tools = len(p.tools or tool_names("test"))
-    episodes = p.iterations * p.episodes_per_iteration + (p.iterations + 1) * p.eval_episodes
-    eval_s = tools * len(p.eval_seeds) * episodes * horizon / rate
+    eval_s = tools * len(p.eval_seeds) * evaluation_episodes(p) * horizon / rate
     return Estimate(iteration_s, rate, iteration_s * trial.config.iterations, eval_s, len(trials), concurrent)
+
+
+def evaluation_episodes(protocol) -> int:
+    """Episodes one tool's adaptation runs: the exploration rounds' and K at each point of
+    the evaluation plan."""
+    points = len(protocol.plan.points(protocol.iterations)) if protocol.eval_episodes else 0
+    return protocol.iterations * protocol.episodes_per_iteration + points * protocol.eval_episodes
 
 
 class RunClock:
