@@ -167,21 +167,23 @@ def evaluate_run(
             results = _adapt_on_ray(run, sac_state, jobs, protocol, rollout_workers, done)
         else:
             results = _adapt_here(run, sac_state, jobs, protocol, done)
+    return [curve_of(run, r) for r in results]
+
+
+def curve_of(run: Run, result: AdaptationResult) -> Curve:
+    """One adaptation's curve as reports keep it: labelled by the run, in the paper's units."""
     scale = paper_units(run.config.task)
-    return [
-        Curve(
-            run.method.name,
-            run.config.seed,
-            r.seed,
-            r.tool,
-            [x * scale for x in r.returns],
-            r.successes,
-            r.eval_updates,
-            [x * scale for x in r.eval_returns],
-            r.eval_successes,
-        )
-        for r in results
-    ]
+    return Curve(
+        run.method.name,
+        run.config.seed,
+        result.seed,
+        result.tool,
+        [x * scale for x in result.returns],
+        result.successes,
+        result.eval_updates,
+        [x * scale for x in result.eval_returns],
+        result.eval_successes,
+    )
 
 
 def _adapt_here(run: Run, sac_state: dict, jobs: list, protocol: AdaptationProtocol, done) -> list[AdaptationResult]:

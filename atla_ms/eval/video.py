@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from atla_ms.errors import LanguageError
-from atla_ms.eval.protocol import Curve, EvaluationError, open_trained_run, paper_units
+from atla_ms.eval.protocol import Curve, EvaluationError, curve_of, open_trained_run, paper_units
 from atla_ms.eval.report import plot_curves
 from atla_ms.language.corpus import add_free_descriptions, user_corpus_dir
 from atla_ms.learners.adaptation import EvaluationPlan, adapt, sac_from_state
@@ -151,17 +151,7 @@ def adapt_user_tool(
         },
     )
     after, _ = record_policy(run, sac_from_state(run, result.sac_state), tool.name, out / "after.mp4", seed=seed)
-    curve = Curve(
-        run.method.name,
-        run.config.seed,
-        seed,
-        tool.name,
-        [x * scale for x in result.returns],
-        result.successes,
-        result.eval_updates,
-        [x * scale for x in result.eval_returns],
-        result.eval_successes,
-    )
+    curve = curve_of(run, result)
     plot = plot_curves(out / "curve.png", [curve], f"adapting to {tool.name}")
     first, last = result.eval_episode_returns[0], result.eval_episode_returns[-1]
     return UserToolResult(
