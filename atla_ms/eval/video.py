@@ -134,7 +134,7 @@ def adapt_user_tool(
     trained = run.trained_sac_state()
     before, _ = record_policy(run, sac_from_state(run, trained), tool.name, out / "before.mp4", seed=seed)
     result = _adapted_state(run, trained, tool.name, iterations, seed, plan)
-    scale = paper_units(run.config.task)
+    curve = curve_of(run, result)
     checkpoint = save_checkpoint(
         out / "adapted.pt",
         {
@@ -144,15 +144,15 @@ def adapt_user_tool(
             "returns": result.returns,
             "eval": {
                 "updates": result.eval_updates,
-                "returns": [x * scale for x in result.eval_returns],
+                "returns": curve.eval_returns,
                 "units": "paper",
                 "episodes": plan.episodes,
             },
         },
     )
     after, _ = record_policy(run, sac_from_state(run, result.sac_state), tool.name, out / "after.mp4", seed=seed)
-    curve = curve_of(run, result)
     plot = plot_curves(out / "curve.png", [curve], f"adapting to {tool.name}")
+    scale = paper_units(run.config.task)
     first, last = result.eval_episode_returns[0], result.eval_episode_returns[-1]
     return UserToolResult(
         tool.name,
