@@ -214,10 +214,13 @@ def _evaluate(args) -> int:
 def _report(args) -> int:
     from atla_ms.eval.report import combine_reports
 
-    paths = combine_reports(args.dirs, args.out, args.title or "")
+    paths = combine_reports(args.dirs, args.out, args.title or "", args.task)
     print(Path(paths["table"]).read_text())
-    for key in ("final", "first", "aggregates", "results", "curves", "intervals"):
-        print(f"{key}: {paths[key]}")
+    if "questions" in paths:
+        print(Path(paths["questions"]).read_text())
+    for key in ("final", "first", "aggregates", "questions", "results", "curves", "intervals"):
+        if key in paths:
+            print(f"{key}: {paths[key]}")
     return 0
 
 
@@ -590,6 +593,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="folder for table.md (best), table_final.md, table_first.md, results.csv, curves.png",
     )
     p.add_argument("--title", help="title of the curves plot")
+    p.add_argument(
+        "--task",
+        choices=options(TaskName),
+        help="the task the results are on: adds the paper's Table A3 rows and its direction for each question",
+    )
     p.set_defaults(handler=_report)
 
     p = groups.add_parser("video", help="record an episode of a run's policy, before or after adaptation")

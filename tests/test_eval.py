@@ -70,15 +70,32 @@ def test_report_combines_results_and_refuses_a_result_given_twice(tiny_experimen
 
     _, out, paths = tiny_experiment
     combined = subprocess.run(
-        [sys.executable, "-m", "atla_ms.cli", "report", str(out), "--out", str(tmp_path / "combined")],
+        [
+            sys.executable,
+            "-m",
+            "atla_ms.cli",
+            "report",
+            str(out),
+            "--out",
+            str(tmp_path / "combined"),
+            "--task",
+            "push",
+        ],
         capture_output=True,
         text=True,
         timeout=300,
     )
     assert combined.returncode == 0, combined.stderr[-2000:]
-    ours = [line for line in Path(paths["table"]).read_text().splitlines() if "paper:" not in line]
-    assert (tmp_path / "combined" / "table.md").read_text().splitlines() == ours, (
-        "results.csv round-trips to the same table (the experiment's adds the paper's rows)"
+    assert (tmp_path / "combined" / "table.md").read_text() == Path(paths["table"]).read_text(), (
+        "results.csv round-trips to the same table, the paper's rows included"
+    )
+    questions = (tmp_path / "combined" / "questions.md").read_text()
+    assert questions == (out / "questions.md").read_text() and "| Q2 | at vs sac |" in questions
+    assert "| Q2 | at vs sac | meta-learning, without language | +0.9 |" in questions, "the paper: 12.2 - 11.3"
+    combine_reports([out], tmp_path / "no-task")
+    assert (
+        "| Q2 | at vs sac | meta-learning, without language | - |"
+        in (tmp_path / "no-task" / "questions.md").read_text()
     )
     assert "P(" not in (tmp_path / "combined" / "aggregates.md").read_text(), "no atla here: no improvement table"
     assert "mean [95% CI]" in (tmp_path / "combined" / "aggregates.md").read_text()

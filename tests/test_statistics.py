@@ -49,3 +49,38 @@ def test_one_seed_gives_no_interval():
     single = {(f"tool{t}", 0): float(t) for t in range(9)}
     interval = mean_interval(single)
     assert interval.low == interval.high == interval.estimate and "n = 9" in str(interval)
+
+
+def _curves(method: str, level: float, rng: np.random.Generator, noise: float = 0.3) -> list:
+    from atla_ms.eval.protocol import Curve
+
+    return [
+        Curve(method, seed, 0, tool, [0.0], eval_updates=[0, 5], eval_returns=[level + rng.normal(0, noise)] * 2)
+        for tool in ("crowbar", "faucet", "hammer")
+        for seed in range(3)
+    ]
+
+
+def test_each_question_is_answered_against_the_papers_direction():
+    from atla_ms.eval.questions import answers, questions_table
+
+    rng = np.random.default_rng(0)
+    curves = _curves("atla", 5.0, rng) + _curves("at", 3.0, rng, noise=0) + _curves("sac", 3.0, rng, noise=0)
+    curves += _curves("sac-la", 3.0, rng)
+    paper_says_atla_wins = {
+        m: {t: (v, 0.1) for t in ("crowbar", "faucet", "hammer")}
+        for m, v in (("atla", 10.0), ("at", 8.0), ("sac-la", 12.0), ("sac", 7.0))
+    }
+    by_pair = {(a.comparison.x, a.comparison.y): a for a in answers(curves, paper_says_atla_wins)}
+    assert set(by_pair) == {("atla", "at"), ("atla", "sac-la"), ("at", "sac"), ("sac-la", "sac")}, "no tinyla, no xl"
+    assert by_pair["atla", "at"].verdict == "reproduced"  # the paper: +2, ours: +2
+    assert by_pair["atla", "at"].paper_difference == pytest.approx(2.0)
+    assert by_pair["atla", "sac-la"].verdict == "not reproduced"  # the paper: SAC-LA ahead by 2; ours: ATLA
+    assert by_pair["at", "sac"].verdict == "inconclusive"  # the paper: +1; ours: level, P = 0.5 [0.5, 0.5]
+    assert by_pair["atla", "at"].difference == pytest.approx(2.0, abs=0.4)
+    assert by_pair["atla", "at"].improvement["best"].estimate == 1.0
+    # Without the paper's figures (an ablation) the claim is that X beats Y.
+    assert {(a.comparison.x, a.comparison.y): a.verdict for a in answers(curves)}["atla", "sac-la"] == "reproduced"
+    table = questions_table(curves, paper_says_atla_wins)
+    assert table.count("\n") == 2 + 4 and "| Q1 | atla vs at |" in table and "**not reproduced**" in table
+    assert questions_table(_curves("atla", 5.0, rng)) == "", "one method: nothing to compare"

@@ -271,7 +271,7 @@ def write_report(
         for metric in ("best", "final", "first", "mean")
     )
     paths["table"] = write_text_atomic(report_dir / "table.md", best)
-    paths.update(write_aggregates(report_dir, curves))
+    paths.update(write_aggregates(report_dir, curves, paper or None))
     evaluation = (
         f"{protocol.eval_episodes} deterministic evaluation episodes (mean action, the same {protocol.eval_episodes} "
         f"start states and descriptions per tool for every method and seed) before the first update, every "
@@ -306,6 +306,15 @@ def write_report(
         paths["aggregates"].read_text(),
         "![intervals](intervals.png)",
         "",
+        *(
+            [
+                "## The paper's questions (answer: by P(X > Y) on the paper's metric, against the paper's direction)",
+                "",
+                paths["questions"].read_text(),
+            ]
+            if "questions" in paths
+            else []
+        ),
         "## Highest reward reached during adaptation (the paper's metric), mean ± std over seeds",
         "",
         "Rows `paper: ...` are the paper's Table A3 for the same task (rgb observations, 1000 meta iterations).",

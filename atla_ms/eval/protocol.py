@@ -25,6 +25,7 @@ from tqdm import tqdm
 
 from atla_ms.atomic import write_text_atomic
 from atla_ms.errors import CheckpointError, EvaluationError
+from atla_ms.eval.statistics import Scores
 from atla_ms.learners.adaptation import METRICS, AdaptationResult, EvaluationPlan, RewardCurve, adapt
 from atla_ms.learners.learner import AdaptationOptions
 from atla_ms.learners.rollout import make_collection_env
@@ -284,3 +285,15 @@ def summarize(curves: list[Curve]) -> dict[tuple[str, str], dict[str, float]]:
             values = np.array([getattr(c, metric) for c in cs])
             out[key].update({f"{metric}_mean": float(values.mean()), f"{metric}_std": float(values.std())})
     return out
+
+
+def scores(curves: list[Curve], method: str, metric: str) -> Scores:
+    """(tool, train seed) -> ``metric``, averaged over evaluation seeds."""
+    grouped: dict[tuple[str, int], list[float]] = {}
+    for c in curves:
+        if c.method == method:
+            grouped.setdefault((c.tool, c.train_seed), []).append(getattr(c, metric))
+    return {key: float(np.mean(v)) for key, v in grouped.items()}
+
+
+METRICS_SHORT = {"best": "best (paper's metric)", "first": "zero-shot", "final": "final", "mean": "mean over the curve"}

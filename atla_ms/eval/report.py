@@ -10,8 +10,9 @@ import numpy as np
 
 from atla_ms.atomic import atomic_file, write_text_atomic
 from atla_ms.errors import EvaluationError
-from atla_ms.eval.protocol import Curve, summarize
-from atla_ms.eval.statistics import Scores, iqm_interval, mean_interval, probability_of_improvement
+from atla_ms.eval.protocol import METRICS_SHORT, Curve, scores, summarize
+from atla_ms.eval.questions import questions_table
+from atla_ms.eval.statistics import iqm_interval, mean_interval, probability_of_improvement
 from atla_ms.tools.library import assets_dir
 
 COLUMNS = ["method", "train_seed", "eval_seed", "tool", "iteration", "return", "success", "eval_return", "eval_success"]
@@ -127,15 +128,6 @@ def paper_table(task: str) -> dict[str, dict[str, tuple[float, float]]]:
     return rows
 
 
-def scores(curves: list[Curve], method: str, metric: str) -> Scores:
-    """(tool, train seed) -> ``metric``, averaged over evaluation seeds."""
-    grouped: dict[tuple[str, int], list[float]] = {}
-    for c in curves:
-        if c.method == method:
-            grouped.setdefault((c.tool, c.train_seed), []).append(getattr(c, metric))
-    return {key: float(np.mean(v)) for key, v in grouped.items()}
-
-
 def aggregate_table(curves: list[Curve], metrics: tuple[str, ...] = ("best", "first", "final", "mean")) -> str:
     """Per method and metric: the mean and the IQM over (test tool, training seed) with
     stratified-bootstrap 95% intervals."""
@@ -213,16 +205,19 @@ def plot_intervals(
     return Path(path)
 
 
-def write_aggregates(out: Path, curves: list[Curve]) -> dict[str, Path]:
-    """``aggregates.md`` (aggregate and improvement tables) and ``intervals.png`` in ``out``."""
+def write_aggregates(out: Path, curves: list[Curve], paper: dict | None = None) -> dict[str, Path]:
+    """``aggregates.md`` (aggregate and improvement tables), ``intervals.png`` and, where two
+    methods that one of the paper's questions compares are present, ``questions.md`` (the
+    answers; ``paper``: its Table A3 rows of the task, for the direction each claim takes)."""
     text = aggregate_table(curves) + "\n" + improvement_table(curves)
-    return {
+    paths = {
         "aggregates": write_text_atomic(out / "aggregates.md", text),
         "intervals": plot_intervals(out / "intervals.png", curves),
     }
-
-
-METRICS_SHORT = {"best": "best (paper's metric)", "first": "zero-shot", "final": "final", "mean": "mean over the curve"}
+    questions = questions_table(curves, paper)
+    if questions:
+        paths["questions"] = write_text_atomic(out / "questions.md", questions)
+    return paths
 
 
 def plot_curves(path: Path, curves: list[Curve], title: str = "") -> Path:
@@ -298,9 +293,11 @@ def plot_training(path: Path, run_dirs: list[Path]) -> Path:
     return path
 
 
-def combine_reports(dirs: list[Path], out: Path, title: str = "") -> dict[str, Path]:
+def combine_reports(dirs: list[Path], out: Path, title: str = "", task: str | None = None) -> dict[str, Path]:
     """One table, curves plot and results.csv from the ``results.csv`` of several experiments or
-    evaluations (say, an experiment and its ablations). A curve found twice is an error."""
+    evaluations (say, an experiment and its ablations). A curve found twice is an error.
+    ``task``: puts the paper's Table A3 rows of that task beneath the table and gives the
+    paper's direction to the questions' answers."""
     curves: list[Curve] = []
     seen: dict[tuple, Path] = {}
     for directory in dirs:
@@ -325,11 +322,12 @@ def combine_reports(dirs: list[Path], out: Path, title: str = "") -> dict[str, P
             "units) with evaluation episodes (paper units); evaluate the older runs again with 'atla-ms evaluate'"
         )
     out.mkdir(parents=True, exist_ok=True)
+    paper = paper_table(task) if task else None
     return {
-        "table": write_text_atomic(out / "table.md", markdown_table(curves, "best")),
+        "table": write_text_atomic(out / "table.md", markdown_table(curves, "best", paper)),
         "final": write_text_atomic(out / "table_final.md", markdown_table(curves, "final")),
         "first": write_text_atomic(out / "table_first.md", markdown_table(curves, "first")),
-        **write_aggregates(out, curves),
+        **write_aggregates(out, curves, paper),
         "results": write_results_csv(out / "results.csv", curves),
         "curves": plot_curves(out / "curves.png", curves, title),
     }
