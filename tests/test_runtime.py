@@ -14,6 +14,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pytest
 import torch
 
 from atla_ms.learners import Mode, Run, TrainConfig, start_trainer
@@ -482,3 +483,42 @@ def test_multi_node_placement_by_custom_resources(tmp_path):
     assert result.returncode == 0, result.stderr[-3000:]
     report = json.loads(result.stdout.strip().splitlines()[-1])
     assert report == {"transitions": 50, "workers_on_head": False, "learner_on_head": True, "worker_nodes": 1}
+
+
+def test_ctrl_c_during_adaptation_stops_it_without_running_the_queued_jobs(ray_local, tmp_path):
+    """The interrupt lands when the first job reports: the job in flight is not waited for and
+    the queued ones never start (a thread pool's exit would run them all first)."""
+    from atla_ms.runtime import RayAdaptation
+
+    run, trained = _trained(tmp_path)
+    done = []
+
+    def interrupt_after_first(result):
+        done.append(result.tool)
+        if len(done) == 1:
+            os.kill(os.getpid(), signal.SIGINT)
+
+    adaptation = RayAdaptation(run, RuntimeConfig(rollout_workers=1))
+    jobs = [("crowbar", 0), ("trowel", 0), ("spatula", 0), ("hammer", 0)]
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            adaptation.run(trained, jobs, iterations=2, episodes=1, on_done=interrupt_after_first)
+    finally:
+        adaptation.close()
+    time.sleep(1.0)
+    assert done == ["crowbar"]
+
+
+def test_a_failed_adaptation_job_stops_the_queued_ones(ray_local, tmp_path):
+    from atla_ms.runtime import RayAdaptation
+
+    run, trained = _trained(tmp_path)
+    done = []
+    adaptation = RayAdaptation(run, RuntimeConfig(rollout_workers=1))
+    jobs = [("crowbar", 0), ("no-such-tool", 0), ("trowel", 0), ("spatula", 0)]
+    try:
+        with pytest.raises(Exception, match="no-such-tool"):
+            adaptation.run(trained, jobs, iterations=1, episodes=1, on_done=lambda r: done.append(r.tool))
+    finally:
+        adaptation.close()
+    assert done == ["crowbar"]

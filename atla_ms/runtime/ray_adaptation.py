@@ -16,7 +16,7 @@ from __future__ import annotations
 import queue
 import threading
 from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import CancelledError, ThreadPoolExecutor
 
 import ray
 
@@ -57,8 +57,11 @@ class RayAdaptation:
         for pair in self.slots:
             free.put(pair)
         lock = threading.Lock()
+        stopped = threading.Event()  # set by a failed job or Ctrl-C: the queued jobs do not start
 
         def one(job: tuple[str, int]) -> AdaptationResult:
+            if stopped.is_set():
+                raise CancelledError
             tool, seed = job
             worker, actor = free.get()
             try:
@@ -73,14 +76,29 @@ class RayAdaptation:
                     if on_done is not None:
                         on_done(result)
                 return result
+            except BaseException:
+                stopped.set()
+                raise
             finally:
                 free.put((worker, actor))
 
+        pool = ThreadPoolExecutor(max_workers=len(self.workers), thread_name_prefix="adapt")
+        interrupted = False
         try:
-            with ThreadPoolExecutor(max_workers=len(self.workers), thread_name_prefix="adapt") as pool:
-                return list(pool.map(one, jobs))
+            futures = [pool.submit(one, job) for job in jobs]
+            return [f.result() for f in futures]
+        except KeyboardInterrupt:
+            # Ctrl-C: the jobs in flight would run to their end (a tool's whole adaptation)
+            # before their threads could be joined. They are not waited for, and their workers
+            # go, so that they fail soon even where the Ray session outlives this driver.
+            interrupted = True
+            stopped.set()
+            self.close()
+            raise
         finally:
-            self.slots = [free.get() for _ in self.workers]
+            pool.shutdown(wait=not interrupted, cancel_futures=True)
+            if not interrupted:
+                self.slots = [free.get() for _ in self.workers]
 
     def close(self) -> None:
         for worker, actor in self.slots:
