@@ -334,3 +334,6 @@ def test_experiment_estimates_its_wall_time_and_shows_progress_over_runs(tmp_pat
     clock = RunClock(3)
     assert clock.finished("a", 0.1) == "[experiment] 1/3 runs done (a, 0 s)", "a run read back predicts nothing"
     assert clock.finished("b", 120.0).endswith("; about 2 min left")
+    # Resumed: "a" had only its evaluation left (60 s expected), "b" and "c" a whole run (600 s).
+    clock = RunClock(3, {"a": 60.0, "b": 600.0, "c": 600.0})
+    assert clock.finished("a", 90.0).endswith("; about 30 min left"), "1.5x slower than expected, on 1200 s"

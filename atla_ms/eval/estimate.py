@@ -5,7 +5,8 @@ this process (the first one pays the start-up costs and is not counted), give th
 one iteration and the transitions per second with learning; evaluation is costed at that
 rate from the protocol's episode counts (exploration episodes, plus K evaluation episodes at
 each of the plan's points; at the training rate, an upper bound, since evaluation episodes
-need no updates). After each run, the mean time of the runs done so far predicts the rest.
+need no updates). After each run, the expectation of the runs left, scaled by how the runs done so far
+compared with theirs, predicts the rest.
 """
 
 from __future__ import annotations
@@ -13,10 +14,10 @@ from __future__ import annotations
 import math
 import tempfile
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-from atla_ms.eval.trial import Trial
+from atla_ms.eval.trial import Trial, trained_iterations
 from atla_ms.learners.run import Run
 from atla_ms.learners.trainer import start_trainer
 from atla_ms.tasks import TASKS
@@ -35,10 +36,14 @@ class Estimate:
     """Per run, at the training rate (an upper bound: evaluation episodes need no updates)."""
     runs: int
     concurrent: int
+    per_run_s: dict[str, float] = field(default_factory=dict)
+    """Each run's expected time, its training iterations done already left out."""
 
     @property
     def total_s(self) -> float:
-        return (self.train_s + self.eval_s) * math.ceil(self.runs / self.concurrent)
+        if not self.per_run_s:
+            return (self.train_s + self.eval_s) * math.ceil(self.runs / self.concurrent)
+        return max(sum(self.per_run_s.values()) / self.concurrent, max(self.per_run_s.values()))
 
     def line(self) -> str:
         at_a_time = f"{self.concurrent} at a time" if self.concurrent > 1 else "one after another"
@@ -74,7 +79,10 @@ def estimate(trials: list[Trial], concurrent: int = 1) -> Estimate:
     horizon = TASKS[trial.config.task][1].horizon
     tools = len(p.tools or tool_names("test"))
     eval_s = tools * len(p.eval_seeds) * evaluation_episodes(p) * horizon / rate
-    return Estimate(iteration_s, rate, iteration_s * trial.config.iterations, eval_s, len(trials), concurrent)
+    per_run = {
+        t.name: iteration_s * max(0, t.config.iterations - trained_iterations(t.run_dir)) + eval_s for t in trials
+    }
+    return Estimate(iteration_s, rate, iteration_s * trial.config.iterations, eval_s, len(trials), concurrent, per_run)
 
 
 def evaluation_episodes(protocol) -> int:
@@ -85,16 +93,28 @@ def evaluation_episodes(protocol) -> int:
 
 
 class RunClock:
-    """Progress over the runs of an experiment: how many are done and, from the mean time of
-    those that had work to do, about how long the rest will take."""
+    """Progress over the runs of an experiment: how many are done and about how long the rest
+    will take. With the estimate's expected time per run, the rest is that expectation scaled
+    by how the runs done so far compared with theirs (a run that only had its evaluation left
+    then predicts no full run); without it, the mean time of the runs that had work to do."""
 
-    def __init__(self, total: int):
+    def __init__(self, total: int, expected_s: dict[str, float] | None = None):
         self.total, self.done, self.worked = total, 0, []
+        self.expected_s, self.names_done, self.scale = dict(expected_s or {}), set(), []
 
     def finished(self, name: str, seconds: float) -> str:
         self.done += 1
+        self.names_done.add(name)
         if seconds > 0.5:  # a run read back from disk (milliseconds) says nothing about the rest
             self.worked.append(seconds)
+            if self.expected_s.get(name):
+                self.scale.append((seconds, self.expected_s[name]))
         left = self.total - self.done
-        eta = f"; about {duration(left * sum(self.worked) / len(self.worked))} left" if self.worked and left else ""
+        eta = ""
+        if left and self.scale:
+            ratio = sum(a for a, _ in self.scale) / sum(e for _, e in self.scale)
+            rest = sum(e for n, e in self.expected_s.items() if n not in self.names_done)
+            eta = f"; about {duration(ratio * rest)} left"
+        elif left and self.worked:
+            eta = f"; about {duration(left * sum(self.worked) / len(self.worked))} left"
         return f"[experiment] {self.done}/{self.total} runs done ({name}, {duration(seconds)}){eta}"

@@ -226,10 +226,12 @@ def run_experiment(exp: ExperimentConfig, report_dir: str | Path, progress: bool
     trials = experiment_trials(exp, report_dir)
     started = time.perf_counter()
     to_do = [t for t in trials if t.recorded_curves() is None]
+    expected = None
     if progress and len(to_do) > 1:
-        print(estimate(to_do, exp.concurrent_runs).line(), flush=True)
+        expected = estimate(to_do, exp.concurrent_runs)
+        print(expected.line(), flush=True)
     if exp.concurrent_runs == 1:
-        curves, clock = [], RunClock(len(trials))
+        curves, clock = [], RunClock(len(trials), expected.per_run_s if expected else None)
         for trial in trials:
             run_started = time.perf_counter()
             curves.extend(trial.run(progress))
