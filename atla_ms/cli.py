@@ -584,7 +584,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = groups.add_parser("report", help="one table and plot from several experiments' or evaluations' results.csv")
     p.add_argument(
-        "dirs", nargs="+", type=Path, help="folders holding a results.csv (experiment reports, RUN_DIR/eval)"
+        "dirs",
+        nargs="+",
+        type=Path,
+        help="folders holding a results.csv (experiment reports, RUN_DIR/eval), or such CSV files themselves",
     )
     p.add_argument(
         "--out",

@@ -92,7 +92,7 @@ def test_report_combines_results_and_refuses_a_result_given_twice(tiny_experimen
     questions = (tmp_path / "combined" / "questions.md").read_text()
     assert questions == (out / "questions.md").read_text() and "| Q2 | at vs sac |" in questions
     assert "| Q2 | at vs sac | meta-learning, without language | +0.9 |" in questions, "the paper: 12.2 - 11.3"
-    combine_reports([out], tmp_path / "no-task")
+    combine_reports([out / "results.csv"], tmp_path / "no-task")  # the CSV itself, as under docs/results/
     assert (
         "| Q2 | at vs sac | meta-learning, without language | - |"
         in (tmp_path / "no-task" / "questions.md").read_text()
@@ -121,6 +121,8 @@ def test_report_combines_results_and_refuses_a_result_given_twice(tiny_experimen
         combine_reports([out, out], tmp_path / "twice")
     with pytest.raises(EvaluationError, match="no results.csv"):
         combine_reports([tmp_path], tmp_path / "none")
+    with pytest.raises(EvaluationError, match="no such results file: .*missing.csv"):
+        combine_reports([tmp_path / "missing.csv"], tmp_path / "none")
 
 
 def test_restarted_experiment_skips_finished_runs_and_gives_the_same_report(tiny_experiment, capsys):

@@ -295,16 +295,19 @@ def plot_training(path: Path, run_dirs: list[Path]) -> Path:
 
 def combine_reports(dirs: list[Path], out: Path, title: str = "", task: str | None = None) -> dict[str, Path]:
     """One table, curves plot and results.csv from the ``results.csv`` of several experiments or
-    evaluations (say, an experiment and its ablations). A curve found twice is an error.
+    evaluations (say, an experiment and its ablations), given as their folders or as the CSV
+    files themselves (such as those under docs/results/). A curve found twice is an error.
     ``task``: puts the paper's Table A3 rows of that task beneath the table and gives the
     paper's direction to the questions' answers."""
     curves: list[Curve] = []
     seen: dict[tuple, Path] = {}
     for directory in dirs:
-        path = Path(directory) / "results.csv"
+        path = Path(directory) if Path(directory).suffix == ".csv" else Path(directory) / "results.csv"
         if not path.is_file():
             raise EvaluationError(
                 f"{directory} has no results.csv: run 'atla-ms experiment' or 'atla-ms evaluate' there first"
+                if path.name == "results.csv"
+                else f"no such results file: {directory}"
             )
         for c in read_results_csv(path):
             key = (c.method, c.train_seed, c.eval_seed, c.tool)
