@@ -91,7 +91,8 @@ def test_report_combines_results_and_refuses_a_result_given_twice(tiny_experimen
     )
     questions = (tmp_path / "combined" / "questions.md").read_text()
     assert questions == (out / "questions.md").read_text() and "| Q2 | at vs sac |" in questions
-    assert "| Q2 | at vs sac | meta-learning, without language | +0.9 |" in questions, "the paper: 12.2 - 11.3"
+    assert "| Q2 | at vs sac | meta-learning, without language | +0.92 |" in questions, "the paper: 12.2 - 11.3"
+    assert "**no clear direction in the paper**" in questions, "SAC's spread over the paper's seeds is wide on push"
     combine_reports([out / "results.csv"], tmp_path / "no-task")  # the CSV itself, as under docs/results/
     assert (
         "| Q2 | at vs sac | meta-learning, without language | - |"
@@ -337,5 +338,6 @@ def test_experiment_estimates_its_wall_time_and_shows_progress_over_runs(tmp_pat
     assert clock.finished("a", 0.1) == "[experiment] 1/3 runs done (a, 0 s)", "a run read back predicts nothing"
     assert clock.finished("b", 120.0).endswith("; about 2 min left")
     # Resumed: "a" had only its evaluation left (60 s expected), "b" and "c" a whole run (600 s).
-    clock = RunClock(3, {"a": 60.0, "b": 600.0, "c": 600.0})
-    assert clock.finished("a", 90.0).endswith("; about 30 min left"), "1.5x slower than expected, on 1200 s"
+    clock = RunClock(4, {"a": (0.0, 60.0), "b": (540.0, 60.0), "c": (540.0, 60.0), "d": (540.0, 60.0)})
+    assert clock.finished("a", 90.0).endswith("; about 45 min left"), "1.5x slower than expected, on 1800 s"
+    assert clock.finished("b", 300.0).endswith("; about 10 min left"), "the training run alone: 0.5x, on 1200 s"

@@ -498,14 +498,17 @@ def test_ctrl_c_during_adaptation_stops_it_without_running_the_queued_jobs(ray_l
         if len(done) == 1:
             os.kill(os.getpid(), signal.SIGINT)
 
+    import ray
+
+    cpus = ray.available_resources().get("CPU", 0)
     adaptation = RayAdaptation(run, RuntimeConfig(rollout_workers=1))
     jobs = [("crowbar", 0), ("trowel", 0), ("spatula", 0), ("hammer", 0)]
-    try:
-        with pytest.raises(KeyboardInterrupt):
-            adaptation.run(trained, jobs, iterations=2, episodes=1, on_done=interrupt_after_first)
-    finally:
-        adaptation.close()
-    time.sleep(1.0)
+    with pytest.raises(KeyboardInterrupt):
+        adaptation.run(trained, jobs, iterations=2, episodes=1, on_done=interrupt_after_first)
+    deadline = time.monotonic() + 30
+    while ray.available_resources().get("CPU", 0) < cpus and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert ray.available_resources().get("CPU", 0) == cpus, "the worker and the learner actor made in the run went"
     assert done == ["crowbar"]
 
 

@@ -84,3 +84,32 @@ def test_each_question_is_answered_against_the_papers_direction():
     table = questions_table(curves, paper_says_atla_wins)
     assert table.count("\n") == 2 + 4 and "| Q1 | atla vs at |" in table and "**not reproduced**" in table
     assert questions_table(_curves("atla", 5.0, rng)) == "", "one method: nothing to compare"
+    blurred = {m: {t: (v, 4.0) for t, (v, _) in row.items()} for m, row in paper_says_atla_wins.items()}
+    assert {a.comparison.x: a.verdict for a in answers(curves, blurred)}["atla"] == "no clear direction in the paper"
+    one_seed = [c for c in curves if c.train_seed == 0]
+    assert {a.verdict for a in answers(one_seed, paper_says_atla_wins)} == {"inconclusive (one seed)"}
+
+
+def test_an_ablation_is_compared_within_itself_and_with_its_base():
+    from atla_ms.eval.questions import answers
+
+    rng = np.random.default_rng(1)
+    curves = _curves("atla", 5.0, rng) + _curves("at", 3.0, rng) + _curves("atla (random-language)", 3.0, rng)
+    curves += _curves("at (random-language)", 3.0, rng) + _curves("sac", 2.0, rng)
+    by_pair = {(a.comparison.x, a.comparison.y): a for a in answers(curves, {})}
+    assert set(by_pair) == {
+        ("atla", "at"),
+        ("at", "sac"),
+        ("atla (random-language)", "at (random-language)"),
+        ("atla", "atla (random-language)"),
+        ("at", "at (random-language)"),
+    }
+    assert by_pair["atla", "atla (random-language)"].verdict == "reproduced", "the claim: the ablation hurts"
+    assert by_pair["atla (random-language)", "at (random-language)"].verdict == "inconclusive"
+    assert by_pair["atla (random-language)", "at (random-language)"].paper_difference is None, "not the paper's setting"
+    # A tool that only one method ran is left out of all three figures of a comparison.
+    extra = [c for c in _curves("sac", 9.0, rng) if c.tool == "crowbar"]
+    for c in extra:
+        c.tool = "spoon"
+    at_sac = {(a.comparison.x, a.comparison.y): a for a in answers(curves + extra, {})}["at", "sac"]
+    assert at_sac.difference == pytest.approx(by_pair["at", "sac"].difference)

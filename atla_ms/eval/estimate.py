@@ -36,14 +36,15 @@ class Estimate:
     """Per run, at the training rate (an upper bound: evaluation episodes need no updates)."""
     runs: int
     concurrent: int
-    per_run_s: dict[str, float] = field(default_factory=dict)
-    """Each run's expected time, its training iterations done already left out."""
+    per_run_s: dict[str, tuple[float, float]] = field(default_factory=dict)
+    """Each run's expected training time (its iterations done already left out) and evaluation time."""
 
     @property
     def total_s(self) -> float:
         if not self.per_run_s:
             return (self.train_s + self.eval_s) * math.ceil(self.runs / self.concurrent)
-        return max(sum(self.per_run_s.values()) / self.concurrent, max(self.per_run_s.values()))
+        runs = [sum(parts) for parts in self.per_run_s.values()]
+        return max(sum(runs) / self.concurrent, max(runs))
 
     def line(self) -> str:
         at_a_time = f"{self.concurrent} at a time" if self.concurrent > 1 else "one after another"
@@ -80,7 +81,7 @@ def estimate(trials: list[Trial], concurrent: int = 1) -> Estimate:
     tools = len(p.tools or tool_names("test"))
     eval_s = tools * len(p.eval_seeds) * evaluation_episodes(p) * horizon / rate
     per_run = {
-        t.name: iteration_s * max(0, t.config.iterations - trained_iterations(t.run_dir)) + eval_s for t in trials
+        t.name: (iteration_s * max(0, t.config.iterations - trained_iterations(t.run_dir)), eval_s) for t in trials
     }
     return Estimate(iteration_s, rate, iteration_s * trial.config.iterations, eval_s, len(trials), concurrent, per_run)
 
@@ -94,11 +95,13 @@ def evaluation_episodes(protocol) -> int:
 
 class RunClock:
     """Progress over the runs of an experiment: how many are done and about how long the rest
-    will take. With the estimate's expected time per run, the rest is that expectation scaled
-    by how the runs done so far compared with theirs (a run that only had its evaluation left
-    then predicts no full run); without it, the mean time of the runs that had work to do."""
+    will take. With the estimate's expected (training, evaluation) time per run, the rest is
+    that expectation scaled by how the runs done so far compared with theirs: those that
+    trained, once there is one (evaluation is costed at the training rate, an upper bound, so
+    a run that only had its evaluation left comes in early and would scale the training runs
+    down with it); without it, the mean time of the runs that had work to do."""
 
-    def __init__(self, total: int, expected_s: dict[str, float] | None = None):
+    def __init__(self, total: int, expected_s: dict[str, tuple[float, float]] | None = None):
         self.total, self.done, self.worked = total, 0, []
         self.expected_s, self.names_done, self.scale = dict(expected_s or {}), set(), []
 
@@ -107,13 +110,14 @@ class RunClock:
         self.names_done.add(name)
         if seconds > 0.5:  # a run read back from disk (milliseconds) says nothing about the rest
             self.worked.append(seconds)
-            if self.expected_s.get(name):
-                self.scale.append((seconds, self.expected_s[name]))
+            if name in self.expected_s and sum(self.expected_s[name]) > 0:
+                self.scale.append((seconds, *self.expected_s[name]))
         left = self.total - self.done
         eta = ""
         if left and self.scale:
-            ratio = sum(a for a, _ in self.scale) / sum(e for _, e in self.scale)
-            rest = sum(e for n, e in self.expected_s.items() if n not in self.names_done)
+            trained = [s for s in self.scale if s[1] > 0] or self.scale
+            ratio = sum(s[0] for s in trained) / sum(s[1] + s[2] for s in trained)
+            rest = sum(sum(e) for n, e in self.expected_s.items() if n not in self.names_done)
             eta = f"; about {duration(ratio * rest)} left"
         elif left and self.worked:
             eta = f"; about {duration(left * sum(self.worked) / len(self.worked))} left"

@@ -294,6 +294,3 @@ def scores(curves: list[Curve], method: str, metric: str) -> Scores:
         if c.method == method:
             grouped.setdefault((c.tool, c.train_seed), []).append(getattr(c, metric))
     return {key: float(np.mean(v)) for key, v in grouped.items()}
-
-
-METRICS_SHORT = {"best": "best (paper's metric)", "first": "zero-shot", "final": "final", "mean": "mean over the curve"}

@@ -1,7 +1,7 @@
 """The paper's three questions as comparisons between methods, each answered from adaptation
 curves: reproduced, not reproduced or inconclusive, by the probability of improvement's 95%
 interval on the paper's metric, against the direction the paper's own Table A3 shows on the
-same task and tools."""
+same task and tools. An ablation is compared with the method it ablates."""
 
 from __future__ import annotations
 
@@ -9,12 +9,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from atla_ms.eval.protocol import METRICS_SHORT, Curve, scores
+from atla_ms.eval.protocol import Curve, scores
 from atla_ms.eval.statistics import Interval, probability_of_improvement
+from atla_ms.learners.adaptation import METRICS_SHORT
 
 
 @dataclass(frozen=True)
 class Comparison:
+    """X against Y. The verdict is on the paper's metric (``best``); the other metrics' P(X > Y)
+    are shown beside it."""
+
     question: str
     x: str
     y: str
@@ -31,27 +35,35 @@ COMPARISONS = (
     Comparison("control", "sac-la", "sac", "language, without meta-learning"),
 )
 
-METRICS = ("best", "first", "final", "mean")
+QUESTION_METRICS = ("best", "first", "final", "mean")
 
 
 @dataclass(frozen=True)
 class Answer:
     comparison: Comparison
     paper_difference: float | None
-    """The paper's mean over the same tools of X minus Y (Table A3), None where it has no row."""
+    """The paper's mean over the shared tools of X minus Y (Table A3), None where it has no row."""
+    paper_clear: bool
+    """The paper's difference exceeds twice its standard error (from Table A3's stds over 3
+    seeds); below that the paper shows no direction to reproduce."""
     difference: float
-    """Our mean score of X minus Y on the paper's metric, over (tool, seed)."""
+    """Our mean score of X minus Y on the paper's metric, over the shared tools."""
     improvement: dict[str, Interval]
-    """P(X > Y) per metric."""
+    """P(X > Y) per metric, on the shared tools."""
+    seeds: int
+    """The fewest training seeds either method has on a shared tool."""
 
     @property
     def verdict(self) -> str:
-        """On the paper's metric: the paper's direction (X > Y where it has no figures)
-        reproduced where the interval of P(X > Y) lies wholly on its side of 0.5, not
-        reproduced where it lies wholly on the other side, inconclusive otherwise."""
+        """On the paper's metric: the paper's direction (X > Y where it has no figures, as for
+        an ablation against its base) reproduced where the interval of P(X > Y) lies wholly
+        on its side of 0.5, not reproduced where it lies wholly on the other side,
+        inconclusive otherwise, and always with one seed (no interval to speak of)."""
+        if self.seeds < 2:
+            return "inconclusive (one seed)"
+        if self.paper_difference is not None and not self.paper_clear:
+            return "no clear direction in the paper"
         p = self.improvement["best"]
-        if self.paper_difference == 0:
-            return "no direction in the paper"
         claims_x = self.paper_difference is None or self.paper_difference > 0
         if (p.low > 0.5) if claims_x else (p.high < 0.5):
             return "reproduced"
@@ -60,29 +72,65 @@ class Answer:
         return "inconclusive"
 
 
-def answers(curves: list[Curve], paper: dict[str, dict[str, tuple[float, float]]] | None = None) -> list[Answer]:
-    """Every comparison of COMPARISONS whose two methods both have curves. ``paper``: Table
-    A3 of the same task ({method: {tool: (mean, std)}}), or None (an ablation)."""
-    methods = {c.method for c in curves}
-    tools = sorted({c.tool for c in curves})
+def _base_and_variant(label: str) -> tuple[str, str]:
+    """``"atla (random-language)"`` -> ``("atla", "random-language")``; ``"atla"`` -> ``("atla", "")``."""
+    base, _, rest = label.partition(" (")
+    return base, rest.removesuffix(")")
+
+
+def comparisons_for(methods: set[str]) -> list[tuple[Comparison, bool]]:
+    """The comparisons ``methods`` (report labels) allow, each with whether the paper's
+    figures apply: the paper's questions among the plain methods and among the runs of one
+    ablation, and every ablated method against its plain self (the claim: the ablation hurts)."""
+    variants = sorted({_base_and_variant(m)[1] for m in methods})
     out = []
-    for comparison in COMPARISONS:
-        if not {comparison.x, comparison.y} <= methods:
+    for variant in variants:
+        tag = f" ({variant})" if variant else ""
+        for c in COMPARISONS:
+            if {c.x + tag, c.y + tag} <= methods:
+                out.append((Comparison(c.question, c.x + tag, c.y + tag, c.asks), not variant))
+    for label in sorted(methods):
+        base, variant = _base_and_variant(label)
+        if variant and base in methods:
+            out.append((Comparison("ablation", base, label, f"the ablation {variant} hurts"), False))
+    return out
+
+
+def _paper_difference(paper: dict, x: str, y: str, tools: list[str]) -> tuple[float | None, bool]:
+    rows = paper or {}
+    if not all(m in rows and all(t in rows[m] for t in tools) for m in (x, y)):
+        return None, False
+    difference = float(np.mean([rows[x][t][0] - rows[y][t][0] for t in tools]))
+    # Standard error of a mean over tools of differences of means over 3 seeds each.
+    se = float(np.sqrt(sum(rows[x][t][1] ** 2 + rows[y][t][1] ** 2 for t in tools) / 3) / len(tools))
+    return difference, abs(difference) > 2 * se
+
+
+def answers(curves: list[Curve], paper: dict[str, dict[str, tuple[float, float]]] | None = None) -> list[Answer]:
+    """Every comparison the curves' methods allow (:func:`comparisons_for`). ``paper``: Table
+    A3 of the same task ({method: {tool: (mean, std)}}), or None."""
+    out = []
+    for comparison, paper_applies in comparisons_for({c.method for c in curves}):
+        per_metric = {m: (scores(curves, comparison.x, m), scores(curves, comparison.y, m)) for m in QUESTION_METRICS}
+        x_best, y_best = per_metric["best"]
+        tools = sorted({t for t, _ in x_best} & {t for t, _ in y_best})
+        if not tools:
             continue
-        x_best, y_best = scores(curves, comparison.x, "best"), scores(curves, comparison.y, "best")
-        rows = paper or {}
-        paper_difference = None
-        if all(m in rows and all(t in rows[m] for t in tools) for m in (comparison.x, comparison.y)):
-            paper_difference = float(np.mean([rows[comparison.x][t][0] - rows[comparison.y][t][0] for t in tools]))
+        seeds = min(sum(1 for t, _ in s if t == tool) for s in (x_best, y_best) for tool in tools)
+        shared = {
+            m: tuple({k: v for k, v in s.items() if k[0] in tools} for s in pair) for m, pair in per_metric.items()
+        }
+        paper_difference, paper_clear = _paper_difference(
+            paper if paper_applies else None, comparison.x, comparison.y, tools
+        )
         out.append(
             Answer(
                 comparison,
                 paper_difference,
-                float(np.mean(list(x_best.values())) - np.mean(list(y_best.values()))),
-                {
-                    m: probability_of_improvement(scores(curves, comparison.x, m), scores(curves, comparison.y, m))
-                    for m in METRICS
-                },
+                paper_clear,
+                float(np.mean(list(shared["best"][0].values())) - np.mean(list(shared["best"][1].values()))),
+                {m: probability_of_improvement(*shared[m]) for m in QUESTION_METRICS},
+                seeds,
             )
         )
     return out
@@ -94,15 +142,15 @@ def questions_table(curves: list[Curve], paper: dict | None = None) -> str:
     rows = answers(curves, paper)
     if not rows:
         return ""
-    header = " | ".join(f"P(X > Y): {METRICS_SHORT[m]}" for m in METRICS)
+    header = " | ".join(f"P(X > Y): {METRICS_SHORT[m]}" for m in QUESTION_METRICS)
     lines = [
         f"| question | X vs Y | what it asks | paper: X - Y | ours: X - Y | {header} | answer |",
-        "|---|---|---|---|---|" + "---|" * len(METRICS) + "---|",
+        "|---|---|---|---|---|" + "---|" * len(QUESTION_METRICS) + "---|",
     ]
     for a in rows:
         c = a.comparison
-        paper_cell = "-" if a.paper_difference is None else f"{a.paper_difference:+.1f}"
-        cells = " | ".join(str(a.improvement[m]) for m in METRICS)
+        paper_cell = "-" if a.paper_difference is None else f"{a.paper_difference:+.2f}"
+        cells = " | ".join(str(a.improvement[m]) for m in QUESTION_METRICS)
         lines.append(
             f"| {c.question} | {c.x} vs {c.y} | {c.asks} | {paper_cell} | {a.difference:+.2f} | {cells} | "
             f"**{a.verdict}** |"

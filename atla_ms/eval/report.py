@@ -10,9 +10,10 @@ import numpy as np
 
 from atla_ms.atomic import atomic_file, write_text_atomic
 from atla_ms.errors import EvaluationError
-from atla_ms.eval.protocol import METRICS_SHORT, Curve, scores, summarize
+from atla_ms.eval.protocol import Curve, scores, summarize
 from atla_ms.eval.questions import questions_table
 from atla_ms.eval.statistics import iqm_interval, mean_interval, probability_of_improvement
+from atla_ms.learners.adaptation import METRICS_SHORT
 from atla_ms.tools.library import assets_dir
 
 COLUMNS = ["method", "train_seed", "eval_seed", "tool", "iteration", "return", "success", "eval_return", "eval_success"]
@@ -302,11 +303,11 @@ def combine_reports(dirs: list[Path], out: Path, title: str = "", task: str | No
     curves: list[Curve] = []
     seen: dict[tuple, Path] = {}
     for directory in dirs:
-        path = Path(directory) if Path(directory).suffix == ".csv" else Path(directory) / "results.csv"
+        path = Path(directory) if Path(directory).is_file() else Path(directory) / "results.csv"
         if not path.is_file():
             raise EvaluationError(
                 f"{directory} has no results.csv: run 'atla-ms experiment' or 'atla-ms evaluate' there first"
-                if path.name == "results.csv"
+                if Path(directory).suffix != ".csv"
                 else f"no such results file: {directory}"
             )
         for c in read_results_csv(path):

@@ -76,6 +76,8 @@ METRICS = {
     "mean": "mean over the adaptation curve (area under it)",
     "explore_best": "highest mean return of an iteration's 2 exploration episodes (the first cut's protocol)",
 }
+METRICS_SHORT = {"best": "best (paper's metric)", "first": "zero-shot", "final": "final", "mean": "mean over the curve"}
+"""Column and panel titles of reports."""
 
 
 @dataclass(frozen=True)

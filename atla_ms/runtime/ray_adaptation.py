@@ -35,8 +35,8 @@ class RayAdaptation:
         self.trained_run = run
         self.runtime = RayRuntime(config)
         self.workers = self.runtime.start_workers(run)
-        self.slots: list[tuple] = [(w, None) for w in self.workers]
-        """Each worker with the learner actor its jobs reuse (started with the first job)."""
+        self.actors: list = [None] * len(self.workers)
+        """The learner actor each worker's jobs reuse (started with its first job)."""
         self.reissued = 0
 
     def run(
@@ -50,12 +50,14 @@ class RayAdaptation:
         plan: EvaluationPlan | None = None,
         options: AdaptationOptions = AdaptationOptions(),
     ) -> list[AdaptationResult]:
-        """Adapt ``sac_state`` to each (tool, seed) in ``jobs``; results in the order of ``jobs``."""
+        """Adapt ``sac_state`` to each (tool, seed) in ``jobs``; results in the order of ``jobs``.
+        A failed job's error is raised once the jobs in flight beside it have ended; the jobs
+        still queued do not start. Ctrl-C waits for none and ends the workers and actors."""
         episodes = episodes or self.trained_run.config.episodes_per_collect
         state_ref = ray.put(sac_state)
-        free: queue.Queue = queue.Queue()  # (worker, its learner actor once it has one)
-        for pair in self.slots:
-            free.put(pair)
+        free: queue.Queue = queue.Queue()  # indices of the workers without a job
+        for i in range(len(self.workers)):
+            free.put(i)
         lock = threading.Lock()
         stopped = threading.Event()  # set by a failed job or Ctrl-C: the queued jobs do not start
 
@@ -63,13 +65,13 @@ class RayAdaptation:
             if stopped.is_set():
                 raise CancelledError
             tool, seed = job
-            worker, actor = free.get()
+            i = free.get()  # one thread at a time holds worker i and its actor
             try:
                 learner = self.runtime.start_learner(
-                    self.trained_run.learner_spec(seed), Mode.ADAPTING, state_ref, actor, options
+                    self.trained_run.learner_spec(seed), Mode.ADAPTING, state_ref, self.actors[i], options
                 )
-                actor = learner.actor
-                collector = RayCollector([worker], learner, self.runtime.table_ref)
+                self.actors[i] = learner.actor
+                collector = RayCollector([self.workers[i]], learner, self.runtime.table_ref)
                 result = run_adaptation(learner, collector, tool, iterations, episodes, seed, keep_state, plan)
                 with lock:
                     self.reissued += collector.reissued
@@ -80,7 +82,7 @@ class RayAdaptation:
                 stopped.set()
                 raise
             finally:
-                free.put((worker, actor))
+                free.put(i)
 
         pool = ThreadPoolExecutor(max_workers=len(self.workers), thread_name_prefix="adapt")
         interrupted = False
@@ -89,19 +91,15 @@ class RayAdaptation:
             return [f.result() for f in futures]
         except KeyboardInterrupt:
             # Ctrl-C: the jobs in flight would run to their end (a tool's whole adaptation)
-            # before their threads could be joined. They are not waited for, and their workers
-            # go, so that they fail soon even where the Ray session outlives this driver.
+            # before their threads could be joined. They are not waited for; the workers and
+            # actors go, so that they fail soon even where the Ray session outlives this driver.
             interrupted = True
             stopped.set()
             self.close()
             raise
         finally:
             pool.shutdown(wait=not interrupted, cancel_futures=True)
-            if not interrupted:
-                self.slots = [free.get() for _ in self.workers]
 
     def close(self) -> None:
-        for worker, actor in self.slots:
-            ray.kill(worker, no_restart=True)
-            if actor is not None:
-                ray.kill(actor, no_restart=True)
+        for handle in self.workers + [a for a in self.actors if a is not None]:
+            ray.kill(handle, no_restart=True)
