@@ -3,8 +3,8 @@
 The replaced path is rebuilt beside the current one: the Panda's full visual meshes
 (``robot_meshes="full"``), 100 Hz physics for every task (``sim_config``), ManiSkill's grasp
 test at every step and ManiSkill's own end-effector controller step; in training also the
-learner's per-tensor Adam and target updates, and image conversion in every encoder call
-with contiguous conv kernels. Figures:
+learner's per-tensor Adam and target updates, image conversion in every encoder call
+with contiguous conv kernels, and critic weight gradients in the actor step. Figures:
 
 - rgb steps/s of push and sweep (target >= 3x);
 - state steps/s of every task (targets: push >= 1.8x, the others >= 1.5x);
@@ -132,8 +132,9 @@ def _replaced_learner(sac) -> None:
 
 @contextmanager
 def _replaced_learner_steps(active: bool):
-    """The learner's replaced steps: per-tensor target updates, and each encoder converting
-    the images itself from channels-last uint8 (three conversions per update, not two)."""
+    """The learner's replaced steps: per-tensor target updates, each encoder converting the
+    images itself from channels-last uint8 (three conversions per update, not two), and the
+    actor step's backward computing the critic's weight gradients."""
     if not active:
         yield
         return
@@ -146,12 +147,17 @@ def _replaced_learner_steps(active: bool):
     def per_encoder(self, obs):
         return torch.cat([self.convs[v](obs[v].permute(0, 3, 1, 2).float() / 255.0) for v in self.views], 1)
 
-    saved = sac_module.soft_update, ImageEncoder.prepare, ImageEncoder.forward
+    @contextmanager
+    def critic_gradients_too(module):
+        yield
+
+    saved = sac_module.soft_update, ImageEncoder.prepare, ImageEncoder.forward, sac_module._frozen
     sac_module.soft_update, ImageEncoder.prepare, ImageEncoder.forward = per_tensor, lambda self, obs: obs, per_encoder
+    sac_module._frozen = critic_gradients_too
     try:
         yield
     finally:
-        sac_module.soft_update, ImageEncoder.prepare, ImageEncoder.forward = saved
+        sac_module.soft_update, ImageEncoder.prepare, ImageEncoder.forward, sac_module._frozen = saved
 
 
 def bench_training(obs_mode: str, iterations: int, target: float) -> Figure:

@@ -239,7 +239,12 @@ def test_actor_update_leaves_encoder_and_language_head_alone():
         "critic loss trains the language head"
     )
     assert all(torch.equal(a, b) for a, b in zip(before[2], after_critic[2]))
+    critic_grads = [p.grad.clone() for p in sac.critic.parameters()]
     sac.actor_step(features)
+    assert all(torch.equal(g, p.grad) for g, p in zip(critic_grads, sac.critic.parameters())), (
+        "the actor step computes no gradients of the critic's weights (they would be thrown away)"
+    )
+    assert all(p.requires_grad for p in sac.critic.parameters()), "and leaves the critic trainable"
     after_actor = snapshot(encoder), snapshot(language), snapshot(actor)
     assert all(torch.equal(a, b) for a, b in zip(after_critic[0], after_actor[0])), (
         "actor loss must not touch the encoder"

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import copy
 import math
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass, replace
 
 import numpy as np
@@ -63,6 +64,19 @@ def soft_update(target: torch.nn.Module, source: torch.nn.Module, tau: float) ->
     cost more than the arithmetic at these sizes)."""
     with torch.no_grad():
         torch._foreach_lerp_(list(target.parameters()), list(source.parameters()), tau)
+
+
+@contextmanager
+def _frozen(module: torch.nn.Module):
+    """``module``'s parameters without gradients, then as they were: a backward pass through
+    it reaches its inputs without computing the gradients of its weights."""
+    flags = [p.requires_grad for p in module.parameters()]
+    module.requires_grad_(False)
+    try:
+        yield
+    finally:
+        for p, flag in zip(module.parameters(), flags):
+            p.requires_grad_(flag)
 
 
 def hard_update(target: torch.nn.Module, source: torch.nn.Module) -> None:
@@ -222,11 +236,12 @@ class SAC:
         """Actor loss -> actor head only (and the entropy coefficient when tuned)."""
         detached = features.detach()  # gradient contract: the actor never trains the encoder or language head
         action, log_prob = self.policy.actor(detached, generator=self.generator)
-        q1, q2 = self.critic(detached, action)
-        actor_loss = (self.alpha * log_prob - torch.min(q1, q2)).mean()
-        self._check(actor_loss, "actor loss")
-        self.actor_opt.zero_grad(set_to_none=True)
-        actor_loss.backward()
+        with _frozen(self.critic):  # the critic's own gradients here would be thrown away: skip them
+            q1, q2 = self.critic(detached, action)
+            actor_loss = (self.alpha * log_prob - torch.min(q1, q2)).mean()
+            self._check(actor_loss, "actor loss")
+            self.actor_opt.zero_grad(set_to_none=True)
+            actor_loss.backward()
         self.actor_opt.step()
         if self.alpha_opt is not None:
             alpha_loss = -(self.log_alpha * (log_prob.detach() - self.action_dim).mean())

@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# The experiments behind docs/results.md's answers to the paper's questions, in the order
+# they are worth running: each is an `atla-ms experiment`, resumable (a trained run is read
+# back, an interrupted one continues from its last checkpoint), so this script may be
+# stopped with Ctrl-C and started again in a later session. When one finishes, its results
+# CSV and questions table are copied under docs/results/ (the tables in docs/results.md are
+# remade from those with `atla-ms report FILE.csv --task TASK`).
+#
+#   bash scripts/experiments.sh [STEP...]   # default: all steps, in order
+#
+# Steps (wall time on 2 cores, measured or, where marked ~, estimated):
+#   push-medium    push, medium budget: atla, at, sac-la, sac, at-tinyla, at-xl x 3 seeds (2.4 h)
+#   sweep-medium   sweep, medium budget: the 4 methods x 3 seeds (~2.6 h)
+#   lift-quick     lift, quick budget: the 4 methods x 3 seeds (~45 min)
+#   hammer-quick   hammer, quick budget: the 4 methods x 3 seeds (~1 h)
+#   push-ablations push, medium budget: ATLA with each of the 4 ablations x 3 seeds (~1.8 h)
+set -euo pipefail
+atla=${ATLA_MS:-.venv/bin/atla-ms}
+all=(push-medium sweep-medium lift-quick hammer-quick push-ablations)
+steps=("${@:-${all[@]}}")
+
+experiment() {  # name [atla-ms experiment options]
+  local name=$1
+  shift
+  local out="runs/experiments/$name"
+  "$atla" experiment --out "$out" "$@"
+  cp "$out/results.csv" "docs/results/${name//-/_}_results.csv"
+  if [[ -f $out/questions.md ]]; then
+    cp "$out/questions.md" "docs/results/${name//-/_}_questions.md"
+  fi
+}
+
+for step in "${steps[@]}"; do
+  case $step in
+    push-medium)
+      experiment push-medium --task push --budget medium --methods atla,at,sac-la,sac,at-tinyla,at-xl ;;
+    sweep-medium)
+      experiment sweep-medium --task sweep --budget medium ;;
+    lift-quick)
+      experiment lift-quick --task lift --budget quick ;;
+    hammer-quick)
+      experiment hammer-quick --task hammer --budget quick ;;
+    push-ablations)
+      for ablation in no-meta-buffer random-language crowbar-single-sentence trowel-no-handle; do
+        experiment "push-medium-$ablation" --task push --budget medium --methods atla --ablation "$ablation"
+      done ;;
+    *)
+      echo "unknown step '$step': choose from ${all[*]}" >&2
+      exit 2 ;;
+  esac
+done
