@@ -238,8 +238,6 @@ def _adapt(args) -> int:
     from atla_ms.learners.adaptation import EvaluationPlan
 
     plan = EvaluationPlan(episodes=getattr(args, "eval_episodes", EvaluationPlan.episodes))
-    if plan.episodes < 2:
-        raise UserError(f"--eval-episodes must be 2 or more (it measures before and after), not {plan.episodes}")
 
     r = adapt_user_tool(
         args.run_dir,

@@ -89,7 +89,7 @@ def training_replay(run: Run) -> ReplayBuffer:
     learner = Learner(run.learner_spec(), run.learner_spec().training_mode)
     path = run.buffer_path if run.buffer_path.exists() else run.legacy_buffer_path
     learner.load_buffer(path)
-    return learner._persistent_buffer()
+    return learner.persistent_buffer()
 
 
 def summary(path: Path) -> str:

@@ -248,7 +248,7 @@ def test_bad_input_gives_one_clear_error(tmp_path, tiny_experiment):
     workers = cli("evaluate", str(out / "runs" / "at-seed0"), "--rollout-workers", "-1")
     assert workers.returncode == 2 and "rollout workers must be 0" in workers.stderr
     few = cli("adapt", str(out / "runs" / "at-seed0"), "--mesh", str(tmp_path / "m.stl"), "--eval-episodes", "1")
-    assert few.returncode == 2 and "--eval-episodes must be 2 or more" in few.stderr
+    assert few.returncode == 2 and "give --eval-episodes 2 or more" in few.stderr
     with pytest.raises(EvaluationError):
         evaluate_run(tmp_path / "empty")
 

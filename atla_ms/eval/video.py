@@ -119,7 +119,8 @@ def adapt_user_tool(
     episode each (what the videos show) varies more with its start than adaptation moves it."""
     if plan.episodes < 2:
         raise EvaluationError(
-            f"the evaluation plan needs 2 or more episodes to compare before and after, not {plan.episodes}"
+            f"the evaluation needs 2 or more episodes to compare before and after, not {plan.episodes}: "
+            "give --eval-episodes 2 or more"
         )
     texts = [d.strip() for d in descriptions if d and d.strip()]
     if not texts:

@@ -188,14 +188,14 @@ class Learner:
         self.rng.bit_generator.state = state["rng"]
         self.version = int(state["version"])
 
-    def _persistent_buffer(self) -> ReplayBuffer:
+    def persistent_buffer(self) -> ReplayBuffer:
         """What a resumed run needs again: the meta buffer, or the multi-task replay."""
         return self.reptile.meta_buffer if self.reptile is not None else self.buffer
 
     def save_buffer(self, folder, previous: dict | None = None) -> dict:
         """Write the episodes added since ``previous`` (a manifest) into the buffer folder;
         returns the new manifest, for the checkpoint to hold before :meth:`commit_buffer`."""
-        return BufferStore(folder).save(self._persistent_buffer(), previous)
+        return BufferStore(folder).save(self.persistent_buffer(), previous)
 
     def commit_buffer(self, folder, manifest: dict) -> None:
         BufferStore(folder).commit(manifest)
@@ -203,9 +203,9 @@ class Learner:
     def load_buffer(self, path, manifest: dict | None = None) -> None:
         """From a buffer folder (``manifest``: the checkpoint's), or a first-cut ``buffer.npz``."""
         if Path(path).suffix == ".npz":
-            load_legacy_buffer(path, self._persistent_buffer())
+            load_legacy_buffer(path, self.persistent_buffer())
         else:
-            BufferStore(path).load(self._persistent_buffer(), manifest)
+            BufferStore(path).load(self.persistent_buffer(), manifest)
 
     def buffer_sizes(self) -> dict[str, int]:
         if self.reptile is not None:
