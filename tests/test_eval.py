@@ -92,7 +92,7 @@ def test_report_combines_results_and_refuses_a_result_given_twice(tiny_experimen
     questions = (tmp_path / "combined" / "questions.md").read_text()
     assert questions == (out / "questions.md").read_text() and "| Q2 | at vs sac |" in questions
     assert "| Q2 | at vs sac | meta-learning, without language | +0.92 |" in questions, "the paper: 12.2 - 11.3"
-    assert "**no clear direction in the paper**" in questions, "SAC's spread over the paper's seeds is wide on push"
+    assert "**no clear direction in the paper (" in questions, "SAC's spread over the paper's seeds is wide on push"
     combine_reports([out / "results.csv"], tmp_path / "no-task")  # the CSV itself, as under docs/results/
     assert (
         "| Q2 | at vs sac | meta-learning, without language | - |"

@@ -83,9 +83,12 @@ def test_each_question_is_answered_against_the_papers_direction():
     assert {(a.comparison.x, a.comparison.y): a.verdict for a in answers(curves)}["atla", "sac-la"] == "reproduced"
     table = questions_table(curves, paper_says_atla_wins)
     assert table.count("\n") == 2 + 4 and "| Q1 | atla vs at |" in table and "**not reproduced**" in table
+    assert str(by_pair["at", "sac"].improvement["best"]) == "0.50 [0.50, 0.50]", "all ties: an interval, of width 0"
     assert questions_table(_curves("atla", 5.0, rng)) == "", "one method: nothing to compare"
     blurred = {m: {t: (v, 4.0) for t, (v, _) in row.items()} for m, row in paper_says_atla_wins.items()}
-    assert {a.comparison.x: a.verdict for a in answers(curves, blurred)}["atla"] == "no clear direction in the paper"
+    blurred_verdicts = {(a.comparison.x, a.comparison.y): a.verdict for a in answers(curves, blurred)}
+    assert blurred_verdicts["atla", "at"] == "no clear direction in the paper (atla ahead here)"
+    assert blurred_verdicts["at", "sac"] == "no clear direction in the paper (level here)"
     one_seed = [c for c in curves if c.train_seed == 0]
     assert {a.verdict for a in answers(one_seed, paper_says_atla_wins)} == {"inconclusive (one seed)"}
 

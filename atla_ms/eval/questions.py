@@ -58,12 +58,15 @@ class Answer:
         """On the paper's metric: the paper's direction (X > Y where it has no figures, as for
         an ablation against its base) reproduced where the interval of P(X > Y) lies wholly
         on its side of 0.5, not reproduced where it lies wholly on the other side,
-        inconclusive otherwise, and always with one seed (no interval to speak of)."""
+        inconclusive otherwise, and always with one seed (no interval to speak of). Where the
+        paper's own spread leaves its direction open, says which way ours points."""
         if self.seeds < 2:
             return "inconclusive (one seed)"
-        if self.paper_difference is not None and not self.paper_clear:
-            return "no clear direction in the paper"
         p = self.improvement["best"]
+        if self.paper_difference is not None and not self.paper_clear:
+            c = self.comparison
+            ours = f"{c.x} ahead" if p.low > 0.5 else f"{c.y} ahead" if p.high < 0.5 else "level"
+            return f"no clear direction in the paper ({ours} here)"
         claims_x = self.paper_difference is None or self.paper_difference > 0
         if (p.low > 0.5) if claims_x else (p.high < 0.5):
             return "reproduced"

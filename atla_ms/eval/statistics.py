@@ -39,13 +39,15 @@ class Interval:
     high: float
     n: int
     """Scores the estimate is over (tools x seeds)."""
+    resampled: bool = True
+    """False where no tool has two seeds to resample: then there is no interval."""
 
     @property
     def half_width(self) -> float:
         return (self.high - self.low) / 2
 
     def __str__(self) -> str:
-        if self.n < 2 or self.low == self.high:
+        if self.n < 2 or not self.resampled:
             return f"{self.estimate:.2f} (n = {self.n})"
         return f"{self.estimate:.2f} [{self.low:.2f}, {self.high:.2f}]"
 
@@ -64,7 +66,7 @@ def stratified_bootstrap(
     estimate = statistic(np.concatenate(strata))
     n = sum(len(s) for s in strata)
     if all(len(s) < 2 for s in strata):
-        return Interval(estimate, estimate, estimate, n)
+        return Interval(estimate, estimate, estimate, n, resampled=False)
     rng = np.random.default_rng(seed)
     values = np.empty(replicates)
     for r in range(replicates):
@@ -104,7 +106,7 @@ def probability_of_improvement(x: Scores, y: Scores, seed: int = 0, replicates: 
     estimate = _improvement(xs, ys)
     n = sum(len(a) * len(b) for a, b in zip(xs, ys))
     if all(len(a) < 2 and len(b) < 2 for a, b in zip(xs, ys)):
-        return Interval(estimate, estimate, estimate, n)
+        return Interval(estimate, estimate, estimate, n, resampled=False)
     rng = np.random.default_rng(seed)
     values = np.empty(replicates)
     for r in range(replicates):
