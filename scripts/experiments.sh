@@ -9,7 +9,7 @@
 #   bash scripts/experiments.sh [STEP...]   # default: all steps, in order
 #
 # Steps (wall time on 2 cores, measured or, where marked ~, estimated):
-#   push-medium    push, medium budget: atla, at, sac-la, sac, at-tinyla, at-xl x 3 seeds (2.4 h)
+#   push-medium    push, medium budget: atla, at, sac-la, sac, at-tinyla, at-xl x 3 seeds (2.2 h)
 #   sweep-medium   sweep, medium budget: the 4 methods x 3 seeds (~2.6 h)
 #   lift-quick     lift, quick budget: the 4 methods x 3 seeds (~45 min)
 #   hammer-quick   hammer, quick budget: the 4 methods x 3 seeds (~1 h)
