@@ -11,12 +11,13 @@
 # Steps (wall time on 2 cores, measured or, where marked ~, estimated):
 #   push-medium    push, medium budget: atla, at, sac-la, sac, at-tinyla, at-xl x 3 seeds (2.2 h)
 #   sweep-medium   sweep, medium budget: the 4 methods x 3 seeds (~2.6 h)
-#   lift-quick     lift, quick budget: the 4 methods x 3 seeds (~45 min)
+#   lift-quick     lift, quick budget: the 4 methods x 3 seeds (26 min)
+#   lift-medium    lift, medium budget: the 4 methods x 3 seeds (~1.5 h)
 #   hammer-quick   hammer, quick budget: the 4 methods x 3 seeds (~1 h)
 #   push-ablations push, medium budget: ATLA with each of the 4 ablations x 3 seeds (~1.8 h)
 set -euo pipefail
 atla=${ATLA_MS:-.venv/bin/atla-ms}
-all=(push-medium sweep-medium lift-quick hammer-quick push-ablations)
+all=(push-medium sweep-medium lift-quick lift-medium hammer-quick push-ablations)
 steps=("${@:-${all[@]}}")
 
 experiment() {  # name [atla-ms experiment options]
@@ -38,6 +39,8 @@ for step in "${steps[@]}"; do
       experiment sweep-medium --task sweep --budget medium ;;
     lift-quick)
       experiment lift-quick --task lift --budget quick ;;
+    lift-medium)
+      experiment lift-medium --task lift --budget medium ;;
     hammer-quick)
       experiment hammer-quick --task hammer --budget quick ;;
     push-ablations)
