@@ -494,7 +494,7 @@ def test_ctrl_c_during_adaptation_stops_it_without_running_the_queued_jobs(ray_l
     done = []
 
     def interrupt_after_first(result):
-        done.append(result.tool)
+        done.append((result.tool, result.seed))
         if len(done) == 1:
             os.kill(os.getpid(), signal.SIGINT)
 
@@ -502,14 +502,20 @@ def test_ctrl_c_during_adaptation_stops_it_without_running_the_queued_jobs(ray_l
 
     cpus = ray.available_resources().get("CPU", 0)
     adaptation = RayAdaptation(run, RuntimeConfig(rollout_workers=1))
-    jobs = [("crowbar", 0), ("trowel", 0), ("spatula", 0), ("hammer", 0)]
-    with pytest.raises(KeyboardInterrupt):
-        adaptation.run(trained, jobs, iterations=2, episodes=1, on_done=interrupt_after_first)
+    jobs = [("crowbar", 0), ("trowel", 0), ("crowbar", 1), ("trowel", 1)]
+    # Python's own Ctrl-C handler, as in an atla-ms process: a library loaded by an earlier test
+    # may have put its own in place (Ray Tune leaves one that swallows the next Ctrl-C).
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            adaptation.run(trained, jobs, iterations=2, episodes=1, on_done=interrupt_after_first)
+    finally:
+        signal.signal(signal.SIGINT, previous)
     deadline = time.monotonic() + 30
     while ray.available_resources().get("CPU", 0) < cpus and time.monotonic() < deadline:
         time.sleep(0.2)
     assert ray.available_resources().get("CPU", 0) == cpus, "the worker and the learner actor made in the run went"
-    assert done == ["crowbar"]
+    assert done == [("crowbar", 0)]
 
 
 def test_a_failed_adaptation_job_stops_the_queued_ones(ray_local, tmp_path):

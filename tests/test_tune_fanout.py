@@ -8,6 +8,7 @@ brings up its job agent."""
 from __future__ import annotations
 
 import csv
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -63,7 +64,9 @@ def test_concurrent_runs_locally_give_the_sequential_results(ray_local, tmp_path
     common = dict(methods=("at", "sac"), seeds=1, budget="tiny", tools=("hammer", "wrench"), test_tools=("crowbar",))
     run_experiment(ExperimentConfig(**common, rollout_workers=0), tmp_path / "sequential", progress=False)
     monkeypatch.chdir(tmp_path)  # a relative report folder: trials run in working directories of their own
+    ctrl_c = signal.getsignal(signal.SIGINT)
     run_experiment(ExperimentConfig(**common, rollout_workers=0, concurrent_runs=2), Path("tune"), progress=False)
+    assert signal.getsignal(signal.SIGINT) is ctrl_c, "Tune's Ctrl-C handler does not outlive the experiment"
     sequential, tuned = ((tmp_path / d / "results.csv").read_text() for d in ("sequential", "tune"))
     assert tuned == sequential
     streamed = []

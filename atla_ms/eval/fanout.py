@@ -14,6 +14,7 @@ Results stream: each time a trial completes, ``results.csv`` is rewritten from t
 
 from __future__ import annotations
 
+import signal
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -100,7 +101,11 @@ def run_on_tune(
             log_to_file=True,  # each trial's output beside Tune's error files
         ),
     )
-    grid = tuner.fit()
+    sigint = signal.getsignal(signal.SIGINT)
+    try:
+        grid = tuner.fit()
+    finally:  # Tune leaves its own Ctrl-C handler in place, which would swallow this process's next Ctrl-C
+        signal.signal(signal.SIGINT, sigint)
     failed = [trials[r.config["index"]].name for r in grid if r.error is not None]
     if failed:
         raise EvaluationError(
