@@ -11,10 +11,9 @@ compared with theirs, predicts the rest.
 
 from __future__ import annotations
 
-import math
 import tempfile
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from atla_ms.eval.trial import Trial, trained_iterations
@@ -34,15 +33,16 @@ class Estimate:
     """Per run."""
     eval_s: float
     """Per run, at the training rate (an upper bound: evaluation episodes need no updates)."""
-    runs: int
     concurrent: int
-    per_run_s: dict[str, tuple[float, float]] = field(default_factory=dict)
+    per_run_s: dict[str, tuple[float, float]]
     """Each run's expected training time (its iterations done already left out) and evaluation time."""
 
     @property
+    def runs(self) -> int:
+        return len(self.per_run_s)
+
+    @property
     def total_s(self) -> float:
-        if not self.per_run_s:
-            return (self.train_s + self.eval_s) * math.ceil(self.runs / self.concurrent)
         runs = [sum(parts) for parts in self.per_run_s.values()]
         return max(sum(runs) / self.concurrent, max(runs))
 
@@ -83,7 +83,7 @@ def estimate(trials: list[Trial], concurrent: int = 1) -> Estimate:
     per_run = {
         t.name: (iteration_s * max(0, t.config.iterations - trained_iterations(t.run_dir)), eval_s) for t in trials
     }
-    return Estimate(iteration_s, rate, iteration_s * trial.config.iterations, eval_s, len(trials), concurrent, per_run)
+    return Estimate(iteration_s, rate, iteration_s * trial.config.iterations, eval_s, concurrent, per_run)
 
 
 def evaluation_episodes(protocol) -> int:
