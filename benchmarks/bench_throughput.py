@@ -4,7 +4,8 @@ The replaced path is rebuilt beside the current one: the Panda's full visual mes
 (``robot_meshes="full"``), 100 Hz physics for every task (``sim_config``), ManiSkill's grasp
 test at every step and ManiSkill's own end-effector controller step; in training also the
 learner's per-tensor Adam and target updates, image conversion in every encoder call
-with contiguous conv kernels, and critic weight gradients in the actor step. Figures:
+with contiguous conv kernels, critic weight gradients in the actor step, and replay batches
+copied episode by episode. Figures:
 
 - rgb steps/s of push and sweep (target >= 3x);
 - state steps/s of every task (targets: push >= 1.8x, the others >= 1.5x);
@@ -139,25 +140,51 @@ def _replaced_learner_steps(active: bool):
         yield
         return
 
-    def per_tensor(target, source, tau):
+    def per_tensor(targets, sources, tau):
         with torch.no_grad():
-            for t, s in zip(target.parameters(), source.parameters()):
+            for t, s in zip(targets, sources):
                 t.lerp_(s, tau)
 
     def per_encoder(self, obs):
         return torch.cat([self.convs[v](obs[v].permute(0, 3, 1, 2).float() / 255.0) for v in self.views], 1)
 
     @contextmanager
-    def critic_gradients_too(module):
+    def critic_gradients_too(params):
         yield
 
     saved = sac_module.soft_update, ImageEncoder.prepare, ImageEncoder.forward, sac_module._frozen
+    saved_gather = ReplayBuffer.gather
     sac_module.soft_update, ImageEncoder.prepare, ImageEncoder.forward = per_tensor, lambda self, obs: obs, per_encoder
-    sac_module._frozen = critic_gradients_too
+    sac_module._frozen, ReplayBuffer.gather = critic_gradients_too, _gather_episode_by_episode
     try:
         yield
     finally:
         sac_module.soft_update, ImageEncoder.prepare, ImageEncoder.forward, sac_module._frozen = saved
+        ReplayBuffer.gather = saved_gather
+
+
+def _gather_episode_by_episode(buffer: ReplayBuffer, flat: np.ndarray) -> dict:
+    """The replaced batch copy: every key of every episode the batch touches, one at a time."""
+    starts = np.concatenate([[0], np.cumsum([len(e) for e in buffer.episodes])])
+    episodes = np.searchsorted(starts, flat, side="right") - 1
+    first, n = buffer.episodes[0], len(flat)
+    out = {
+        "obs": {k: np.empty((n, *v.shape[1:]), v.dtype) for k, v in first.obs.items()},
+        "next_obs": {k: np.empty((n, *v.shape[1:]), v.dtype) for k, v in first.obs.items()},
+        "actions": np.empty((n, *first.actions.shape[1:]), np.float32),
+        "rewards": np.empty(n, np.float32),
+        "terminated": np.empty(n, np.float32),
+        "language": np.empty(n, np.int64),
+    }
+    for index in np.unique(episodes):
+        where = np.flatnonzero(episodes == index)
+        e, t = buffer.episodes[int(index)], flat[where] - starts[index]
+        for k, frames in e.obs.items():
+            out["obs"][k][where] = frames[t]
+            out["next_obs"][k][where] = frames[t + 1]
+        for key in ("actions", "rewards", "terminated", "language"):
+            out[key][where] = getattr(e, key)[t]
+    return out
 
 
 def bench_training(obs_mode: str, iterations: int, target: float) -> Figure:

@@ -41,7 +41,6 @@ from atla_ms.learners.learner import AdaptationOptions, Learner, Mode
 from atla_ms.learners.reptile import updates_for
 from atla_ms.learners.rollout import LocalCollector, make_collection_env
 from atla_ms.learners.run import Run
-from atla_ms.learners.sac import soft_update
 from atla_ms.tools.library import tool_names
 
 VARIANTS = ("alg2", "critic-frozen", "actor-frozen", "lr-1e-4", "replay-training", "warmup-200")
@@ -76,8 +75,7 @@ class VariantLearner(Learner):
                 sac.actor_step(features)
             elif self.variant == "actor-frozen":
                 sac.critic_step(batch)
-                soft_update(sac.target_encoder, sac.policy.encoder, config.tau)  # targets follow, as in Alg. 2
-                soft_update(sac.target_critic, sac.critic, config.tau)
+                sac.follow_targets()  # targets follow, as in Alg. 2
             else:
                 sac.update(batch)
         self.version += 1

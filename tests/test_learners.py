@@ -210,9 +210,36 @@ def test_buffer_stores_each_frame_once_and_next_obs_is_the_next_frame():
     e = episode(4)
     e.obs["state"] = np.arange(5, dtype=np.float32)[:, None].repeat(3, 1)
     buffer.add(e)
-    batch = buffer.gather([(0, 0), (0, 3)])
+    batch = buffer.gather([0, 3])
     assert batch["obs"]["state"][:, 0].tolist() == [0, 3] and batch["next_obs"]["state"][:, 0].tolist() == [1, 4]
     assert buffer.nbytes() == e.nbytes() and e.obs["state"].shape[0] == len(e) + 1
+
+
+def test_a_batch_holds_exactly_the_sampled_transitions_with_images_and_after_eviction():
+    rng = np.random.default_rng(0)
+    buffer = ReplayBuffer(capacity=40)
+    for i, length in enumerate([7, 12, 5, 9, 15, 3, 11]):  # the first ones are evicted
+        e = episode(length, language=i, action_dim=2)
+        e.obs = {
+            "rgb": rng.integers(0, 255, (length + 1, 3, 4, 4), dtype=np.uint8),
+            "state": rng.standard_normal((length + 1, 3)).astype(np.float32),
+        }
+        e.actions, e.rewards = rng.standard_normal((length, 2)).astype(np.float32), rng.standard_normal(length)
+        e.terminated = rng.random(length) < 0.2
+        buffer.add(e)
+    live = [(e, t) for e in buffer.episodes for t in range(len(e))]
+    assert len(live) == len(buffer) <= 40 and buffer.episodes[0].language[0] > 0
+    flat = buffer.sample_indices(64, rng)
+    batch = buffer.gather(flat)
+    assert list(batch["obs"]) == list(batch["next_obs"]) == ["rgb", "state"]
+    for row, i in enumerate(flat):
+        e, t = live[i]
+        for k in ("rgb", "state"):
+            assert np.array_equal(batch["obs"][k][row], e.obs[k][t])
+            assert np.array_equal(batch["next_obs"][k][row], e.obs[k][t + 1])
+        assert np.array_equal(batch["actions"][row], e.actions[t]) and batch["language"][row] == e.language[t]
+        assert batch["rewards"][row] == np.float32(e.rewards[t]) and batch["terminated"][row] == e.terminated[t]
+    assert batch["rewards"].dtype == batch["terminated"].dtype == np.float32 and batch["language"].dtype == np.int64
 
 
 # --- gradient contract -----------------------------------------------------------------------

@@ -75,6 +75,14 @@ class Batch:
     """True for samples drawn from the meta buffer (for the mixing test and logs)."""
 
 
+_STEP_DTYPES = {"actions": np.float32, "rewards": np.float32, "terminated": np.float32, "language": np.int64}
+"""The per-step arrays of a batch, in the dtypes the learner takes."""
+
+
+def _is_image(frames: np.ndarray) -> bool:
+    return frames.dtype == np.uint8
+
+
 class ReplayBuffer:
     def __init__(self, capacity: int | None = None):
         self.capacity = capacity
@@ -85,6 +93,7 @@ class ReplayBuffer:
         (:mod:`atla_ms.learners.buffer_store`)."""
         self._size = 0
         self._cumulative: np.ndarray | None = None
+        self._columns: dict | None = None
 
     def __len__(self) -> int:
         return self._size
@@ -98,54 +107,71 @@ class ReplayBuffer:
         self._size += len(episode)
         while self.capacity is not None and self._size > self.capacity and len(self.episodes) > 1:
             self._size -= len(self.episodes.popleft())
-        self._cumulative = None
+        self._cumulative = self._columns = None
 
     def clear(self) -> None:
         self.episodes.clear()
         self._size = 0
-        self._cumulative = None
+        self._cumulative = self._columns = None
 
     def nbytes(self) -> int:
         return sum(e.nbytes() for e in self.episodes)
 
-    def _locate(self, flat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _locate(self, flat: np.ndarray) -> np.ndarray:
+        """The live episode of each flat transition index."""
         if self._cumulative is None:
             self._cumulative = np.cumsum([len(e) for e in self.episodes])
-        episode = np.searchsorted(self._cumulative, flat, side="right")
-        start = np.where(episode > 0, self._cumulative[np.maximum(episode - 1, 0)], 0)
-        return episode, flat - start
+        return np.searchsorted(self._cumulative, flat, side="right")
 
-    def sample_indices(self, n: int, rng: np.random.Generator) -> list[tuple[int, int]]:
+    def _packed(self) -> dict:
+        """The live episodes' per-step arrays and state frames, each concatenated once after
+        the buffer changed: a batch is then one indexing per array, not a loop over the
+        episodes it touches. Image frames are not copied (they are the bulk of the memory)."""
+        if self._columns is None:
+            episodes = self.episodes
+            self._columns = {
+                key: np.concatenate([getattr(e, key) for e in episodes]).astype(dtype, copy=False)
+                for key, dtype in _STEP_DTYPES.items()
+            }
+            self._columns["frames"] = {
+                k: np.concatenate([e.obs[k] for e in episodes]) for k, v in episodes[0].obs.items() if not _is_image(v)
+            }
+        return self._columns
+
+    def sample_indices(self, n: int, rng: np.random.Generator) -> np.ndarray:
+        """``n`` flat transition indices, uniform over the live transitions."""
         if self._size == 0:
             raise ValueError("cannot sample from an empty replay buffer")
-        episodes, steps = self._locate(rng.integers(0, self._size, size=n))
-        return list(zip(episodes.tolist(), steps.tolist()))
+        return rng.integers(0, self._size, size=n)
 
-    def gather(self, picks: list[tuple[int, int]]) -> dict[str, np.ndarray]:
-        """Arrays of the picked (episode, step) transitions, filled episode by episode."""
-        first = self.episodes[picks[0][0]]
-        n = len(picks)
-        out = {
-            "obs": {k: np.empty((n, *v.shape[1:]), v.dtype) for k, v in first.obs.items()},
-            "next_obs": {k: np.empty((n, *v.shape[1:]), v.dtype) for k, v in first.obs.items()},
-            "actions": np.empty((n, *first.actions.shape[1:]), np.float32),
-            "rewards": np.empty(n, np.float32),
-            "terminated": np.empty(n, np.float32),
-            "language": np.empty(n, np.int64),
-        }
-        episodes = np.array([e for e, _ in picks])
-        steps = np.array([t for _, t in picks])
-        for index in np.unique(episodes):
-            where = np.flatnonzero(episodes == index)
-            e, t = self.episodes[int(index)], steps[where]
-            for k, frames in e.obs.items():
-                out["obs"][k][where] = frames[t]
-                out["next_obs"][k][where] = frames[t + 1]
-            out["actions"][where] = e.actions[t]
-            out["rewards"][where] = e.rewards[t]
-            out["terminated"][where] = e.terminated[t]
-            out["language"][where] = e.language[t]
+    def gather(self, flat: np.ndarray) -> dict[str, np.ndarray]:
+        """Arrays of the transitions at the flat indices ``flat`` (see :meth:`sample_indices`)."""
+        flat = np.asarray(flat, np.int64)
+        columns, episode = self._packed(), self._locate(flat)
+        frame = flat + episode  # each earlier episode holds one frame more than its transitions
+        out = {key: columns[key][flat] for key in _STEP_DTYPES}
+        out["obs"] = {k: v[frame] for k, v in columns["frames"].items()}
+        out["next_obs"] = {k: v[frame + 1] for k, v in columns["frames"].items()}
+        keys = list(self.episodes[0].obs)
+        images = [k for k in keys if _is_image(self.episodes[0].obs[k])]
+        if images:
+            self._gather_images(images, flat, episode, out)
+            out["obs"], out["next_obs"] = ({k: out[side][k] for k in keys} for side in ("obs", "next_obs"))
         return out
+
+    def _gather_images(self, keys: list[str], flat: np.ndarray, episode: np.ndarray, out: dict) -> None:
+        """Image frames, copied from each touched episode (a batch's copy dwarfs the loop)."""
+        first = self.episodes[0].obs
+        for k in keys:
+            out["obs"][k] = np.empty((len(flat), *first[k].shape[1:]), first[k].dtype)
+            out["next_obs"][k] = np.empty_like(out["obs"][k])
+        start = np.concatenate([[0], self._cumulative[:-1]])
+        for index in np.unique(episode):
+            where = np.flatnonzero(episode == index)
+            e, t = self.episodes[int(index)], flat[where] - start[index]
+            for k in keys:
+                out["obs"][k][where] = e.obs[k][t]
+                out["next_obs"][k][where] = e.obs[k][t + 1]
 
     def sample_episodes(self, n_transitions: int, rng: np.random.Generator) -> list[Episode]:
         """Whole episodes drawn at random until about ``n_transitions`` are covered."""

@@ -59,23 +59,24 @@ class SACConfig:
                 raise ConfigError(f"{rule.split()[0]} must satisfy {rule}; see 'atla-ms train --help'")
 
 
-def soft_update(target: torch.nn.Module, source: torch.nn.Module, tau: float) -> None:
+def soft_update(targets: list[torch.Tensor], sources: list[torch.Tensor], tau: float) -> None:
     """target <- target + tau (source - target), all tensors in one call (per-tensor calls
     cost more than the arithmetic at these sizes)."""
     with torch.no_grad():
-        torch._foreach_lerp_(list(target.parameters()), list(source.parameters()), tau)
+        torch._foreach_lerp_(targets, sources, tau)
 
 
 @contextmanager
-def _frozen(module: torch.nn.Module):
-    """``module``'s parameters without gradients, then as they were: a backward pass through
-    it reaches its inputs without computing the gradients of its weights."""
-    flags = [p.requires_grad for p in module.parameters()]
-    module.requires_grad_(False)
+def _frozen(params: list[torch.Tensor]):
+    """``params`` without gradients, then as they were: a backward pass through their module
+    reaches its inputs without computing the gradients of its weights."""
+    flags = [p.requires_grad for p in params]
+    for p in params:
+        p.requires_grad_(False)
     try:
         yield
     finally:
-        for p, flag in zip(module.parameters(), flags):
+        for p, flag in zip(params, flags):
             p.requires_grad_(flag)
 
 
@@ -129,6 +130,10 @@ class SAC:
             self.critic = TwinCritic(self.policy.encoder.out_dim, action_dim, config.hidden).to(device)
         self.target_encoder = copy.deepcopy(self.policy.encoder).requires_grad_(False)
         self.target_critic = copy.deepcopy(self.critic).requires_grad_(False)
+        # Walked on every update, so listed once (loading a state copies into these tensors).
+        self._critic_params = list(self.critic.parameters())
+        self._target_params = [*self.target_encoder.parameters(), *self.target_critic.parameters()]
+        self._online_params = [*self.policy.encoder.parameters(), *self.critic.parameters()]
         self.reset_optimizers()
         self.log_alpha = torch.tensor(math.log(config.alpha), device=device, requires_grad=config.auto_alpha)
         self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=config.lr) if config.auto_alpha else None
@@ -159,6 +164,10 @@ class SAC:
     def sync_targets(self) -> None:
         hard_update(self.target_encoder, self.policy.encoder)
         hard_update(self.target_critic, self.critic)
+
+    def follow_targets(self) -> None:
+        """The target encoder and critics one ``tau`` step towards the online ones."""
+        soft_update(self._target_params, self._online_params, self.config.tau)
 
     def set_embeddings(self, embeddings: np.ndarray | None) -> None:
         """Swap the embedding table (adaptation to a new tool brings its descriptions)."""
@@ -236,7 +245,7 @@ class SAC:
         """Actor loss -> actor head only (and the entropy coefficient when tuned)."""
         detached = features.detach()  # gradient contract: the actor never trains the encoder or language head
         action, log_prob = self.policy.actor(detached, generator=self.generator)
-        with _frozen(self.critic):  # the critic's own gradients here would be thrown away: skip them
+        with _frozen(self._critic_params):  # the critic's own gradients here would be thrown away: skip them
             q1, q2 = self.critic(detached, action)
             actor_loss = (self.alpha * log_prob - torch.min(q1, q2)).mean()
             self._check(actor_loss, "actor loss")
@@ -248,8 +257,7 @@ class SAC:
             self.alpha_opt.zero_grad(set_to_none=True)
             alpha_loss.backward()
             self.alpha_opt.step()
-        soft_update(self.target_encoder, self.policy.encoder, self.config.tau)
-        soft_update(self.target_critic, self.critic, self.config.tau)
+        self.follow_targets()
         return {"losses/actor": float(actor_loss.detach()), "losses/entropy": float(-log_prob.detach().mean())}
 
     @staticmethod
