@@ -25,6 +25,7 @@ import shutil
 import tempfile
 import time
 import types
+from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -248,12 +249,13 @@ def bench_checkpoint(capacity: int, new_per_checkpoint: int = 500, window: int =
     folder = Path(tempfile.mkdtemp(prefix="atla-bench-buffer-"))
     try:
         store, buffer = BufferStore(folder / "buffer"), ReplayBuffer(capacity)
-        fills, times = [], []
+        fills, times, manifest = [], [], None
         while len(times) < window or fills[-window] < capacity - len(episode):
             for _ in range(per_checkpoint):
                 buffer.add(episode)
             start = time.perf_counter()
-            store.save(buffer)
+            manifest = store.save(buffer, manifest)  # as a checkpoint does: from the last one's manifest
+            store.commit(manifest)
             times.append(time.perf_counter() - start)
             fills.append(len(buffer))
         tenth = int(np.argmin(np.abs(np.array(fills) - capacity / 10)))
@@ -277,10 +279,15 @@ def bench_checkpoint(capacity: int, new_per_checkpoint: int = 500, window: int =
     ]
 
 
-def run(quick: bool = False) -> list[Figure]:
-    figures = [bench_steps(t, "rgb", 20 if quick else 80, 3.0) for t in ("push", "sweep")]
-    figures += [bench_steps(t, "state", 100 if quick else 600, STATE_TARGETS[t]) for t in TASKS]
-    figures += [bench_collection("state", 4 if quick else 16, None), bench_collection("rgb", 2 if quick else 6, None)]
-    figures += [bench_training("state", 2 if quick else 6, 1.8), bench_training("rgb", 1 if quick else 3, 2.5)]
-    figures += bench_checkpoint(3_000 if quick else 30_000)
-    return figures
+def run(quick: bool = False) -> Iterator[Figure]:
+    """Each figure as soon as it is measured (the runner prints it then: a late failure, such
+    as a full disk in the checkpoint figures, keeps the earlier ones)."""
+    for task in ("push", "sweep"):
+        yield bench_steps(task, "rgb", 20 if quick else 80, 3.0)
+    for task in TASKS:
+        yield bench_steps(task, "state", 100 if quick else 600, STATE_TARGETS[task])
+    yield bench_collection("state", 4 if quick else 16, None)
+    yield bench_collection("rgb", 2 if quick else 6, None)
+    yield bench_training("state", 2 if quick else 6, 1.8)
+    yield bench_training("rgb", 1 if quick else 3, 2.5)
+    yield from bench_checkpoint(3_000 if quick else 30_000)
