@@ -166,8 +166,7 @@ def _replaced_learner_steps(active: bool):
 
 def _gather_episode_by_episode(buffer: ReplayBuffer, flat: np.ndarray) -> dict:
     """The replaced batch copy: every key of every episode the batch touches, one at a time."""
-    starts = np.concatenate([[0], np.cumsum([len(e) for e in buffer.episodes])])
-    episodes = np.searchsorted(starts, flat, side="right") - 1
+    episodes, steps = buffer._locate(flat)  # the episode boundaries, cached between changes as before
     first, n = buffer.episodes[0], len(flat)
     out = {
         "obs": {k: np.empty((n, *v.shape[1:]), v.dtype) for k, v in first.obs.items()},
@@ -179,7 +178,7 @@ def _gather_episode_by_episode(buffer: ReplayBuffer, flat: np.ndarray) -> dict:
     }
     for index in np.unique(episodes):
         where = np.flatnonzero(episodes == index)
-        e, t = buffer.episodes[int(index)], flat[where] - starts[index]
+        e, t = buffer.episodes[int(index)], steps[where]
         for k, frames in e.obs.items():
             out["obs"][k][where] = frames[t]
             out["next_obs"][k][where] = frames[t + 1]

@@ -218,8 +218,9 @@ def test_buffer_stores_each_frame_once_and_next_obs_is_the_next_frame():
 def test_a_batch_holds_exactly_the_sampled_transitions_with_images_and_after_eviction():
     rng = np.random.default_rng(0)
     buffer = ReplayBuffer(capacity=40)
-    for i, length in enumerate([7, 12, 5, 9, 15, 3, 11]):  # the first ones are evicted
-        e = episode(length, language=i, action_dim=2)
+
+    def add(length, language):
+        e = episode(length, language=language, action_dim=2)
         e.obs = {
             "rgb": rng.integers(0, 255, (length + 1, 3, 4, 4), dtype=np.uint8),
             "state": rng.standard_normal((length + 1, 3)).astype(np.float32),
@@ -227,19 +228,37 @@ def test_a_batch_holds_exactly_the_sampled_transitions_with_images_and_after_evi
         e.actions, e.rewards = rng.standard_normal((length, 2)).astype(np.float32), rng.standard_normal(length)
         e.terminated = rng.random(length) < 0.2
         buffer.add(e)
-    live = [(e, t) for e in buffer.episodes for t in range(len(e))]
-    assert len(live) == len(buffer) <= 40 and buffer.episodes[0].language[0] > 0
-    flat = buffer.sample_indices(64, rng)
-    batch = buffer.gather(flat)
-    assert list(batch["obs"]) == list(batch["next_obs"]) == ["rgb", "state"]
-    for row, i in enumerate(flat):
-        e, t = live[i]
-        for k in ("rgb", "state"):
-            assert np.array_equal(batch["obs"][k][row], e.obs[k][t])
-            assert np.array_equal(batch["next_obs"][k][row], e.obs[k][t + 1])
-        assert np.array_equal(batch["actions"][row], e.actions[t]) and batch["language"][row] == e.language[t]
-        assert batch["rewards"][row] == np.float32(e.rewards[t]) and batch["terminated"][row] == e.terminated[t]
-    assert batch["rewards"].dtype == batch["terminated"].dtype == np.float32 and batch["language"].dtype == np.int64
+
+    def check():
+        live = [(e, t) for e in buffer.episodes for t in range(len(e))]
+        assert len(live) == len(buffer) <= 40
+        flat = buffer.sample_indices(64, rng)
+        batch = buffer.gather(flat)
+        assert list(batch["obs"]) == list(batch["next_obs"]) == ["rgb", "state"]
+        for row, i in enumerate(flat):
+            e, t = live[i]
+            for k in ("rgb", "state"):
+                assert np.array_equal(batch["obs"][k][row], e.obs[k][t])
+                assert np.array_equal(batch["next_obs"][k][row], e.obs[k][t + 1])
+            assert np.array_equal(batch["actions"][row], e.actions[t]) and batch["language"][row] == e.language[t]
+            assert batch["rewards"][row] == np.float32(e.rewards[t]) and batch["terminated"][row] == e.terminated[t]
+        assert batch["obs"]["rgb"].dtype == np.uint8 and batch["obs"]["state"].dtype == np.float32
+        assert batch["actions"].dtype == batch["rewards"].dtype == batch["terminated"].dtype == np.float32
+        assert batch["language"].dtype == np.int64
+
+    for i, length in enumerate([7, 12, 5]):
+        add(length, i)
+    check()  # the packed arrays are built here ...
+    for i, length in enumerate([9, 15, 3, 11], start=3):
+        add(length, i)  # ... and go stale here: the first episodes are evicted
+    assert buffer.episodes[0].language[0] > 0
+    check()
+    buffer.clear()
+    for i, length in enumerate([4, 6], start=7):
+        add(length, i)
+    check()
+    with pytest.raises(TypeError, match="1-d array of flat transition indices"):
+        buffer.gather([(0, 1), (1, 2)])
 
 
 # --- gradient contract -----------------------------------------------------------------------

@@ -117,11 +117,13 @@ class ReplayBuffer:
     def nbytes(self) -> int:
         return sum(e.nbytes() for e in self.episodes)
 
-    def _locate(self, flat: np.ndarray) -> np.ndarray:
-        """The live episode of each flat transition index."""
+    def _locate(self, flat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The live episode of each flat transition index, and the step within it."""
         if self._cumulative is None:
             self._cumulative = np.cumsum([len(e) for e in self.episodes])
-        return np.searchsorted(self._cumulative, flat, side="right")
+        episode = np.searchsorted(self._cumulative, flat, side="right")
+        start = np.where(episode > 0, self._cumulative[np.maximum(episode - 1, 0)], 0)
+        return episode, flat - start
 
     def _packed(self) -> dict:
         """The live episodes' per-step arrays and state frames, each concatenated once after
@@ -133,8 +135,10 @@ class ReplayBuffer:
                 key: np.concatenate([getattr(e, key) for e in episodes]).astype(dtype, copy=False)
                 for key, dtype in _STEP_DTYPES.items()
             }
-            self._columns["frames"] = {
-                k: np.concatenate([e.obs[k] for e in episodes]) for k, v in episodes[0].obs.items() if not _is_image(v)
+            self._columns["frames"] = {  # in the first episode's dtype, as a batch copy cast them
+                k: np.concatenate([e.obs[k] for e in episodes]).astype(v.dtype, copy=False)
+                for k, v in episodes[0].obs.items()
+                if not _is_image(v)
             }
         return self._columns
 
@@ -147,7 +151,9 @@ class ReplayBuffer:
     def gather(self, flat: np.ndarray) -> dict[str, np.ndarray]:
         """Arrays of the transitions at the flat indices ``flat`` (see :meth:`sample_indices`)."""
         flat = np.asarray(flat, np.int64)
-        columns, episode = self._packed(), self._locate(flat)
+        if flat.ndim != 1:
+            raise TypeError(f"gather takes a 1-d array of flat transition indices, not one of shape {flat.shape}")
+        columns, (episode, step) = self._packed(), self._locate(flat)
         frame = flat + episode  # each earlier episode holds one frame more than its transitions
         out = {key: columns[key][flat] for key in _STEP_DTYPES}
         out["obs"] = {k: v[frame] for k, v in columns["frames"].items()}
@@ -155,20 +161,19 @@ class ReplayBuffer:
         keys = list(self.episodes[0].obs)
         images = [k for k in keys if _is_image(self.episodes[0].obs[k])]
         if images:
-            self._gather_images(images, flat, episode, out)
+            self._gather_images(images, episode, step, out)
             out["obs"], out["next_obs"] = ({k: out[side][k] for k in keys} for side in ("obs", "next_obs"))
         return out
 
-    def _gather_images(self, keys: list[str], flat: np.ndarray, episode: np.ndarray, out: dict) -> None:
+    def _gather_images(self, keys: list[str], episode: np.ndarray, step: np.ndarray, out: dict) -> None:
         """Image frames, copied from each touched episode (a batch's copy dwarfs the loop)."""
         first = self.episodes[0].obs
         for k in keys:
-            out["obs"][k] = np.empty((len(flat), *first[k].shape[1:]), first[k].dtype)
+            out["obs"][k] = np.empty((len(step), *first[k].shape[1:]), first[k].dtype)
             out["next_obs"][k] = np.empty_like(out["obs"][k])
-        start = np.concatenate([[0], self._cumulative[:-1]])
         for index in np.unique(episode):
             where = np.flatnonzero(episode == index)
-            e, t = self.episodes[int(index)], flat[where] - start[index]
+            e, t = self.episodes[int(index)], step[where]
             for k in keys:
                 out["obs"][k][where] = e.obs[k][t]
                 out["next_obs"][k][where] = e.obs[k][t + 1]
