@@ -82,14 +82,6 @@ class VariantLearner(Learner):
         return {}
 
 
-def training_replay(run: Run) -> ReplayBuffer:
-    """The replay a run's trainer ended with (the meta buffer, or a baseline's replay)."""
-    learner = Learner(run.learner_spec(), run.learner_spec().training_mode)
-    path = run.buffer_path if run.buffer_path.exists() else run.legacy_buffer_path
-    learner.load_buffer(path)
-    return learner.persistent_buffer()
-
-
 def summary(path: Path) -> str:
     """Per method and variant: the mean curve, the change from zero-shot to the last point and
     the paired difference from ``alg2`` at the last point (95% intervals over (tool, seed),
@@ -146,7 +138,7 @@ def main(argv: list[str] | None = None) -> int:
     for run_dir in args.runs:
         run = Run.open(run_dir)
         state, scale = run.trained_sac_state(), paper_units(run.config.task)
-        replay = training_replay(run) if "replay-training" in variants else None
+        replay = run.saved_replay() if "replay-training" in variants else None
         env = make_collection_env(run.config.task, run.config.obs, [tools[0]], run.config.sim_freq)
         try:
             for variant in variants:

@@ -24,9 +24,10 @@ from atla_ms.errors import CheckpointError, ConfigError, UserFacingError
 from atla_ms.language.corpus import Corpus
 from atla_ms.language.embeddings import embed_corpus
 from atla_ms.language.encoder import TextEncoder
+from atla_ms.learners.buffers import ReplayBuffer
 from atla_ms.learners.checkpoint import load_checkpoint
 from atla_ms.learners.config import TrainConfig
-from atla_ms.learners.learner import LearnerSpec
+from atla_ms.learners.learner import Learner, LearnerSpec
 from atla_ms.learners.methods import MethodSpec, get_method
 from atla_ms.learners.networks import ObsSpec
 from atla_ms.learners.rollout import task_shapes
@@ -184,6 +185,13 @@ class Run:
             multitask_capacity=c.multitask_capacity,
             seed=c.seed if seed is None else seed,
         )
+
+    def saved_replay(self) -> ReplayBuffer:
+        """The replay this run's trainer saved last: the meta buffer, or a baseline's replay
+        (for analyses of what training saw, and adaptation variants that replay it)."""
+        learner = Learner(self.learner_spec(), self.learner_spec().training_mode)
+        learner.load_buffer(self.buffer_path if self.buffer_path.exists() else self.legacy_buffer_path)
+        return learner.persistent_buffer()
 
     def trained_sac_state(self, checkpoint: Path | None = None) -> dict:
         """The SAC state of one of this run's checkpoints (default: the best), identity checked."""
