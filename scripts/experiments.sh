@@ -15,9 +15,14 @@
 #   lift-medium    lift, medium budget: the 4 methods x 3 seeds (~1.5 h)
 #   hammer-quick   hammer, quick budget: the 4 methods x 3 seeds (~1 h)
 #   push-ablations push, medium budget: ATLA with each of the 4 ablations x 3 seeds (~1.8 h)
+#   sac-la-random  push, medium budget: SAC-LA with random language x 3 seeds, against SAC-LA
+#                  of push-medium: does the description's meaning or the extra input slow
+#                  SAC down? (~25 min)
+#   push-rgb-quick push with rgb observations (the paper's setting), quick budget: the 4
+#                  methods x 3 seeds (~3 h)
 set -euo pipefail
 atla=${ATLA_MS:-.venv/bin/atla-ms}
-all=(push-medium sweep-medium lift-quick lift-medium hammer-quick push-ablations)
+all=(push-medium sweep-medium lift-quick lift-medium hammer-quick push-ablations sac-la-random push-rgb-quick)
 steps=("${@:-${all[@]}}")
 
 experiment() {  # name [atla-ms experiment options]
@@ -47,6 +52,10 @@ for step in "${steps[@]}"; do
       for ablation in no-meta-buffer random-language crowbar-single-sentence trowel-no-handle; do
         experiment "push-medium-$ablation" --task push --budget medium --methods atla --ablation "$ablation"
       done ;;
+    sac-la-random)
+      experiment push-medium-sac-la-random-language --task push --budget medium --methods sac-la --ablation random-language ;;
+    push-rgb-quick)
+      experiment push-rgb-quick --task push --budget quick --obs rgb ;;
     *)
       echo "unknown step '$step': choose from ${all[*]}" >&2
       exit 2 ;;
