@@ -68,7 +68,7 @@ def test_ray_job_submit_end_to_end(tmp_path):
     (own temp dir and process group, so that stopping it touches no other Ray instance), a job
     submitted through the real CLI, SUCCEEDED, the run on disk."""
     ray_bin = str(Path(sys.executable).with_name("ray"))
-    port, dashboard = _free_port(), _free_port()
+    port, dashboard, agent = _free_port(), _free_port(), _free_port()
     env = dict(os.environ, RAY_API_SERVER_ADDRESS=f"http://127.0.0.1:{dashboard}")
     import tempfile
 
@@ -86,6 +86,9 @@ def test_ray_job_submit_end_to_end(tmp_path):
             "--include-dashboard=true",
             "--dashboard-host=127.0.0.1",
             f"--dashboard-port={dashboard}",
+            # Not the default 52365: another Ray instance on the machine (an experiment
+            # running) holds it, and the head's job agent would then never come up.
+            f"--dashboard-agent-listen-port={agent}",
             f"--temp-dir={ray_tmp}",
             "--disable-usage-stats",
         ],
