@@ -10,7 +10,7 @@
 #
 # Steps (wall time on 2 cores, measured or, where marked ~, estimated):
 #   push-medium    push, medium budget: atla, at, sac-la, sac, at-tinyla, at-xl x 3 seeds (2.2 h)
-#   sweep-medium   sweep, medium budget: the 4 methods x 3 seeds (~2.6 h)
+#   sweep-medium   sweep, medium budget: the 4 methods x 3 seeds (2.1 h)
 #   lift-quick     lift, quick budget: the 4 methods x 3 seeds (26 min)
 #   lift-medium    lift, medium budget: the 4 methods x 3 seeds (~1.5 h)
 #   hammer-quick   hammer, quick budget: the 4 methods x 3 seeds (~1 h)
