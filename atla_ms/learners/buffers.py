@@ -128,7 +128,8 @@ class ReplayBuffer:
     def _packed(self) -> dict:
         """The live episodes' per-step arrays and state frames, each concatenated once after
         the buffer changed: a batch is then one indexing per array, not a loop over the
-        episodes it touches. Image frames are not copied (they are the bulk of the memory)."""
+        episodes it touches. Image frames are not copied (they are the bulk of the memory):
+        only their keys are listed."""
         if self._columns is None:
             episodes = self.episodes
             self._columns = {
@@ -140,6 +141,7 @@ class ReplayBuffer:
                 for k, v in episodes[0].obs.items()
                 if not _is_image(v)
             }
+            self._columns["images"] = [k for k, v in episodes[0].obs.items() if _is_image(v)]
         return self._columns
 
     def sample_indices(self, n: int, rng: np.random.Generator) -> np.ndarray:
@@ -158,10 +160,9 @@ class ReplayBuffer:
         out = {key: columns[key][flat] for key in _STEP_DTYPES}
         out["obs"] = {k: v[frame] for k, v in columns["frames"].items()}
         out["next_obs"] = {k: v[frame + 1] for k, v in columns["frames"].items()}
-        keys = list(self.episodes[0].obs)
-        images = [k for k in keys if _is_image(self.episodes[0].obs[k])]
-        if images:
-            self._gather_images(images, episode, step, out)
+        if columns["images"]:
+            self._gather_images(columns["images"], episode, step, out)
+            keys = list(self.episodes[0].obs)  # the episodes' own key order
             out["obs"], out["next_obs"] = ({k: out[side][k] for k in keys} for side in ("obs", "next_obs"))
         return out
 
