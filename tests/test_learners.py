@@ -502,6 +502,18 @@ def test_a_checkpoint_that_names_no_buffer_resumes_with_the_folders_committed_on
         resumed.close()
 
 
+def test_a_run_gives_back_the_replay_it_saved(tmp_path):
+    """Run.saved_replay (analyses of what training saw, adaptation variants that replay it)."""
+    cfg = TrainConfig(method="sac", iterations=1, episodes_per_collect=2, tools=TOOLS, base_iterations=1)
+    trainer = start_trainer(Run.create(cfg, tmp_path / "run", progress=False), progress=False)
+    trainer.train()
+    trainer.close()
+    replay = Run.open(tmp_path / "run").saved_replay()
+    trained = trainer.learner.buffer
+    assert len(replay) == len(trained) > 0 and [e.tool for e in replay.episodes] == [e.tool for e in trained.episodes]
+    assert all(np.array_equal(a.rewards, b.rewards) for a, b in zip(replay.episodes, trained.episodes))
+
+
 def test_resume_continues_exactly(tmp_path):
     cfg = TrainConfig(method="sac", iterations=2, episodes_per_collect=1, tools=TOOLS, base_iterations=1)
     straight = start_trainer(Run.create(cfg, tmp_path / "straight", progress=False), progress=False)
