@@ -6,7 +6,8 @@ of ATLA and AT (the inner loop's episodes), the whole replay of the multi-task b
 Per run and tool this takes the mean return of the tool's episodes among the run's last
 ``--last`` episodes, then the mean over a method's seeds; these are stochastic training
 episodes, not the deterministic evaluation. Beside each tool, the longest side of its
-bounding box, and per method the correlation of its returns with that size.
+bounding box, and per method the correlation of its returns with that size (with a 95%
+bootstrap interval over the tools).
 
 Usage (one CSV row per method, seed and tool; the table on stdout)::
 
@@ -49,9 +50,19 @@ def longest_side(tool: str) -> float:
     return float(np.max(trimesh.load(get_tool(tool).visual_path, force="mesh").extents))
 
 
+def correlation(x: list[float], y: list[float], resamples: int = 10_000) -> tuple[float, float, float]:
+    """Pearson's r with a 95% bootstrap interval over the tools (resampled with replacement)."""
+    x, y, rng = np.asarray(x), np.asarray(y), np.random.default_rng(0)
+    picks = (rng.integers(0, len(x), len(x)) for _ in range(resamples))
+    boot = [np.corrcoef(x[i], y[i])[0, 1] for i in picks if np.ptp(x[i]) > 0]
+    low, high = np.percentile(boot, [2.5, 97.5])
+    return float(np.corrcoef(x, y)[0, 1]), float(low), float(high)
+
+
 def table(rows: list[dict]) -> str:
     """Tools down (with their longest side), methods across: the mean over seeds of each run's
-    mean return; below, each method's correlation of that return with the tool's size."""
+    mean return; below, each method's correlation of that return with the tool's size, with
+    its 95% interval over the tools."""
     methods = list(dict.fromkeys(r["method"] for r in rows))
     tools = sorted({r["tool"] for r in rows})
     cell: dict[tuple[str, str], list[float]] = defaultdict(list)
@@ -66,10 +77,10 @@ def table(rows: list[dict]) -> str:
     for m in methods:
         shared = [t for t in tools if cell[(t, m)]]
         means.append(f"**{np.mean([np.mean(cell[(t, m)]) for t in shared]):.2f}**")
-        r = np.corrcoef([size[t] for t in shared], [np.mean(cell[(t, m)]) for t in shared])[0, 1]
-        correlations.append(f"{r:+.2f}")
+        r, low, high = correlation([size[t] for t in shared], [np.mean(cell[(t, m)]) for t in shared])
+        correlations.append(f"{r:+.2f} [{low:+.2f}, {high:+.2f}]")
     lines.append("| **mean over tools** | | " + " | ".join(means) + " |")
-    lines.append("| correlation with the longest side | | " + " | ".join(correlations) + " |")
+    lines.append("| correlation with the longest side [95% over tools] | | " + " | ".join(correlations) + " |")
     return "\n".join(lines) + "\n"
 
 
