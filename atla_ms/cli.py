@@ -543,7 +543,11 @@ def build_parser() -> argparse.ArgumentParser:
         default=unset,
         help="Alg. 2 variant: base learning rate while adapting (default: the run's)",
     )
-    p.add_argument("--out", type=Path, help="report folder (default: RUN_DIR/eval)")
+    p.add_argument(
+        "--out",
+        type=Path,
+        help="report folder, each run's curves under OUT/runs (default: RUN_DIR/eval); the runs' own eval.json stay",
+    )
     workers_help = "Ray rollout workers (default: 2); 0 works in-process"
     p.add_argument("--rollout-workers", type=int, default=unset, help=workers_help)
     p.set_defaults(handler=_evaluate)

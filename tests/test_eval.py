@@ -135,6 +135,27 @@ def test_restarted_experiment_skips_finished_runs_and_gives_the_same_report(tiny
     assert Path(again["results"]).read_text() == before
 
 
+def test_evaluating_with_another_protocol_leaves_the_experiments_record_as_it_was(tiny_experiment, tmp_path):
+    """`atla-ms evaluate` keeps its curves beside its report: the runs' eval.json (which the
+    experiment reads back) and timing stay, and runs of the same name get a folder each."""
+    from atla_ms.eval.experiment import evaluate_runs
+    from atla_ms.eval.protocol import load_curves
+
+    _, out, _ = tiny_experiment
+    runs = [out / "runs" / "sac-seed0", out / "runs" / "sac-seed1"]
+    kept = [r / name for r in runs for name in ("eval.json", "timing.json")]
+    before = [p.read_bytes() for p in kept]
+    variant = AdaptationProtocol(
+        iterations=2, episodes_per_iteration=1, tools=("crowbar",), eval_episodes=1, warmup_transitions=10**6
+    )
+    evaluate_runs([*runs, runs[0]], variant, tmp_path / "variant", rollout_workers=0, progress=False)
+    assert [p.read_bytes() for p in kept] == before
+    records = tmp_path / "variant" / "runs"
+    assert sorted(p.name for p in records.iterdir()) == ["0-sac-seed0", "2-sac-seed0", "sac-seed1"]
+    (curve,) = load_curves(records / "sac-seed1" / "eval.json", variant)
+    assert curve.tool == "crowbar" and (records / "sac-seed1" / "tb" / "eval").is_dir()
+
+
 def test_interrupted_experiment_resumes_the_unfinished_run(tmp_path):
     exp = ExperimentConfig(
         methods=("sac",), seeds=1, budget="tiny", tools=TOOLS, test_tools=("crowbar",), rollout_workers=0

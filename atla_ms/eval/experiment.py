@@ -171,8 +171,14 @@ def _run_name(method: str, ablation: str | None, seed: int) -> str:
 def evaluate_runs(
     run_dirs: list[Path], protocol: AdaptationProtocol, out: Path, rollout_workers: int, progress: bool = True
 ) -> dict[str, Path]:
-    """``atla-ms evaluate``: each run evaluated and recorded, one table, results.csv and plot."""
-    curves = [c for run_dir in run_dirs for c in evaluate_and_record(run_dir, protocol, rollout_workers, progress)]
+    """``atla-ms evaluate``: each run evaluated, one table, results.csv and plot. Each run's
+    curves are kept under ``out/runs/<run>`` rather than in the run, so that evaluating with
+    another protocol (an Alg. 2 variant, say) leaves the experiment's own record intact."""
+    curves = [
+        c
+        for run_dir, record in zip(run_dirs, record_dirs(run_dirs, out / "runs"))
+        for c in evaluate_and_record(run_dir, protocol, rollout_workers, progress, record_dir=record)
+    ]
     out.mkdir(parents=True, exist_ok=True)
     table = write_text_atomic(out / "table.md", markdown_table(curves))
     return {
@@ -183,6 +189,13 @@ def evaluate_runs(
         "curves": plot_curves(out / "curves.png", curves),
         "training": run_dirs[0] / "metrics.csv",
     }
+
+
+def record_dirs(run_dirs: list[Path], parent: Path) -> list[Path]:
+    """One folder under ``parent`` per run, named after it; runs of the same name (the same
+    method and seed of two experiments) are told apart by their position."""
+    names = [Path(d).name for d in run_dirs]
+    return [parent / (n if names.count(n) == 1 else f"{i}-{n}") for i, n in enumerate(names)]
 
 
 def experiment_trials(exp: ExperimentConfig, report_dir: Path) -> list[Trial]:

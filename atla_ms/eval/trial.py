@@ -99,15 +99,24 @@ def train_run(config: TrainConfig, run_dir: Path, rollout_workers: int, progress
 
 
 def evaluate_and_record(
-    run_dir: Path, protocol: AdaptationProtocol, rollout_workers: int, progress: bool = True
+    run_dir: Path,
+    protocol: AdaptationProtocol,
+    rollout_workers: int,
+    progress: bool = True,
+    record_dir: Path | None = None,
 ) -> list[Curve]:
-    """Evaluate one run and keep the result beside it: ``eval.json`` (reused while the
-    protocol is the same), TensorBoard curves under ``tb/eval`` and the time it took."""
+    """Evaluate one run and keep the result: ``eval.json`` and TensorBoard curves under
+    ``tb/eval`` in ``record_dir``. By default that is the run itself, whose ``eval.json`` an
+    experiment reads back while the protocol is the same, and which then also keeps the time
+    it took; another folder leaves the run's own evaluation and timing as they were."""
+    record_dir = run_dir if record_dir is None else record_dir
     start = time.perf_counter()
     curves = evaluate_run(run_dir, protocol, progress, rollout_workers=rollout_workers)
-    save_curves(run_dir / "eval.json", curves, protocol)
-    log_curves(run_dir, curves)
-    _add_time(run_dir, "eval_s", time.perf_counter() - start, replace=True)
+    record_dir.mkdir(parents=True, exist_ok=True)
+    save_curves(record_dir / "eval.json", curves, protocol)
+    log_curves(record_dir, curves)
+    if record_dir == run_dir:
+        _add_time(run_dir, "eval_s", time.perf_counter() - start, replace=True)
     return curves
 
 
