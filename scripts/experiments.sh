@@ -20,9 +20,12 @@
 #                  SAC down? (~25 min)
 #   push-rgb-quick push with rgb observations (the paper's setting), quick budget: the 4
 #                  methods x 3 seeds (~3 h)
+#   push-medium-warmup  the push-medium runs adapted again with no update before 200
+#                  transitions (the Alg. 2 variant that helped ATLA at quick): does waiting
+#                  stop adaptation unlearning for every method? (~30 min)
 set -euo pipefail
 atla=${ATLA_MS:-.venv/bin/atla-ms}
-all=(push-medium sweep-medium lift-quick lift-medium hammer-quick push-ablations sac-la-random push-rgb-quick)
+all=(push-medium sweep-medium lift-quick lift-medium hammer-quick push-ablations sac-la-random push-rgb-quick push-medium-warmup)
 steps=("${@:-${all[@]}}")
 
 experiment() {  # name [atla-ms experiment options]
@@ -56,6 +59,10 @@ for step in "${steps[@]}"; do
       experiment push-medium-sac-la-random-language --task push --budget medium --methods sac-la --ablation random-language ;;
     push-rgb-quick)
       experiment push-rgb-quick --task push --budget quick --obs rgb ;;
+    push-medium-warmup)  # the experiment's protocol (K = 40 at 0, 5, 10) plus the warm-up
+      "$atla" evaluate runs/experiments/push-medium/runs/*-seed? --iterations 10 --episodes 2 \
+        --eval-episodes 40 --eval-every 5 --warmup-transitions 200 --out runs/experiments/push-medium-warmup
+      cp runs/experiments/push-medium-warmup/results.csv docs/results/push_medium_warmup_results.csv ;;
     *)
       echo "unknown step '$step': choose from ${all[*]}" >&2
       exit 2 ;;
