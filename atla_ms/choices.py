@@ -11,9 +11,11 @@ TaskName = Literal["push", "lift", "sweep", "hammer"]
 MethodName = Literal["atla", "at-tinyla", "at", "at-xl", "sac-la", "sac"]
 ObsMode = Literal["state", "rgb"]
 RobotMeshes = Literal["low", "full"]
-LanguageMode = Literal["text", "random"]
+LanguageMode = Literal["text", "random", "random-matched"]
 Budget = Literal["tiny", "quick", "small", "medium", "paper"]
-Ablation = Literal["no-meta-buffer", "crowbar-single-sentence", "trowel-no-handle", "random-language"]
+Ablation = Literal[
+    "no-meta-buffer", "crowbar-single-sentence", "trowel-no-handle", "random-language", "random-language-matched"
+]
 Split = Literal["train", "test"]
 
 

@@ -18,6 +18,9 @@
 #   sac-la-random  push, medium budget: SAC-LA with random language x 3 seeds, against SAC-LA
 #                  of push-medium: does the description's meaning or the extra input slow
 #                  SAC down? (~25 min)
+#   sac-la-random-matched  as sac-la-random, with the random vectors rescaled to the
+#                  descriptions' per-dimension mean and spread (the plain random vectors
+#                  are about 7 times their spread), so only the meaning differs (~25 min)
 #   push-rgb-quick push with rgb observations (the paper's setting), quick budget: the 4
 #                  methods x 3 seeds (~3 h)
 #   push-medium-warmup  the push-medium runs adapted again with no update before 200
@@ -25,7 +28,7 @@
 #                  stop adaptation unlearning for every method? (~30 min)
 set -euo pipefail
 atla=${ATLA_MS:-.venv/bin/atla-ms}
-all=(push-medium sweep-medium lift-quick lift-medium hammer-quick push-ablations sac-la-random push-rgb-quick push-medium-warmup)
+all=(push-medium sweep-medium lift-quick lift-medium hammer-quick push-ablations sac-la-random sac-la-random-matched push-rgb-quick push-medium-warmup)
 steps=("${@:-${all[@]}}")
 
 experiment() {  # name [atla-ms experiment options]
@@ -57,6 +60,9 @@ for step in "${steps[@]}"; do
       done ;;
     sac-la-random)
       experiment push-medium-sac-la-random-language --task push --budget medium --methods sac-la --ablation random-language ;;
+    sac-la-random-matched)
+      experiment push-medium-sac-la-random-language-matched --task push --budget medium --methods sac-la \
+        --ablation random-language-matched ;;
     push-rgb-quick)
       experiment push-rgb-quick --task push --budget quick --obs rgb ;;
     push-medium-warmup)  # the experiment's protocol (K = 40 at 0, 5, 10) plus the warm-up

@@ -39,8 +39,9 @@ def rows_of(run_dir: Path, last: int) -> list[dict]:
     for episode in episodes:
         returns[episode.tool].append(episode.episode_return)
     config = run.config
+    label = config.method + (" (random-language)" if config.language == "random" else "")
     return [
-        {"method": config.method, "seed": config.seed, "tool": tool, "episodes": len(r), "mean_return": np.mean(r)}
+        {"method": label, "seed": config.seed, "tool": tool, "episodes": len(r), "mean_return": np.mean(r)}
         for tool, r in sorted(returns.items())
     ]
 

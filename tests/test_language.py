@@ -125,6 +125,30 @@ def test_ablation_edits(corpus):
         corpus.with_replaced("crowbar", ["  "])
 
 
+def test_random_language_controls_keep_the_table_and_drop_the_meaning():
+    """random: standard-normal vectors (about 7x the descriptions' spread); random-matched:
+    the same draws at the descriptions' per-dimension mean and spread, unrelated to them."""
+    from atla_ms.learners.config import TrainConfig
+    from atla_ms.learners.methods import get_method
+    from atla_ms.learners.run import build_language
+
+    tools = ["hammer", "wrench"]
+
+    def table(language: str) -> EmbeddingTable:
+        config = TrainConfig(method="sac-la", tools=tuple(tools), descriptions_per_tool=5, language=language)
+        return build_language(config, get_method("sac-la"), tools, progress=False)
+
+    text, random, matched = table("text"), table("random"), table("random-matched")
+    assert text.ids == random.ids == matched.ids and text.vectors.shape == random.vectors.shape
+    t, r, m = text.vectors, random.vectors, matched.vectors
+    assert abs(r.std() - 1) < 0.05 and r.std() > 4 * t.std(), "the first control is on another scale"
+    assert np.abs(m.mean(0) - t.mean(0)).mean() < 0.3 * t.std(0).mean(), "per-dimension means kept"
+    live = t.std(0) > 1e-6  # MiniLM leaves 3 of its 384 dimensions at about 0 for every text
+    assert abs(np.median(m.std(0)[live] / t.std(0)[live]) - 1) < 0.2, "per-dimension spread kept"
+    assert np.allclose((m - t.mean(0))[:, live] / t.std(0)[live], r[:, live], atol=1e-4), "the same draws"
+    assert abs(np.corrcoef((m - t.mean(0)).ravel(), (t - t.mean(0)).ravel())[0, 1]) < 0.1, "no meaning left"
+
+
 def test_tool_without_descriptions_is_a_clear_error(corpus):
     with pytest.raises(LanguageError, match="has no descriptions: add some with 'atla-ms tools import"):
         corpus.descriptions("my-new-tool")

@@ -82,8 +82,12 @@ ABLATIONS = {
     "no-meta-buffer": "ATLA without the meta replay buffer (paper Sec. 5 ablation)",
     "crowbar-single-sentence": "the crowbar described only by 'A crowbar is a long and thin bar.' (paper Fig. 5a)",
     "trowel-no-handle": "'handle' removed from all of the trowel's descriptions (paper Fig. 5b)",
-    "random-language": "each description replaced by a fixed random vector of the same size (a control)",
+    "random-language": "each description replaced by a fixed standard-normal vector of the same size (a control)",
+    "random-language-matched": "as random-language, with the descriptions' per-dimension mean and spread (a control)",
 }
+
+#: The language each ablation trains with (the others: the descriptions).
+ABLATION_LANGUAGE = {"random-language": "random", "random-language-matched": "random-matched"}
 
 
 assert options(Budget) == tuple(BUDGETS) and options(Ablation) == tuple(ABLATIONS), "choices.py lists them"
@@ -158,7 +162,7 @@ def _train_config(exp: ExperimentConfig, method: str, seed: int) -> TrainConfig:
             use_meta_buffer=exp.ablation != "no-meta-buffer", base_init_transitions=b["base_init_transitions"]
         ),
         running_average=b["running_average"],
-        language="random" if exp.ablation == "random-language" else "text",
+        language=ABLATION_LANGUAGE.get(exp.ablation, "text"),
         corpus_edits=CORPUS_EDITS.get(exp.ablation, ()),
     )
     return TrainConfig(**{**fields, **exp.extra})

@@ -76,7 +76,10 @@ class TrainConfig:
     descriptions_per_tool: int = 100
     """Descriptions per tool embedded for the run (up to 800; fewer embed faster)."""
     language: LanguageMode = "text"
-    """text (the descriptions), or random: a fixed random vector per description (control)."""
+    """text (the descriptions); random: a fixed standard-normal vector per description (a
+    control whose vectors are about 7 times the descriptions' spread); random-matched: the
+    same vectors rescaled to the descriptions' per-dimension mean and spread (a control that
+    differs from text only by its meaning)."""
     corpus_edits: Annotated[tuple[CorpusEdit, ...], tyro.conf.Suppress] = ()
     """Ablation edits of the corpus (set by ``atla-ms experiment --ablation``, not a flag of train)."""
     sac: SACConfig = field(default_factory=SACConfig)

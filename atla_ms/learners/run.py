@@ -51,10 +51,11 @@ def build_language(config: TrainConfig, method: MethodSpec, tools: list[str], pr
         corpus.descriptions(tool)  # a tool without descriptions fails here, naming the fix
     subset = corpus.subsample(config.descriptions_per_tool, seed=0, tools=wanted)
     table = embed_corpus(subset, TextEncoder(method.encoder), progress=progress)
-    if config.language == "random":
-        # Control: same shapes and table, but the vectors carry no meaning.
-        rng = np.random.default_rng(RANDOM_LANGUAGE_SEED)
-        table.vectors = rng.standard_normal(table.vectors.shape).astype(np.float32)
+    if config.language != "text":  # a control: same shapes and table, vectors without meaning
+        noise = np.random.default_rng(RANDOM_LANGUAGE_SEED).standard_normal(table.vectors.shape)
+        if config.language == "random-matched":  # and the descriptions' statistics, dimension by dimension
+            noise = noise * table.vectors.std(axis=0) + table.vectors.mean(axis=0)
+        table.vectors = noise.astype(np.float32)
     return table
 
 
