@@ -61,6 +61,9 @@ def compare(base_csv: Path, variant_csv: Path) -> str:
     rows = [HEADER]
     for method in shared:
         pairs = sorted(set(base[method]) & set(variant[method]))
+        if not pairs:
+            print(f"note: {method} has no (tool, seed) in both files; left out", file=sys.stderr)
+            continue
         b, v = [base[method][k] for k in pairs], [variant[method][k] for k in pairs]
         n = len(pairs)
         rows.append(
@@ -82,7 +85,13 @@ def main(argv: list[str] | None = None) -> int:
         if not path.is_file():
             print(f"error: no such results file: {path}", file=sys.stderr)
             return 2
-    table = compare(args.base, args.variant)
+    try:
+        table = compare(args.base, args.variant)
+    except (KeyError, ValueError) as exc:
+        print(
+            f"error: cannot read the results files ({type(exc).__name__}: {exc}): give two results.csv", file=sys.stderr
+        )
+        return 2
     print(table)
     if args.out:
         write_text_atomic(args.out, table + "\n")

@@ -38,7 +38,7 @@ for seed in 0 1; do
   train eps2-interp0.1 "$seed" 111 2 --reptile.meta-optimizer sgd --reptile.meta-lr 0.1
   train eps2-interp0.5 "$seed" 111 2 --reptile.meta-optimizer sgd --reptile.meta-lr 0.5
 done
-# One evaluation of every run (each keeps its eval.json); the combined report in $out/eval
+# One evaluation of every run (each recorded in $out/eval/runs/RUN); the combined report in $out/eval
 # lumps them together as "atla", so the tables come from the summary, by configuration.
 "$atla" evaluate "$out"/eps*-seed* --episodes 2 --out "$out/eval"
 "${PYTHON:-.venv/bin/python}" scripts/pilot_medium_summary.py "$out" docs/results/pilot_medium_results.csv

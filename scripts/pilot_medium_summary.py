@@ -27,7 +27,9 @@ def main(argv: list[str]) -> int:
     curves, training = [], {}
     for run_dir in sorted(pilot.glob("*-seed*")):
         config = re.sub(r"-seed\d+$", "", run_dir.name)
-        loaded = load_curves(run_dir / "eval.json")
+        # `atla-ms evaluate --out PILOT/eval` records each run under eval/runs; older pilots in the run
+        recorded = pilot / "eval" / "runs" / run_dir.name / "eval.json"
+        loaded = load_curves(recorded if recorded.is_file() else run_dir / "eval.json")
         if loaded is None:
             print(f"{run_dir} has no evaluation yet: run scripts/pilot_medium.sh {pilot}", file=sys.stderr)
             return 2

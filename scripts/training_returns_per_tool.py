@@ -39,7 +39,9 @@ def rows_of(run_dir: Path, last: int) -> list[dict]:
     for episode in episodes:
         returns[episode.tool].append(episode.episode_return)
     config = run.config
-    label = config.method + (" (random-language)" if config.language == "random" else "")
+    label = config.method + {"random": " (random-language)", "random-matched": " (random-language-matched)"}.get(
+        config.language, ""
+    )
     return [
         {"method": label, "seed": config.seed, "tool": tool, "episodes": len(r), "mean_return": np.mean(r)}
         for tool, r in sorted(returns.items())

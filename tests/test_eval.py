@@ -138,6 +138,7 @@ def test_restarted_experiment_skips_finished_runs_and_gives_the_same_report(tiny
 def test_evaluating_with_another_protocol_leaves_the_experiments_record_as_it_was(tiny_experiment, tmp_path):
     """`atla-ms evaluate` keeps its curves beside its report: the runs' eval.json (which the
     experiment reads back) and timing stay, and runs of the same name get a folder each."""
+    from atla_ms.errors import ConfigError
     from atla_ms.eval.experiment import evaluate_runs
     from atla_ms.eval.protocol import load_curves
 
@@ -154,6 +155,9 @@ def test_evaluating_with_another_protocol_leaves_the_experiments_record_as_it_wa
     assert sorted(p.name for p in records.iterdir()) == ["0-sac-seed0", "2-sac-seed0", "sac-seed1"]
     (curve,) = load_curves(records / "sac-seed1" / "eval.json", variant)
     assert curve.tool == "crowbar" and (records / "sac-seed1" / "tb" / "eval").is_dir()
+    with pytest.raises(ConfigError, match="would record over the evaluation of .*sac-seed0 itself"):
+        evaluate_runs([runs[0]], variant, out, rollout_workers=0, progress=False)  # out/runs/sac-seed0 is the run
+    assert [p.read_bytes() for p in kept] == before
 
 
 def test_interrupted_experiment_resumes_the_unfinished_run(tmp_path):

@@ -141,7 +141,11 @@ def test_random_language_controls_keep_the_table_and_drop_the_meaning():
     text, random, matched = table("text"), table("random"), table("random-matched")
     assert text.ids == random.ids == matched.ids and text.vectors.shape == random.vectors.shape
     t, r, m = text.vectors, random.vectors, matched.vectors
-    assert abs(r.std() - 1) < 0.05 and r.std() > 4 * t.std(), "the first control is on another scale"
+    from atla_ms.learners.run import RANDOM_LANGUAGE_SEED
+
+    legacy = np.random.default_rng(RANDOM_LANGUAGE_SEED).standard_normal(r.shape).astype(np.float32)
+    assert np.array_equal(r, legacy), "runs trained with the first control keep their vectors"
+    assert r.std() > 4 * t.std(), "the first control is on another scale"
     assert np.abs(m.mean(0) - t.mean(0)).mean() < 0.3 * t.std(0).mean(), "per-dimension means kept"
     live = t.std(0) > 1e-6  # MiniLM leaves 3 of its 384 dimensions at about 0 for every text
     assert abs(np.median(m.std(0)[live] / t.std(0)[live]) - 1) < 0.2, "per-dimension spread kept"

@@ -178,9 +178,15 @@ def evaluate_runs(
     """``atla-ms evaluate``: each run evaluated, one table, results.csv and plot. Each run's
     curves are kept under ``out/runs/<run>`` rather than in the run, so that evaluating with
     another protocol (an Alg. 2 variant, say) leaves the experiment's own record intact."""
+    records = record_dirs(run_dirs, out / "runs")
+    for run_dir, record in zip(run_dirs, records):
+        if Path(record).resolve() == Path(run_dir).resolve():
+            raise ConfigError(
+                f"--out {out} would record over the evaluation of {run_dir} itself: choose another --out folder"
+            )
     curves = [
         c
-        for run_dir, record in zip(run_dirs, record_dirs(run_dirs, out / "runs"))
+        for run_dir, record in zip(run_dirs, records)
         for c in evaluate_and_record(run_dir, protocol, rollout_workers, progress, record_dir=record)
     ]
     out.mkdir(parents=True, exist_ok=True)

@@ -232,10 +232,11 @@ def _adapt_on_ray(run: Run, sac_state: dict, jobs: list, protocol: AdaptationPro
 
 
 def log_curves(run_dir: Path, curves: list[Curve]) -> Path:
-    """The adaptation curves as TensorBoard scalars beside the run's training logs
-    (``tb/eval``), means over evaluation seeds: ``eval/<tool>/return`` per evaluation point
-    (step: updates done), ``explore/<tool>/return`` per adaptation iteration, and the mean
-    over tools of the best and final rewards. A new evaluation replaces the last one's events."""
+    """The adaptation curves as TensorBoard scalars under ``run_dir/tb/eval`` (an experiment's
+    run, beside its training logs, or the folder ``atla-ms evaluate`` records a run in), means
+    over evaluation seeds: ``eval/<tool>/return`` per evaluation point (step: updates done),
+    ``explore/<tool>/return`` per adaptation iteration, and the mean over tools of the best and
+    final rewards. A new evaluation replaces the last one's events."""
     directory = Path(run_dir) / "tb" / "eval"
     shutil.rmtree(directory, ignore_errors=True)
     writer = SummaryWriter(str(directory))

@@ -105,18 +105,17 @@ def evaluate_and_record(
     progress: bool = True,
     record_dir: Path | None = None,
 ) -> list[Curve]:
-    """Evaluate one run and keep the result: ``eval.json`` and TensorBoard curves under
-    ``tb/eval`` in ``record_dir``. By default that is the run itself, whose ``eval.json`` an
-    experiment reads back while the protocol is the same, and which then also keeps the time
-    it took; another folder leaves the run's own evaluation and timing as they were."""
+    """Evaluate one run and keep the result in ``record_dir``: ``eval.json``, TensorBoard
+    curves under ``tb/eval`` and the time it took (``timing.json``). By default that is the
+    run itself, whose ``eval.json`` an experiment reads back while the protocol is the same;
+    another folder leaves the run's own evaluation and timing as they were."""
     record_dir = run_dir if record_dir is None else record_dir
     start = time.perf_counter()
     curves = evaluate_run(run_dir, protocol, progress, rollout_workers=rollout_workers)
     record_dir.mkdir(parents=True, exist_ok=True)
     save_curves(record_dir / "eval.json", curves, protocol)
     log_curves(record_dir, curves)
-    if record_dir == run_dir:
-        _add_time(run_dir, "eval_s", time.perf_counter() - start, replace=True)
+    _add_time(record_dir, "eval_s", time.perf_counter() - start, replace=True)
     return curves
 
 

@@ -131,6 +131,11 @@ class Run:
         the table re-embedded from the corpus as it is now."""
         if self.table is None:
             return self
+        if self.config.language != "text":
+            raise ConfigError(
+                f"this run was trained with language={self.config.language!r}: its random vectors depend on the "
+                "table's rows, so new tools would change the ones it learned with; adapt a run trained on descriptions"
+            )
         table = build_language(self.config, self.method, [*self.tools, *extra], progress)
         if table.dim != self.table.dim:
             raise ConfigError(f"the new table is {table.dim}-d, the run's {self.table.dim}-d")
