@@ -13,9 +13,9 @@
 #   sweep-medium   sweep, medium budget: the 4 methods x 3 seeds (2.1 h)
 #   lift-quick     lift, quick budget: the 4 methods x 3 seeds (26 min)
 #   lift-medium    lift, medium budget: the 4 methods x 3 seeds (~1.5 h)
-#   hammer-quick   hammer, quick budget: the 4 methods x 3 seeds (~1 h)
-#   push-ablations push, medium budget: ATLA with each of 4 ablations x 3 seeds: no meta
-#                  buffer, the matched random language, the paper's two description edits (~1.8 h)
+#   hammer-quick   hammer, quick budget: the 4 methods x 3 seeds (44 min)
+#   push-ablations push, medium budget: ATLA with each of 4 ablations x 3 seeds: the matched
+#                  random language, no meta buffer, the paper's two description edits (~1.8 h)
 #   sac-la-random  push, medium budget: SAC-LA with random language x 3 seeds, against SAC-LA
 #                  of push-medium: does the description's meaning or the extra input slow
 #                  SAC down? (~25 min)
@@ -56,7 +56,7 @@ for step in "${steps[@]}"; do
     hammer-quick)
       experiment hammer-quick --task hammer --budget quick ;;
     push-ablations)
-      for ablation in no-meta-buffer random-language-matched crowbar-single-sentence trowel-no-handle; do
+      for ablation in random-language-matched no-meta-buffer crowbar-single-sentence trowel-no-handle; do
         experiment "push-medium-$ablation" --task push --budget medium --methods atla --ablation "$ablation"
       done ;;
     sac-la-random)
