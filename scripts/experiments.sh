@@ -18,10 +18,10 @@
 #                  random language, no meta buffer, the paper's two description edits (~1.8 h)
 #   sac-la-random  push, medium budget: SAC-LA with random language x 3 seeds, against SAC-LA
 #                  of push-medium: does the description's meaning or the extra input slow
-#                  SAC down? (~25 min)
+#                  SAC down? (18 min)
 #   sac-la-random-matched  as sac-la-random, with the random vectors rescaled to the
 #                  descriptions' per-dimension mean and spread (the plain random vectors
-#                  are about 7 times their spread), so only the meaning differs (~25 min)
+#                  are about 7 times their magnitude), so only the meaning differs (19 min)
 #   push-rgb-quick push with rgb observations (the paper's setting), quick budget: the 4
 #                  methods x 3 seeds (~3 h)
 #   push-medium-warmup  the push-medium runs adapted again with no update before 200

@@ -126,7 +126,7 @@ def test_ablation_edits(corpus):
 
 
 def test_random_language_controls_keep_the_table_and_drop_the_meaning():
-    """random: standard-normal vectors (about 7x the descriptions' spread); random-matched:
+    """random: standard-normal vectors (about 7x the descriptions' magnitude); random-matched:
     the same draws at the descriptions' per-dimension mean and spread, unrelated to them."""
     from atla_ms.learners.config import TrainConfig
     from atla_ms.learners.methods import get_method

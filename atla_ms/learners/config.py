@@ -77,7 +77,7 @@ class TrainConfig:
     """Descriptions per tool embedded for the run (up to 800; fewer embed faster)."""
     language: LanguageMode = "text"
     """text (the descriptions); random: a fixed standard-normal vector per description (a
-    control whose vectors are about 7 times the descriptions' spread); random-matched: the
+    control whose vectors are about 7 times the descriptions' magnitude); random-matched: the
     same vectors rescaled to the descriptions' per-dimension mean and spread (a control that
     differs from text only by its meaning)."""
     corpus_edits: Annotated[tuple[CorpusEdit, ...], tyro.conf.Suppress] = ()
