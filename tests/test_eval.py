@@ -151,6 +151,9 @@ def test_evaluating_with_another_protocol_leaves_the_experiments_record_as_it_wa
     )
     evaluate_runs([*runs, runs[0]], variant, tmp_path / "variant", rollout_workers=0, progress=False)
     assert [p.read_bytes() for p in kept] == before
+    both = evaluate_runs([out / "runs" / "at-seed0", runs[0]], variant, tmp_path / "both", 0, progress=False)
+    questions = Path(both["questions"]).read_text()
+    assert "| Q2 | at vs sac | meta-learning, without language | -5.10 |" in questions, "the paper on the crowbar"
     records = tmp_path / "variant" / "runs"
     assert sorted(p.name for p in records.iterdir()) == ["0-sac-seed0", "2-sac-seed0", "sac-seed1"]
     (curve,) = load_curves(records / "sac-seed1" / "eval.json", variant)

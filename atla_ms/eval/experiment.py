@@ -190,11 +190,13 @@ def evaluate_runs(
         for c in evaluate_and_record(run_dir, protocol, rollout_workers, progress, record_dir=record)
     ]
     out.mkdir(parents=True, exist_ok=True)
+    tasks = {json.loads((Path(d) / "config.json").read_text()).get("task") for d in run_dirs}
+    paper = paper_table(tasks.pop()) if len(tasks) == 1 else None  # the directions the questions take
     table = write_text_atomic(out / "table.md", markdown_table(curves))
     return {
         "table": table,
         "report": table,
-        **write_aggregates(out, curves),
+        **write_aggregates(out, curves, paper),
         "results": write_results_csv(out / "results.csv", curves),
         "curves": plot_curves(out / "curves.png", curves),
         "training": run_dirs[0] / "metrics.csv",
