@@ -26,7 +26,7 @@
 #                  methods x 3 seeds (~3 h)
 #   push-medium-warmup  the push-medium runs adapted again with no update before 200
 #                  transitions (the Alg. 2 variant that helped ATLA at quick): does waiting
-#                  stop adaptation unlearning for every method? (~30 min)
+#                  stop adaptation unlearning for every method? (35 min)
 set -euo pipefail
 atla=${ATLA_MS:-.venv/bin/atla-ms}
 all=(push-medium sweep-medium lift-quick lift-medium hammer-quick push-ablations sac-la-random sac-la-random-matched push-rgb-quick push-medium-warmup)
