@@ -78,8 +78,8 @@ class TrainConfig:
     language: LanguageMode = "text"
     """text (the descriptions); random: a fixed standard-normal vector per description (a
     control whose vectors are about 7 times the descriptions' magnitude); random-matched: the
-    same vectors rescaled to the descriptions' per-dimension mean and spread (a control that
-    differs from text only by its meaning)."""
+    same vectors rescaled to the descriptions' per-dimension mean and spread (a control on the
+    descriptions' scale, without their meaning or their clustering by tool)."""
     corpus_edits: Annotated[tuple[CorpusEdit, ...], tyro.conf.Suppress] = ()
     """Ablation edits of the corpus (set by ``atla-ms experiment --ablation``, not a flag of train)."""
     sac: SACConfig = field(default_factory=SACConfig)
