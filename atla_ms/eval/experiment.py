@@ -36,6 +36,7 @@ from atla_ms.eval.trial import Trial, evaluate_and_record
 from atla_ms.learners.config import CorpusEdit, TrainConfig
 from atla_ms.learners.methods import get_method
 from atla_ms.learners.reptile import ReptileConfig
+from atla_ms.learners.run import CONFIG_FILE
 from atla_ms.runtime.ray_runtime import RuntimeConfig, ray_session
 
 #: Budgets: meta iterations, episodes per collection, base iterations B, adaptation iterations
@@ -190,7 +191,7 @@ def evaluate_runs(
         for c in evaluate_and_record(run_dir, protocol, rollout_workers, progress, record_dir=record)
     ]
     out.mkdir(parents=True, exist_ok=True)
-    tasks = {json.loads((Path(d) / "config.json").read_text()).get("task") for d in run_dirs}
+    tasks = {json.loads((Path(d) / CONFIG_FILE).read_text()).get("task") for d in run_dirs}
     paper = paper_table(tasks.pop()) if len(tasks) == 1 else None  # the directions the questions take
     table = write_text_atomic(out / "table.md", markdown_table(curves))
     return {
