@@ -130,7 +130,7 @@ def test_random_language_controls_keep_the_table_and_drop_the_meaning():
     the same draws at the descriptions' per-dimension mean and spread, unrelated to them."""
     from atla_ms.learners.config import TrainConfig
     from atla_ms.learners.methods import get_method
-    from atla_ms.learners.run import build_language
+    from atla_ms.learners.run import RANDOM_LANGUAGE_SEED, build_language
 
     tools = ["hammer", "wrench"]
 
@@ -141,8 +141,6 @@ def test_random_language_controls_keep_the_table_and_drop_the_meaning():
     text, random, matched = table("text"), table("random"), table("random-matched")
     assert text.ids == random.ids == matched.ids and text.vectors.shape == random.vectors.shape
     t, r, m = text.vectors, random.vectors, matched.vectors
-    from atla_ms.learners.run import RANDOM_LANGUAGE_SEED
-
     legacy = np.random.default_rng(RANDOM_LANGUAGE_SEED).standard_normal(r.shape).astype(np.float32)
     assert np.array_equal(r, legacy), "runs trained with the first control keep their vectors"
     assert r.std() > 4 * t.std(), "the first control is on another scale"
@@ -151,6 +149,19 @@ def test_random_language_controls_keep_the_table_and_drop_the_meaning():
     assert abs(np.median(m.std(0)[live] / t.std(0)[live]) - 1) < 0.2, "per-dimension spread kept"
     assert np.allclose((m - t.mean(0))[:, live] / t.std(0)[live], r[:, live], atol=1e-4), "the same draws"
     assert abs(np.corrcoef((m - t.mean(0)).ravel(), (t - t.mean(0)).ravel())[0, 1]) < 0.1, "no meaning left"
+
+
+def test_a_random_language_run_refuses_new_tools(tmp_path):
+    """Its vectors are drawn for the table's rows, so adding a tool's rows would change the
+    vectors it was trained with: adapting it to an imported tool is refused, in one line."""
+    from atla_ms.errors import ConfigError
+    from atla_ms.learners.config import TrainConfig
+    from atla_ms.learners.run import Run
+
+    config = TrainConfig(method="sac-la", tools=("hammer", "wrench"), descriptions_per_tool=2, language="random")
+    run = Run.create(config, tmp_path / "run", progress=False)
+    with pytest.raises(ConfigError, match="trained with language='random'.*adapt a run trained on descriptions"):
+        run.with_tools(["axe"])
 
 
 def test_tool_without_descriptions_is_a_clear_error(corpus):

@@ -116,3 +116,43 @@ def test_an_ablation_is_compared_within_itself_and_with_its_base():
         c.tool = "spoon"
     at_sac = {(a.comparison.x, a.comparison.y): a for a in answers(curves + extra, {})}["at", "sac"]
     assert at_sac.difference == pytest.approx(by_pair["at", "sac"].difference)
+
+
+def test_compare_protocols_pairs_the_same_runs_adapted_two_ways(tmp_path):
+    """scripts/compare_protocols.py: per method, the paired difference of the variant from the
+    base on each (tool, seed), and how many curves end below their start."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from atla_ms.eval.protocol import Curve
+    from atla_ms.eval.report import write_results_csv
+
+    def curves(final: float) -> list:
+        return [
+            Curve("atla", seed, 0, tool, [0.0], eval_updates=[0, 5], eval_returns=[5.0 + seed, final + seed])
+            for tool in ("crowbar", "faucet", "hammer")
+            for seed in range(3)
+        ]
+
+    base, variant = (
+        write_results_csv(tmp_path / "base.csv", curves(4.0)),
+        write_results_csv(tmp_path / "v.csv", curves(6.0)),
+    )
+    script = Path(__file__).resolve().parents[1] / "scripts" / "compare_protocols.py"
+    done = subprocess.run([sys.executable, script, base, variant], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    row = next(line for line in done.stdout.splitlines() if line.startswith("| atla |"))
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    assert cells[1:] == [
+        "9",
+        "6.00 / 6.00",
+        "5.00",
+        "7.00",
+        "9/9",
+        "0/9",
+        "+2.00 [+2.00, +2.00]",
+        "+1.00 [+1.00, +1.00]",
+    ]
+    missing = subprocess.run([sys.executable, script, base, tmp_path / "none.csv"], capture_output=True, text=True)
+    assert missing.returncode == 2 and missing.stderr.strip() == f"error: no such results file: {tmp_path / 'none.csv'}"
