@@ -207,7 +207,7 @@ def _evaluate(args) -> int:
     )
     out = Path(args.out or args.run_dirs[0] / "eval")
     workers = getattr(args, "rollout_workers", RuntimeConfig.rollout_workers)
-    _print_report(evaluate_runs(args.run_dirs, protocol, out, workers))
+    _print_report(evaluate_runs(args.run_dirs, protocol, out, workers, again=args.again))
     return 0
 
 
@@ -547,6 +547,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--out",
         type=Path,
         help="report folder, each run's curves under OUT/runs (default: RUN_DIR/eval); the runs' own eval.json stay",
+    )
+    p.add_argument(
+        "--again",
+        action="store_true",
+        help="adapt every run anew (default: a run already adapted into OUT with this protocol is read back)",
     )
     workers_help = "Ray rollout workers (default: 2); 0 works in-process"
     p.add_argument("--rollout-workers", type=int, default=unset, help=workers_help)

@@ -163,6 +163,36 @@ def test_evaluating_with_another_protocol_leaves_the_experiments_record_as_it_wa
     assert [p.read_bytes() for p in kept] == before
 
 
+def test_evaluate_reads_back_what_it_adapted_until_the_checkpoint_changes(tiny_experiment, tmp_path, capsys):
+    """An interrupted `atla-ms evaluate` picks up where it was: a run adapted into the same
+    --out with the same protocol from the same best.pt is read back, not adapted anew."""
+    import os
+
+    from atla_ms.eval.experiment import evaluate_runs
+
+    _, out, _ = tiny_experiment
+    runs = [out / "runs" / "sac-seed0", out / "runs" / "sac-seed1"]
+    variant = AdaptationProtocol(iterations=1, episodes_per_iteration=1, tools=("crowbar",), eval_episodes=1)
+    first = evaluate_runs(runs, variant, tmp_path / "v", rollout_workers=0, progress=False)
+    results = Path(first["results"]).read_text()
+    capsys.readouterr()
+
+    again = evaluate_runs(runs, variant, tmp_path / "v", rollout_workers=0, progress=False)
+    assert capsys.readouterr().out.count("adapted with this protocol already") == 2
+    assert Path(again["results"]).read_text() == results
+
+    best = runs[1] / "checkpoints" / "best.pt"
+    stat = best.stat()
+    os.utime(best, ns=(stat.st_atime_ns, stat.st_mtime_ns + 10**9))  # as if retrained
+    longer = AdaptationProtocol(iterations=2, episodes_per_iteration=1, tools=("crowbar",), eval_episodes=1)
+    evaluate_runs(runs, variant, tmp_path / "v", rollout_workers=0, progress=False)
+    evaluate_runs(runs[:1], longer, tmp_path / "v", rollout_workers=0, progress=False)
+    evaluate_runs(runs[:1], longer, tmp_path / "v", rollout_workers=0, progress=False, again=True)
+    printed = capsys.readouterr().out
+    assert printed.count("adapted with this protocol already") == 1, "only sac-seed0 with the first protocol"
+    assert printed.count(": adapting") == 3
+
+
 def test_interrupted_experiment_resumes_the_unfinished_run(tmp_path):
     exp = ExperimentConfig(
         methods=("sac",), seeds=1, budget="tiny", tools=TOOLS, test_tools=("crowbar",), rollout_workers=0

@@ -32,7 +32,7 @@ from atla_ms.eval.report import (
     write_aggregates,
     write_results_csv,
 )
-from atla_ms.eval.trial import Trial, evaluate_and_record
+from atla_ms.eval.trial import Trial, evaluate_and_record, recorded_evaluation
 from atla_ms.learners.config import CorpusEdit, TrainConfig
 from atla_ms.learners.methods import get_method
 from atla_ms.learners.reptile import ReptileConfig
@@ -174,22 +174,34 @@ def _run_name(method: str, ablation: str | None, seed: int) -> str:
 
 
 def evaluate_runs(
-    run_dirs: list[Path], protocol: AdaptationProtocol, out: Path, rollout_workers: int, progress: bool = True
+    run_dirs: list[Path],
+    protocol: AdaptationProtocol,
+    out: Path,
+    rollout_workers: int,
+    progress: bool = True,
+    again: bool = False,
 ) -> dict[str, Path]:
     """``atla-ms evaluate``: each run evaluated, one table, results.csv and plot. Each run's
     curves are kept under ``out/runs/<run>`` rather than in the run, so that evaluating with
-    another protocol (an Alg. 2 variant, say) leaves the experiment's own record intact."""
+    another protocol (an Alg. 2 variant, say) leaves the experiment's own record intact.
+    Resumable: a run already adapted into ``out`` with this protocol from its present
+    ``best.pt`` is read back, unless ``again``."""
     records = record_dirs(run_dirs, out / "runs")
     for run_dir, record in zip(run_dirs, records):
         if Path(record).resolve() == Path(run_dir).resolve():
             raise ConfigError(
                 f"--out {out} would record over the evaluation of {run_dir} itself: choose another --out folder"
             )
-    curves = [
-        c
-        for run_dir, record in zip(run_dirs, records)
-        for c in evaluate_and_record(run_dir, protocol, rollout_workers, progress, record_dir=record)
-    ]
+    curves = []
+    for number, (run_dir, record) in enumerate(zip(run_dirs, records), 1):
+        recorded = None if again else recorded_evaluation(run_dir, record, protocol)
+        where = f"[evaluate] run {number}/{len(run_dirs)} {run_dir}"
+        if recorded is not None:
+            print(f"{where}: adapted with this protocol already, read back from {record} (--again redoes it)")
+            curves.extend(recorded)
+        else:
+            print(f"{where}: adapting", flush=True)
+            curves.extend(evaluate_and_record(run_dir, protocol, rollout_workers, progress, record_dir=record))
     out.mkdir(parents=True, exist_ok=True)
     tasks = {json.loads((Path(d) / CONFIG_FILE).read_text()).get("task") for d in run_dirs}
     paper = paper_table(tasks.pop()) if len(tasks) == 1 else None  # the directions the questions take

@@ -127,6 +127,17 @@ def _comparable(protocol: dict) -> dict:
     return out
 
 
+def checkpoint_identity(run_dir: str | Path) -> dict | None:
+    """Which ``best.pt`` a run's curves come from: its path, size and modification time (None
+    while there is none). A retrained or replaced checkpoint changes it, so a stored
+    evaluation of the old one is not read back as the new one's."""
+    best = Path(run_dir).resolve() / "checkpoints" / "best.pt"
+    if not best.is_file():
+        return None
+    stat = best.stat()
+    return {"best_pt": str(best), "size": stat.st_size, "mtime_ns": stat.st_mtime_ns}
+
+
 def open_trained_run(run_dir: str | Path) -> Run:
     """A run to evaluate: its ``config.json`` and the presence of ``best.pt``, nothing else
     (neither ``last.pt`` nor the replay buffers are read)."""
@@ -255,21 +266,28 @@ def log_curves(run_dir: Path, curves: list[Curve]) -> Path:
     return directory
 
 
-def save_curves(path: Path, curves: list[Curve], protocol: AdaptationProtocol) -> Path:
+def save_curves(path: Path, curves: list[Curve], protocol: AdaptationProtocol, checkpoint: dict | None = None) -> Path:
+    """``checkpoint``: what the curves were adapted from (see :func:`checkpoint_identity`)."""
     data = {"protocol": asdict(protocol), "units": "paper", "curves": [asdict(c) for c in curves]}
+    if checkpoint is not None:
+        data["checkpoint"] = checkpoint
     return write_text_atomic(path, json.dumps(data, indent=1))
 
 
-def load_curves(path: Path, protocol: AdaptationProtocol | None = None) -> list[Curve] | None:
-    """Cached curves, or None when absent or made with another protocol. A protocol field the
-    file does not have was not there yet when it was written: it counts with the value that
-    was in effect then."""
+def load_curves(
+    path: Path, protocol: AdaptationProtocol | None = None, checkpoint: dict | None = None
+) -> list[Curve] | None:
+    """Cached curves, or None when absent, made with another protocol or (if ``checkpoint`` is
+    given) adapted from another checkpoint. A protocol field the file does not have was not
+    there yet when it was written: it counts with the value that was in effect then."""
     if not path.is_file():
         return None
     data = json.loads(path.read_text())
     if data.get("units") != "paper":  # the first cut stored the envs' normalised rewards
         return None
     if protocol is not None and _comparable(data["protocol"]) != _comparable(asdict(protocol)):
+        return None
+    if checkpoint is not None and data.get("checkpoint") != checkpoint:
         return None
     return [Curve(**c) for c in data["curves"]]
 

@@ -16,7 +16,15 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from atla_ms.atomic import write_text_atomic
-from atla_ms.eval.protocol import AdaptationProtocol, Curve, evaluate_run, load_curves, log_curves, save_curves
+from atla_ms.eval.protocol import (
+    AdaptationProtocol,
+    Curve,
+    checkpoint_identity,
+    evaluate_run,
+    load_curves,
+    log_curves,
+    save_curves,
+)
 from atla_ms.learners.config import TrainConfig
 from atla_ms.learners.run import Run
 from atla_ms.learners.trainer import start_trainer
@@ -108,15 +116,24 @@ def evaluate_and_record(
     """Evaluate one run and keep the result in ``record_dir``: ``eval.json``, TensorBoard
     curves under ``tb/eval`` and the time it took (``timing.json``). By default that is the
     run itself, whose ``eval.json`` an experiment reads back while the protocol is the same;
-    another folder leaves the run's own evaluation and timing as they were."""
+    another folder leaves the run's own evaluation and timing as they were. The record names
+    the checkpoint it was adapted from, so that ``atla-ms evaluate`` can read it back."""
     record_dir = run_dir if record_dir is None else record_dir
+    checkpoint = checkpoint_identity(run_dir)  # before adapting: a run still training may replace it
     start = time.perf_counter()
     curves = evaluate_run(run_dir, protocol, progress, rollout_workers=rollout_workers)
     record_dir.mkdir(parents=True, exist_ok=True)
-    save_curves(record_dir / "eval.json", curves, protocol)
+    save_curves(record_dir / "eval.json", curves, protocol, checkpoint)
     log_curves(record_dir, curves)
     _add_time(record_dir, "eval_s", time.perf_counter() - start, replace=True)
     return curves
+
+
+def recorded_evaluation(run_dir: Path, record_dir: Path, protocol: AdaptationProtocol) -> list[Curve] | None:
+    """The curves in ``record_dir`` if they were adapted from the run's present ``best.pt``
+    with this protocol (what lets an interrupted ``atla-ms evaluate`` pick up where it was)."""
+    checkpoint = checkpoint_identity(run_dir)
+    return None if checkpoint is None else load_curves(record_dir / "eval.json", protocol, checkpoint)
 
 
 @dataclass(frozen=True)
