@@ -156,3 +156,39 @@ def test_compare_protocols_pairs_the_same_runs_adapted_two_ways(tmp_path):
     ]
     missing = subprocess.run([sys.executable, script, base, tmp_path / "none.csv"], capture_output=True, text=True)
     assert missing.returncode == 2 and missing.stderr.strip() == f"error: no such results file: {tmp_path / 'none.csv'}"
+
+
+def test_ablation_per_tool_compares_each_tool_as_the_paper_does(tmp_path):
+    """scripts/ablation_per_tool.py: per tool the seeds' means, the relative change and the
+    seeds where the ablation is below; pooled, the mean paired difference."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from atla_ms.eval.protocol import Curve
+    from atla_ms.eval.report import write_results_csv
+
+    def curves(method: str, lift) -> list:  # lift(tool, seed): added to the zero-shot reward
+        return [
+            Curve(method, seed, 0, tool, [0.0], eval_updates=[0, 5], eval_returns=[5.0 + seed + lift(tool, seed), 1.0])
+            for tool in ("crowbar", "faucet")
+            for seed in range(3)
+        ]
+
+    base = write_results_csv(tmp_path / "base.csv", curves("atla", lambda tool, seed: 0.0))
+    edited = {"crowbar": lambda seed: -1.0, "faucet": lambda seed: 3.0 if seed == 0 else 0.0}
+    ablation = write_results_csv(
+        tmp_path / "ablation.csv", curves("atla (no-meta-buffer)", lambda tool, seed: edited[tool](seed))
+    )
+    script = Path(__file__).resolve().parents[1] / "scripts" / "ablation_per_tool.py"
+    done = subprocess.run([sys.executable, script, base, ablation], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    rows = {
+        line.split("|")[1].strip(): [c.strip() for c in line.strip("|").split("|")] for line in done.stdout.splitlines()
+    }
+    assert rows["crowbar"][1:5] == ["6.00", "5.00", "-17%", "3/3"]
+    assert rows["faucet"][1:5] == ["6.00", "7.00", "+17%", "0/3"]
+    assert rows["all 2 tools"][1:5] == ["6.00", "6.00", "+0%", "3/6"]
+    assert rows["all 2 tools"][5].startswith("paired difference +0.00 [")
+    wrong = subprocess.run([sys.executable, script, base, base], capture_output=True, text=True, timeout=120)
+    assert wrong.returncode != 0 and "expected one 'atla (ABLATION)' method" in wrong.stderr
