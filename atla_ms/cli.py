@@ -199,7 +199,7 @@ def _evaluate(args) -> int:
         **_given(
             args,
             *("iterations", "eval_episodes", "eval_every", "eval_set"),
-            *("fresh_optimizers", "warmup_transitions", "adapt_lr"),
+            *("fresh_optimizers", "warmup_transitions", "adapt_lr", "critic_first_transitions"),
         ),
         episodes_per_iteration=args.episodes,
         tools=_split(args.tools),
@@ -536,6 +536,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--fresh-optimizers", action="store_true", default=unset, help="Alg. 2 variant: Adam afresh")
     p.add_argument(
         "--warmup-transitions", type=int, default=unset, help="Alg. 2 variant: no update before N transitions"
+    )
+    p.add_argument(
+        "--critic-first-transitions",
+        type=int,
+        default=unset,
+        help="Alg. 2 variant: the actor waits until N transitions while the critic learns",
     )
     p.add_argument(
         "--adapt-lr",

@@ -688,6 +688,17 @@ def test_adaptation_variants_warm_up_and_fresh_optimisers(tmp_path):
     warm.add_and_update([episode(25, state_dim=state_dim, action_dim=run.action_dim)])
     assert not np.array_equal(before, warm.weights()[1]), "updates start once 50 transitions are in"
 
+    def flat(module) -> torch.Tensor:
+        return torch.cat([p.detach().flatten().clone() for p in module.parameters()])
+
+    critic_first = Learner(run.learner_spec(), Mode.ADAPTING, trained, AdaptationOptions(critic_first_transitions=50))
+    actor, critic = flat(critic_first.sac.policy.actor), flat(critic_first.sac.critic)
+    critic_first.add_and_update([episode(25, state_dim=state_dim, action_dim=run.action_dim)])
+    assert torch.equal(actor, flat(critic_first.sac.policy.actor)), "the actor head waits"
+    assert not torch.equal(critic, flat(critic_first.sac.critic)), "the critic learns from the first round"
+    critic_first.add_and_update([episode(25, state_dim=state_dim, action_dim=run.action_dim)])
+    assert not torch.equal(actor, flat(critic_first.sac.policy.actor)), "the actor learns once 50 transitions are in"
+
     fresh = Learner(run.learner_spec(), Mode.ADAPTING, trained, AdaptationOptions(fresh_optimizers=True))
     carried = Learner(run.learner_spec(), Mode.ADAPTING, trained)
     assert not fresh.sac.critic_opt.state_dict()["state"] and carried.sac.critic_opt.state_dict()["state"]

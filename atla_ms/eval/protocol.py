@@ -58,6 +58,9 @@ class AdaptationProtocol:
     """Alg. 2 variant: no update until the new tool's buffer holds this many transitions."""
     adapt_lr: float | None = None
     """Alg. 2 variant: the base learning rate while adapting (None: the run's)."""
+    critic_first_transitions: int = 0
+    """Alg. 2 variant: the actor head waits until the new tool's buffer holds this many
+    transitions, while the critic learns."""
 
     def __post_init__(self):
         if self.iterations < 1:
@@ -66,9 +69,10 @@ class AdaptationProtocol:
             raise EvaluationError(f"episodes per iteration must be 1 or more, not {self.episodes_per_iteration}")
         if not self.eval_seeds:
             raise EvaluationError("eval seeds must be 1 or more")
-        if self.eval_set < 0 or self.warmup_transitions < 0:
+        if self.eval_set < 0 or self.warmup_transitions < 0 or self.critic_first_transitions < 0:
             raise EvaluationError(
-                f"eval set and warm-up transitions must be 0 or more, not {self.eval_set} / {self.warmup_transitions}"
+                "eval set, warm-up and critic-first transitions must be 0 or more, "
+                f"not {self.eval_set} / {self.warmup_transitions} / {self.critic_first_transitions}"
             )
         if self.adapt_lr is not None and not self.adapt_lr > 0:
             raise EvaluationError(f"the adaptation learning rate must be > 0, not {self.adapt_lr}")
@@ -84,7 +88,9 @@ class AdaptationProtocol:
 
     @property
     def options(self) -> AdaptationOptions:
-        return AdaptationOptions(self.fresh_optimizers, self.warmup_transitions, self.adapt_lr)
+        return AdaptationOptions(
+            self.fresh_optimizers, self.warmup_transitions, self.adapt_lr, self.critic_first_transitions
+        )
 
 
 @dataclass
@@ -115,6 +121,7 @@ PROTOCOL_FIELDS_ADDED = {
     "fresh_optimizers": False,
     "warmup_transitions": 0,
     "adapt_lr": None,
+    "critic_first_transitions": 0,
 }
 
 

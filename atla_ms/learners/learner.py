@@ -71,10 +71,18 @@ class AdaptationOptions:
     lr: float | None = None
     """The base learning rate while adapting (None: the run's): smaller steps move the policy
     less towards a critic refit to the new tool's few transitions."""
+    critic_first_transitions: int = 0
+    """The actor head stays as trained until the new tool's buffer holds this many transitions;
+    the critic (and the encoder and language head it trains) learns from the first round.
+    With the actor never updated the start is kept, and the loss needs both halves learning
+    together (docs/results.md, "Adaptation that unlearns"): the critic refits first."""
 
     def __post_init__(self):
-        if self.warmup_transitions < 0:
-            raise ValueError(f"warmup_transitions must be 0 or more, not {self.warmup_transitions}")
+        if self.warmup_transitions < 0 or self.critic_first_transitions < 0:
+            raise ValueError(
+                "warmup_transitions and critic_first_transitions must be 0 or more, "
+                f"not {self.warmup_transitions} / {self.critic_first_transitions}"
+            )
         if self.lr is not None and not self.lr > 0:
             raise ValueError(f"the adaptation learning rate must be > 0, not {self.lr}")
 
@@ -158,9 +166,10 @@ class Learner:
         if self.mode is Mode.ADAPTING and len(self.buffer) < self.adaptation.warmup_transitions:
             return {}  # still warming up: the weights stay as they are
         config = self.sac.config
+        actor = not (self.mode is Mode.ADAPTING and len(self.buffer) < self.adaptation.critic_first_transitions)
         metrics: dict[str, float] = {}
         for _ in range(updates_for(sum(len(e) for e in episodes), config.replay_ratio, config.batch_size)):
-            metrics = self.sac.update(sample_mixed(self.buffer, None, config.batch_size, 0.0, self.rng))
+            metrics = self.sac.update(sample_mixed(self.buffer, None, config.batch_size, 0.0, self.rng), actor)
         self.version += 1
         return metrics
 

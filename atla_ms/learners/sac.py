@@ -205,11 +205,12 @@ class SAC:
 
     # --- learning --------------------------------------------------------------------------
 
-    def update(self, batch: Batch) -> dict[str, float]:
-        """One critic update and, every ``actor_update_period``, one actor update."""
+    def update(self, batch: Batch, actor: bool = True) -> dict[str, float]:
+        """One critic update and, every ``actor_update_period`` (unless ``actor`` is False), one
+        actor update."""
         features, metrics = self.critic_step(batch)
         self.updates += 1
-        if self.updates % self.config.actor_update_period == 0:
+        if actor and self.updates % self.config.actor_update_period == 0:
             metrics.update(self.actor_step(features))
         metrics["losses/alpha"] = float(self.alpha)
         return metrics
