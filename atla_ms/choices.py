@@ -16,6 +16,8 @@ Budget = Literal["tiny", "quick", "small", "medium", "paper"]
 Ablation = Literal[
     "no-meta-buffer", "crowbar-single-sentence", "trowel-no-handle", "random-language", "random-language-matched"
 ]
+DescriptionAblation = Literal["crowbar-single-sentence", "trowel-no-handle"]
+"""The ablations that edit a test tool's descriptions (also applicable to a trained run)."""
 Split = Literal["train", "test"]
 
 

@@ -11,7 +11,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from atla_ms.choices import Ablation, Budget, ObsMode, Split, TaskName, options
+from atla_ms.choices import Ablation, Budget, DescriptionAblation, ObsMode, Split, TaskName, options
 from atla_ms.errors import UserError, UserFacingError
 
 # --- tools ------------------------------------------------------------------------------------
@@ -200,6 +200,7 @@ def _evaluate(args) -> int:
             args,
             *("iterations", "eval_episodes", "eval_every", "eval_set"),
             *("fresh_optimizers", "warmup_transitions", "adapt_lr", "critic_first_transitions"),
+            "description_ablation",
         ),
         episodes_per_iteration=args.episodes,
         tools=_split(args.tools),
@@ -536,6 +537,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--fresh-optimizers", action="store_true", default=unset, help="Alg. 2 variant: Adam afresh")
     p.add_argument(
         "--warmup-transitions", type=int, default=unset, help="Alg. 2 variant: no update before N transitions"
+    )
+    p.add_argument(
+        "--description-ablation",
+        default=unset,
+        choices=options(DescriptionAblation),
+        help="adapt with a test tool's descriptions edited as the paper's Fig. 5 (rows labelled METHOD (ABLATION))",
     )
     p.add_argument(
         "--critic-first-transitions",

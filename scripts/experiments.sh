@@ -14,8 +14,12 @@
 #   lift-quick     lift, quick budget: the 4 methods x 3 seeds (26 min)
 #   lift-medium    lift, medium budget: the 4 methods x 3 seeds (~1.5 h)
 #   hammer-quick   hammer, quick budget: the 4 methods x 3 seeds (44 min)
-#   push-ablations push, medium budget: ATLA with each of 4 ablations x 3 seeds: the matched
-#                  random language, no meta buffer, the paper's two description edits (~1.8 h)
+#   push-ablations push, medium budget: ATLA trained with each of 2 ablations x 3 seeds: the
+#                  matched random language, no meta buffer (23 min and 72 min)
+#   push-description-edits  the paper's two description edits (Fig. 5) applied to the ATLA runs
+#                  of push-medium while they adapt, on the edited tool: the same weights with
+#                  and without the edit, paired (the edits touch test tools only, which
+#                  meta-training never reads; ~5 min)
 #   sac-la-random  push, medium budget: SAC-LA with random language x 3 seeds, against SAC-LA
 #                  of push-medium: does the description's meaning or the extra input slow
 #                  SAC down? (18 min)
@@ -29,7 +33,8 @@
 #                  stop adaptation unlearning for every method? (35 min)
 set -euo pipefail
 atla=${ATLA_MS:-.venv/bin/atla-ms}
-all=(push-medium sweep-medium lift-quick lift-medium hammer-quick push-ablations sac-la-random sac-la-random-matched push-rgb-quick push-medium-warmup)
+all=(push-medium sweep-medium lift-quick lift-medium hammer-quick push-ablations push-description-edits sac-la-random
+  sac-la-random-matched push-rgb-quick push-medium-warmup)
 steps=("${@:-${all[@]}}")
 
 experiment() {  # name [atla-ms experiment options]
@@ -56,8 +61,15 @@ for step in "${steps[@]}"; do
     hammer-quick)
       experiment hammer-quick --task hammer --budget quick ;;
     push-ablations)
-      for ablation in random-language-matched no-meta-buffer crowbar-single-sentence trowel-no-handle; do
+      for ablation in random-language-matched no-meta-buffer; do
         experiment "push-medium-$ablation" --task push --budget medium --methods atla --ablation "$ablation"
+      done ;;
+    push-description-edits)  # the experiment's protocol, on the edited tool only
+      for edit in crowbar-single-sentence trowel-no-handle; do
+        "$atla" evaluate runs/experiments/push-medium/runs/atla-seed? --tools "${edit%%-*}" --iterations 10 \
+          --episodes 2 --eval-episodes 40 --eval-every 5 --description-ablation "$edit" \
+          --out "runs/experiments/push-medium-$edit"
+        cp "runs/experiments/push-medium-$edit/results.csv" "docs/results/push_medium_${edit//-/_}_results.csv"
       done ;;
     sac-la-random)
       experiment push-medium-sac-la-random-language --task push --budget medium --methods sac-la --ablation random-language ;;

@@ -193,6 +193,36 @@ def test_evaluate_reads_back_what_it_adapted_until_the_checkpoint_changes(tiny_e
     assert printed.count(": adapting") == 3
 
 
+def test_a_description_ablation_adapts_the_trained_run_with_the_edited_text(tiny_experiment, tmp_path):
+    """`atla-ms evaluate --description-ablation`: the same weights adapted with the crowbar's
+    single sentence, labelled as the ablation (so reports pair it with the method's rows); a
+    method without language is refused in one line."""
+    from atla_ms.eval.experiment import evaluate_runs
+    from atla_ms.eval.report import read_results_csv
+
+    exp = ExperimentConfig(
+        methods=("sac-la",), seeds=1, budget="tiny", tools=TOOLS, test_tools=("crowbar",), rollout_workers=0
+    )
+    run_experiment(exp, tmp_path / "exp", progress=False)
+    run = tmp_path / "exp" / "runs" / "sac-la-seed0"
+    edited = AdaptationProtocol(
+        iterations=1,
+        episodes_per_iteration=1,
+        tools=("crowbar",),
+        eval_episodes=2,
+        description_ablation="crowbar-single-sentence",
+    )
+    plain = AdaptationProtocol(iterations=1, episodes_per_iteration=1, tools=("crowbar",), eval_episodes=2)
+    paths = evaluate_runs([run], edited, tmp_path / "edited", rollout_workers=0, progress=False)
+    (curve,) = read_results_csv(Path(paths["results"]))
+    assert curve.method == "sac-la (crowbar-single-sentence)" and curve.tool == "crowbar"
+    (same,) = read_results_csv(Path(evaluate_runs([run], plain, tmp_path / "plain", 0, progress=False)["results"]))
+    assert same.method == "sac-la" and same.eval_returns != curve.eval_returns, "the text reaches the policy"
+    _, out, _ = tiny_experiment
+    with pytest.raises(EvaluationError, match="at reads no descriptions"):
+        evaluate_run(out / "runs" / "at-seed0", edited, progress=False)
+
+
 def test_interrupted_experiment_resumes_the_unfinished_run(tmp_path):
     exp = ExperimentConfig(
         methods=("sac",), seeds=1, budget="tiny", tools=TOOLS, test_tools=("crowbar",), rollout_workers=0

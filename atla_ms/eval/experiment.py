@@ -33,7 +33,7 @@ from atla_ms.eval.report import (
     write_results_csv,
 )
 from atla_ms.eval.trial import Trial, evaluate_and_record, recorded_evaluation
-from atla_ms.learners.config import CorpusEdit, TrainConfig
+from atla_ms.learners.config import CORPUS_EDITS, TrainConfig
 from atla_ms.learners.methods import get_method
 from atla_ms.learners.reptile import ReptileConfig
 from atla_ms.learners.run import CONFIG_FILE
@@ -92,12 +92,6 @@ ABLATION_LANGUAGE = {"random-language": "random", "random-language-matched": "ra
 
 
 assert options(Budget) == tuple(BUDGETS) and options(Ablation) == tuple(ABLATIONS), "choices.py lists them"
-
-#: The paper's description ablations (Fig. 5) as corpus edits.
-CORPUS_EDITS: dict[str | None, tuple[CorpusEdit, ...]] = {
-    "crowbar-single-sentence": (CorpusEdit("replace", "crowbar", "A crowbar is a long and thin bar."),),
-    "trowel-no-handle": (CorpusEdit("remove", "trowel", "handle"),),
-}
 
 
 @dataclass(frozen=True)

@@ -24,9 +24,10 @@ from torch.utils.tensorboard import SummaryWriter
 from tqdm import tqdm
 
 from atla_ms.atomic import write_text_atomic
-from atla_ms.errors import CheckpointError, EvaluationError
+from atla_ms.errors import CheckpointError, ConfigError, EvaluationError
 from atla_ms.eval.statistics import Scores
 from atla_ms.learners.adaptation import METRICS, AdaptationResult, EvaluationPlan, RewardCurve, adapt
+from atla_ms.learners.config import CORPUS_EDITS
 from atla_ms.learners.learner import AdaptationOptions
 from atla_ms.learners.rollout import make_collection_env
 from atla_ms.learners.run import Run
@@ -61,6 +62,9 @@ class AdaptationProtocol:
     critic_first_transitions: int = 0
     """Alg. 2 variant: the actor head waits until the new tool's buffer holds this many
     transitions, while the critic learns."""
+    description_ablation: str | None = None
+    """One of :data:`~atla_ms.learners.config.CORPUS_EDITS`, applied to the trained run's
+    descriptions while it adapts; its curves are labelled ``METHOD (ABLATION)``."""
 
     def __post_init__(self):
         if self.iterations < 1:
@@ -73,6 +77,10 @@ class AdaptationProtocol:
             raise EvaluationError(
                 "eval set, warm-up and critic-first transitions must be 0 or more, "
                 f"not {self.eval_set} / {self.warmup_transitions} / {self.critic_first_transitions}"
+            )
+        if self.description_ablation is not None and self.description_ablation not in CORPUS_EDITS:
+            raise EvaluationError(
+                f"unknown description ablation {self.description_ablation!r}: choose one of {', '.join(CORPUS_EDITS)}"
             )
         if self.adapt_lr is not None and not self.adapt_lr > 0:
             raise EvaluationError(f"the adaptation learning rate must be > 0, not {self.adapt_lr}")
@@ -122,6 +130,7 @@ PROTOCOL_FIELDS_ADDED = {
     "warmup_transitions": 0,
     "adapt_lr": None,
     "critic_first_transitions": 0,
+    "description_ablation": None,
 }
 
 
@@ -174,6 +183,12 @@ def evaluate_run(
     for name in tools:
         get_tool(name)  # an unknown tool fails here, before any work
     run = open_trained_run(run_dir)
+    ablation = protocol.description_ablation
+    if ablation is not None:
+        try:
+            run = run.with_corpus_edits(CORPUS_EDITS[ablation])
+        except ConfigError as exc:
+            raise EvaluationError(f"{run_dir}: {exc}") from None
     sac_state = run.trained_sac_state()
     jobs = [(t, s) for t in tools for s in protocol.eval_seeds]
     with tqdm(total=len(jobs), desc=f"adapting {run.run_dir.name}", unit="tool", disable=not progress) as bar:
@@ -186,7 +201,10 @@ def evaluate_run(
             results = _adapt_on_ray(run, sac_state, jobs, protocol, rollout_workers, done)
         else:
             results = _adapt_here(run, sac_state, jobs, protocol, done)
-    return [curve_of(run, r) for r in results]
+    curves = [curve_of(run, r) for r in results]
+    for c in curves if ablation is not None else ():
+        c.method = f"{c.method} ({ablation})"
+    return curves
 
 
 def curve_of(run: Run, result: AdaptationResult) -> Curve:

@@ -14,7 +14,7 @@ from typing import Annotated, Literal
 
 import tyro
 
-from atla_ms.choices import LanguageMode, MethodName, ObsMode, TaskName, options
+from atla_ms.choices import DescriptionAblation, LanguageMode, MethodName, ObsMode, TaskName, options
 from atla_ms.errors import ConfigError
 from atla_ms.learners.methods import get_method
 from atla_ms.learners.reptile import ReptileConfig
@@ -46,6 +46,17 @@ class CorpusEdit:
         if self.kind == "replace":
             return corpus.with_replaced(self.tool, [self.text])
         return corpus.without_phrase(self.tool, self.text)
+
+
+#: The paper's description ablations (Fig. 5) as corpus edits. Both edit a test tool, whose
+#: descriptions meta-training never reads: a run trained with one learns as one without, so
+#: the edit can also be applied to a trained run when it adapts (``atla-ms evaluate
+#: --description-ablation``), which pairs the two on the same weights.
+CORPUS_EDITS: dict[str, tuple[CorpusEdit, ...]] = {
+    "crowbar-single-sentence": (CorpusEdit("replace", "crowbar", "A crowbar is a long and thin bar."),),
+    "trowel-no-handle": (CorpusEdit("remove", "trowel", "handle"),),
+}
+assert tuple(CORPUS_EDITS) == options(DescriptionAblation), "choices.py lists them"
 
 
 def _at_least(name: str, value, low) -> None:

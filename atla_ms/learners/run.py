@@ -26,7 +26,7 @@ from atla_ms.language.embeddings import embed_corpus
 from atla_ms.language.encoder import TextEncoder
 from atla_ms.learners.buffers import ReplayBuffer
 from atla_ms.learners.checkpoint import load_checkpoint
-from atla_ms.learners.config import TrainConfig
+from atla_ms.learners.config import CorpusEdit, TrainConfig
 from atla_ms.learners.learner import Learner, LearnerSpec
 from atla_ms.learners.methods import MethodSpec, get_method
 from atla_ms.learners.networks import ObsSpec
@@ -38,9 +38,17 @@ CONFIG_FILE = "config.json"
 RANDOM_LANGUAGE_SEED = 1234
 
 
-def build_language(config: TrainConfig, method: MethodSpec, tools: list[str], progress: bool = True):
+def build_language(
+    config: TrainConfig,
+    method: MethodSpec,
+    tools: list[str],
+    progress: bool = True,
+    late_edits: tuple[CorpusEdit, ...] = (),
+):
     """The embedding table of the run's tools plus the test split (for adaptation), or None
-    for a method without language."""
+    for a method without language. ``late_edits`` edit the descriptions after they are
+    sampled, so that every other tool keeps the sample it was trained with (the config's
+    own edits come first, as a run trained with them saw them)."""
     if not method.uses_language:
         return None
     corpus = Corpus.load()
@@ -50,6 +58,8 @@ def build_language(config: TrainConfig, method: MethodSpec, tools: list[str], pr
     for tool in wanted:
         corpus.descriptions(tool)  # a tool without descriptions fails here, naming the fix
     subset = corpus.subsample(config.descriptions_per_tool, seed=0, tools=wanted)
+    for edit in late_edits:
+        subset = edit.apply(subset)
     table = embed_corpus(subset, TextEncoder(method.encoder), progress=progress)
     if config.language != "text":  # a control: same shapes and table, vectors without meaning
         noise = np.random.default_rng(RANDOM_LANGUAGE_SEED).standard_normal(table.vectors.shape)
@@ -139,6 +149,27 @@ class Run:
         table = build_language(self.config, self.method, [*self.tools, *extra], progress)
         if table.dim != self.table.dim:
             raise ConfigError(f"the new table is {table.dim}-d, the run's {self.table.dim}-d")
+        return replace(self, table=table)
+
+    def with_corpus_edits(self, edits: tuple[CorpusEdit, ...], progress: bool = False) -> Run:
+        """This run adapting with edited descriptions (a description ablation applied to a
+        trained run). Only tools it did not train on may change: the rows it learned with
+        must stay as they were."""
+        if self.table is None:
+            raise ConfigError(
+                f"{self.method.name} reads no descriptions, so a description ablation changes nothing: "
+                "evaluate a method with language (atla, sac-la, at-tinyla)"
+            )
+        if self.config.language != "text":
+            raise ConfigError(f"this run was trained with language={self.config.language!r}, not the descriptions")
+        table = build_language(self.config, self.method, list(self.tools), progress, late_edits=edits)
+        for tool in self.tools:  # rows may move (the edited tool's count changes), vectors may not
+            before, after = self.table.vectors[self.table.rows(tool)], table.vectors[table.rows(tool)]
+            if before.shape != after.shape or not np.allclose(before, after, rtol=0.0, atol=1e-5):
+                raise ConfigError(
+                    f"the edit changes the descriptions of {tool}, a tool this run trained on: "
+                    "train a run with it instead ('atla-ms experiment --ablation ...')"
+                )
         return replace(self, table=table)
 
     # --- what it is ------------------------------------------------------------------------
