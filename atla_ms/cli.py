@@ -188,6 +188,15 @@ def _experiment(args) -> int:
     return 0
 
 
+def _edited_tools(ablation: str | None) -> tuple[str, ...] | None:
+    """The tool a description ablation edits: what ``evaluate`` adapts by default with it."""
+    if ablation is None:
+        return None
+    from atla_ms.learners.config import CORPUS_EDITS
+
+    return tuple(sorted({e.tool for e in CORPUS_EDITS[ablation]}))
+
+
 def _evaluate(args) -> int:
     from atla_ms.eval.experiment import evaluate_runs
     from atla_ms.eval.protocol import AdaptationProtocol
@@ -203,7 +212,7 @@ def _evaluate(args) -> int:
             "description_ablation",
         ),
         episodes_per_iteration=args.episodes,
-        tools=_split(args.tools),
+        tools=_split(args.tools) or _edited_tools(getattr(args, "description_ablation", None)),
         eval_seeds=tuple(range(args.seeds)),
     )
     out = Path(args.out or args.run_dirs[0] / "eval")
@@ -542,7 +551,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--description-ablation",
         default=unset,
         choices=options(DescriptionAblation),
-        help="adapt with a test tool's descriptions edited as the paper's Fig. 5 (rows labelled METHOD (ABLATION))",
+        help="adapt the edited test tool with its descriptions edited as the paper's Fig. 5 (rows: METHOD (ABLATION))",
     )
     p.add_argument(
         "--critic-first-transitions",

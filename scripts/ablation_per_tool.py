@@ -6,8 +6,10 @@ labelled "METHOD (ABLATION)"), and prints, per test tool, the mean over training
 each, the ablation's relative change (the paper's Sec. 5 figures are such percentages), and
 on how many seeds the ablation is below. The last row pools the tools: the mean paired
 difference with a 95% interval over the (tool, seed) pairs, seeds resampled within tools.
-Pairs share the training seed and the evaluation starts, not the run: this is a comparison
-of two trainings (docs/results.md, "The push ablations").
+Pairs share the training seed and the evaluation starts. For an ablation trained anew
+(`experiment --ablation`) they are two trainings, so the difference carries training noise;
+for a description edit applied at adaptation (`evaluate --description-ablation`) they are
+the same weights (docs/results.md, "The push ablations").
 
     python scripts/ablation_per_tool.py BASE.csv ABLATION.csv [--method atla] [--metric best] [--out TABLE.md]
 """
@@ -43,6 +45,11 @@ def _mean(values: list[float]) -> float:
     return sum(values) / len(values)
 
 
+def _change(base: float, ablated: float) -> str:
+    """Relative to the base, as the paper's percentages (n/a where the base is not positive)."""
+    return f"{100 * (ablated - base) / base:+.0f}%" if base > 0 else "n/a"
+
+
 def per_tool_table(base_csv: Path, ablation_csv: Path, method: str = "atla", metric: str = "best") -> str:
     ablation_curves = read_results_csv(ablation_csv)
     ablated = _ablated_method(ablation_curves, method)
@@ -58,12 +65,12 @@ def per_tool_table(base_csv: Path, ablation_csv: Path, method: str = "atla", met
         keys = [k for k in pairs if k[0] == tool]
         b, v = _mean([base[k] for k in keys]), _mean([variant[k] for k in keys])
         below = sum(variant[k] < base[k] for k in keys)
-        rows.append(f"| {tool} | {b:.2f} | {v:.2f} | {100 * (v - b) / b:+.0f}% | {below}/{len(keys)} | |")
+        rows.append(f"| {tool} | {b:.2f} | {v:.2f} | {_change(b, v)} | {below}/{len(keys)} | |")
     b, v = _mean([base[k] for k in pairs]), _mean([variant[k] for k in pairs])
     diff = mean_interval({k: variant[k] - base[k] for k in pairs})
     below = sum(variant[k] < base[k] for k in pairs)
     rows.append(
-        f"| all {len({t for t, _ in pairs})} tools | {b:.2f} | {v:.2f} | {100 * (v - b) / b:+.0f}% "
+        f"| all {len({t for t, _ in pairs})} tools | {b:.2f} | {v:.2f} | {_change(b, v)} "
         f"| {below}/{len(pairs)} | paired difference {diff.estimate:+.2f} [{diff.low:+.2f}, {diff.high:+.2f}] |"
     )
     return "\n".join(rows)
@@ -72,7 +79,7 @@ def per_tool_table(base_csv: Path, ablation_csv: Path, method: str = "atla", met
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("base", type=Path, help="results.csv with the method's own runs")
-    parser.add_argument("ablation", type=Path, help="results.csv of the method trained with the ablation")
+    parser.add_argument("ablation", type=Path, help="results.csv of the method with the ablation")
     parser.add_argument("--method", default="atla", help="the method both files hold (default: atla)")
     parser.add_argument("--metric", default="best", choices=sorted(METRICS), help="(default: best, the paper's)")
     parser.add_argument("--out", type=Path, help="also write the table here")

@@ -68,8 +68,8 @@ for step in "${steps[@]}"; do
       for edit in crowbar-single-sentence trowel-no-handle; do
         "$atla" evaluate runs/experiments/push-medium/runs/atla-seed? --tools "${edit%%-*}" --iterations 10 \
           --episodes 2 --eval-episodes 40 --eval-every 5 --description-ablation "$edit" \
-          --out "runs/experiments/push-medium-$edit"
-        cp "runs/experiments/push-medium-$edit/results.csv" "docs/results/push_medium_${edit//-/_}_results.csv"
+          --out "runs/experiments/push-medium-adapted-$edit"
+        cp "runs/experiments/push-medium-adapted-$edit/results.csv" "docs/results/push_medium_adapted_${edit//-/_}_results.csv"
       done ;;
     sac-la-random)
       experiment push-medium-sac-la-random-language --task push --budget medium --methods sac-la --ablation random-language ;;

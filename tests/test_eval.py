@@ -221,6 +221,8 @@ def test_a_description_ablation_adapts_the_trained_run_with_the_edited_text(tiny
     _, out, _ = tiny_experiment
     with pytest.raises(EvaluationError, match="at reads no descriptions"):
         evaluate_run(out / "runs" / "at-seed0", edited, progress=False)
+    with pytest.raises(EvaluationError, match=r"edits crowbar alone: adapt only that tool \(--tools crowbar\)"):
+        AdaptationProtocol(tools=("crowbar", "faucet"), description_ablation="crowbar-single-sentence")
 
 
 def test_interrupted_experiment_resumes_the_unfinished_run(tmp_path):

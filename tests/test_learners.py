@@ -693,9 +693,11 @@ def test_adaptation_variants_warm_up_and_fresh_optimisers(tmp_path):
 
     critic_first = Learner(run.learner_spec(), Mode.ADAPTING, trained, AdaptationOptions(critic_first_transitions=50))
     actor, critic = flat(critic_first.sac.policy.actor), flat(critic_first.sac.critic)
+    target = flat(critic_first.sac.target_critic)
     critic_first.add_and_update([episode(25, state_dim=state_dim, action_dim=run.action_dim)])
     assert torch.equal(actor, flat(critic_first.sac.policy.actor)), "the actor head waits"
     assert not torch.equal(critic, flat(critic_first.sac.critic)), "the critic learns from the first round"
+    assert not torch.equal(target, flat(critic_first.sac.target_critic)), "and its targets follow"
     critic_first.add_and_update([episode(25, state_dim=state_dim, action_dim=run.action_dim)])
     assert not torch.equal(actor, flat(critic_first.sac.policy.actor)), "the actor learns once 50 transitions are in"
 

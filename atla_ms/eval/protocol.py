@@ -26,6 +26,7 @@ from tqdm import tqdm
 from atla_ms.atomic import write_text_atomic
 from atla_ms.errors import CheckpointError, ConfigError, EvaluationError
 from atla_ms.eval.statistics import Scores
+from atla_ms.language.corpus import Corpus
 from atla_ms.learners.adaptation import METRICS, AdaptationResult, EvaluationPlan, RewardCurve, adapt
 from atla_ms.learners.config import CORPUS_EDITS
 from atla_ms.learners.learner import AdaptationOptions
@@ -78,10 +79,18 @@ class AdaptationProtocol:
                 "eval set, warm-up and critic-first transitions must be 0 or more, "
                 f"not {self.eval_set} / {self.warmup_transitions} / {self.critic_first_transitions}"
             )
-        if self.description_ablation is not None and self.description_ablation not in CORPUS_EDITS:
-            raise EvaluationError(
-                f"unknown description ablation {self.description_ablation!r}: choose one of {', '.join(CORPUS_EDITS)}"
-            )
+        if self.description_ablation is not None:
+            if self.description_ablation not in CORPUS_EDITS:
+                choices = ", ".join(CORPUS_EDITS)
+                raise EvaluationError(
+                    f"unknown description ablation {self.description_ablation!r}: choose one of {choices}"
+                )
+            edited = sorted({e.tool for e in CORPUS_EDITS[self.description_ablation]})
+            if sorted(self.tools or ()) != edited:
+                raise EvaluationError(
+                    f"the {self.description_ablation} ablation edits {', '.join(edited)} alone: adapt only that tool "
+                    f"(--tools {','.join(edited)}); the other tools' curves would be the method's own"
+                )
         if self.adapt_lr is not None and not self.adapt_lr > 0:
             raise EvaluationError(f"the adaptation learning rate must be > 0, not {self.adapt_lr}")
         if self.eval_episodes < 0 or self.eval_every < 1:
@@ -143,15 +152,23 @@ def _comparable(protocol: dict) -> dict:
     return out
 
 
-def checkpoint_identity(run_dir: str | Path) -> dict | None:
-    """Which ``best.pt`` a run's curves come from: its path, size and modification time (None
-    while there is none). A retrained or replaced checkpoint changes it, so a stored
-    evaluation of the old one is not read back as the new one's."""
+def adapted_from(run_dir: str | Path, protocol: AdaptationProtocol) -> dict | None:
+    """What a run's curves were adapted from besides the protocol (None while the run has no
+    ``best.pt``): the checkpoint's path, size and modification time, the descriptions'
+    digest and the ablation's edits. A retrained checkpoint, a description added or an
+    edit changed makes a stored evaluation stale, so it is not read back."""
     best = Path(run_dir).resolve() / "checkpoints" / "best.pt"
     if not best.is_file():
         return None
     stat = best.stat()
-    return {"best_pt": str(best), "size": stat.st_size, "mtime_ns": stat.st_mtime_ns}
+    edits = CORPUS_EDITS.get(protocol.description_ablation, ())
+    return {
+        "best_pt": str(best),
+        "size": stat.st_size,
+        "mtime_ns": stat.st_mtime_ns,
+        "corpus": Corpus.load().digest(),
+        "edits": [asdict(e) for e in edits],
+    }
 
 
 def open_trained_run(run_dir: str | Path) -> Run:
@@ -291,19 +308,19 @@ def log_curves(run_dir: Path, curves: list[Curve]) -> Path:
     return directory
 
 
-def save_curves(path: Path, curves: list[Curve], protocol: AdaptationProtocol, checkpoint: dict | None = None) -> Path:
-    """``checkpoint``: what the curves were adapted from (see :func:`checkpoint_identity`)."""
+def save_curves(path: Path, curves: list[Curve], protocol: AdaptationProtocol, source: dict | None = None) -> Path:
+    """``source``: what the curves were adapted from (:func:`adapted_from`)."""
     data = {"protocol": asdict(protocol), "units": "paper", "curves": [asdict(c) for c in curves]}
-    if checkpoint is not None:
-        data["checkpoint"] = checkpoint
+    if source is not None:
+        data["adapted_from"] = source
     return write_text_atomic(path, json.dumps(data, indent=1))
 
 
 def load_curves(
-    path: Path, protocol: AdaptationProtocol | None = None, checkpoint: dict | None = None
+    path: Path, protocol: AdaptationProtocol | None = None, source: dict | None = None
 ) -> list[Curve] | None:
-    """Cached curves, or None when absent, made with another protocol or (if ``checkpoint`` is
-    given) adapted from another checkpoint. A protocol field the file does not have was not
+    """Cached curves, or None when absent, made with another protocol or (if ``source`` is
+    given) adapted from anything else (:func:`adapted_from`). A protocol field the file does not have was not
     there yet when it was written: it counts with the value that was in effect then."""
     if not path.is_file():
         return None
@@ -312,7 +329,7 @@ def load_curves(
         return None
     if protocol is not None and _comparable(data["protocol"]) != _comparable(asdict(protocol)):
         return None
-    if checkpoint is not None and data.get("checkpoint") != checkpoint:
+    if source is not None and data.get("adapted_from") != source:
         return None
     return [Curve(**c) for c in data["curves"]]
 

@@ -19,7 +19,7 @@ from atla_ms.atomic import write_text_atomic
 from atla_ms.eval.protocol import (
     AdaptationProtocol,
     Curve,
-    checkpoint_identity,
+    adapted_from,
     evaluate_run,
     load_curves,
     log_curves,
@@ -117,13 +117,14 @@ def evaluate_and_record(
     curves under ``tb/eval`` and the time it took (``timing.json``). By default that is the
     run itself, whose ``eval.json`` an experiment reads back while the protocol is the same;
     another folder leaves the run's own evaluation and timing as they were. The record names
-    the checkpoint it was adapted from, so that ``atla-ms evaluate`` can read it back."""
+    what it was adapted from (the checkpoint, the descriptions), so that ``atla-ms evaluate``
+    can read it back while those stay."""
     record_dir = run_dir if record_dir is None else record_dir
-    checkpoint = checkpoint_identity(run_dir)  # before adapting: a run still training may replace it
+    source = adapted_from(run_dir, protocol)  # before adapting: a run still training may replace best.pt
     start = time.perf_counter()
     curves = evaluate_run(run_dir, protocol, progress, rollout_workers=rollout_workers)
     record_dir.mkdir(parents=True, exist_ok=True)
-    save_curves(record_dir / "eval.json", curves, protocol, checkpoint)
+    save_curves(record_dir / "eval.json", curves, protocol, source)
     log_curves(record_dir, curves)
     _add_time(record_dir, "eval_s", time.perf_counter() - start, replace=True)
     return curves
@@ -132,8 +133,8 @@ def evaluate_and_record(
 def recorded_evaluation(run_dir: Path, record_dir: Path, protocol: AdaptationProtocol) -> list[Curve] | None:
     """The curves in ``record_dir`` if they were adapted from the run's present ``best.pt``
     with this protocol (what lets an interrupted ``atla-ms evaluate`` pick up where it was)."""
-    checkpoint = checkpoint_identity(run_dir)
-    return None if checkpoint is None else load_curves(record_dir / "eval.json", protocol, checkpoint)
+    source = adapted_from(run_dir, protocol)
+    return None if source is None else load_curves(record_dir / "eval.json", protocol, source)
 
 
 @dataclass(frozen=True)

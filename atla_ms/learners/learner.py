@@ -72,10 +72,11 @@ class AdaptationOptions:
     """The base learning rate while adapting (None: the run's): smaller steps move the policy
     less towards a critic refit to the new tool's few transitions."""
     critic_first_transitions: int = 0
-    """The actor head stays as trained until the new tool's buffer holds this many transitions;
-    the critic (and the encoder and language head it trains) learns from the first round.
-    With the actor never updated the start is kept, and the loss needs both halves learning
-    together (docs/results.md, "Adaptation that unlearns"): the critic refits first."""
+    """The actor head (and the entropy coefficient) stays as trained until the new tool's
+    buffer holds this many transitions; the critic, the encoder and language head it trains,
+    and the targets learn from the first round. With the actor never updated the start is
+    kept, and the loss needs both halves learning together (docs/results.md, "Adaptation
+    that unlearns"): so the critic refits first."""
 
     def __post_init__(self):
         if self.warmup_transitions < 0 or self.critic_first_transitions < 0:

@@ -161,7 +161,10 @@ class Run:
                 "evaluate a method with language (atla, sac-la, at-tinyla)"
             )
         if self.config.language != "text":
-            raise ConfigError(f"this run was trained with language={self.config.language!r}, not the descriptions")
+            raise ConfigError(
+                f"this run was trained with language={self.config.language!r}: a description ablation needs a run "
+                "trained on the descriptions (language='text')"
+            )
         table = build_language(self.config, self.method, list(self.tools), progress, late_edits=edits)
         for tool in self.tools:  # rows may move (the edited tool's count changes), vectors may not
             before, after = self.table.vectors[self.table.rows(tool)], table.vectors[table.rows(tool)]

@@ -206,12 +206,15 @@ class SAC:
     # --- learning --------------------------------------------------------------------------
 
     def update(self, batch: Batch, actor: bool = True) -> dict[str, float]:
-        """One critic update and, every ``actor_update_period`` (unless ``actor`` is False), one
-        actor update."""
+        """One critic update and, every ``actor_update_period``, one actor update. ``actor``
+        False: the actor head and the entropy coefficient wait; the targets still follow."""
         features, metrics = self.critic_step(batch)
         self.updates += 1
-        if actor and self.updates % self.config.actor_update_period == 0:
-            metrics.update(self.actor_step(features))
+        if self.updates % self.config.actor_update_period == 0:
+            if actor:
+                metrics.update(self.actor_step(features))
+            else:
+                self.follow_targets()
         metrics["losses/alpha"] = float(self.alpha)
         return metrics
 
