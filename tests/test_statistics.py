@@ -192,3 +192,29 @@ def test_ablation_per_tool_compares_each_tool_as_the_paper_does(tmp_path):
     assert rows["all 2 tools"][5].startswith("paired difference +0.00 [")
     wrong = subprocess.run([sys.executable, script, base, base], capture_output=True, text=True, timeout=120)
     assert wrong.returncode != 0 and "expected one 'atla (ABLATION)' method" in wrong.stderr
+
+
+def test_training_curves_are_remade_from_their_csv(tmp_path):
+    """scripts/training_curves.py: the runs' running returns into one CSV, and the same plot
+    from the CSV alone; a folder without metrics.csv is a one-line error."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    for name, values in (("atla-seed0", (1.0, 2.0)), ("atla-no-meta-buffer-seed0", (0.5, 0.75))):
+        run = tmp_path / name
+        run.mkdir()
+        rows = "".join(f"{i + 1},crowbar,{10 * (i + 1)},{250 * (i + 1)},{v}\n" for i, v in enumerate(values))
+        (run / "metrics.csv").write_text("iteration,tool,episodes,transitions,train/running_return\n" + rows)
+    script = Path(__file__).resolve().parents[1] / "scripts" / "training_curves.py"
+    runs = [tmp_path / "atla-seed0", tmp_path / "atla-no-meta-buffer-seed0"]
+    out, png, again = tmp_path / "curves.csv", tmp_path / "a.png", tmp_path / "b.png"
+    done = subprocess.run([sys.executable, script, "--csv", out, "--png", png, *runs], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert out.read_text().splitlines()[1:3] == ["atla-seed0,1,250,1.0", "atla-seed0,2,500,2.0"]
+    remade = subprocess.run([sys.executable, script, "--csv", out, "--png", again], capture_output=True, text=True)
+    assert remade.returncode == 0 and png.read_bytes() == again.read_bytes()
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    missing = subprocess.run([sys.executable, script, "--csv", out, empty], capture_output=True, text=True)
+    assert missing.returncode != 0 and "has no metrics.csv" in missing.stderr
