@@ -15,11 +15,11 @@
 #   lift-medium    lift, medium budget: the 4 methods x 3 seeds (~1.5 h)
 #   hammer-quick   hammer, quick budget: the 4 methods x 3 seeds (44 min)
 #   push-ablations push, medium budget: ATLA trained with each of 2 ablations x 3 seeds: the
-#                  matched random language, no meta buffer (23 min and 72 min)
+#                  matched random language, no meta buffer (23 min and 55 min)
 #   push-description-edits  the paper's two description edits (Fig. 5) applied to the ATLA runs
 #                  of push-medium while they adapt, on the edited tool: the same weights with
 #                  and without the edit, paired (the edits touch test tools only, which
-#                  meta-training never reads; ~5 min)
+#                  meta-training never reads; 6 min)
 #   sac-la-random  push, medium budget: SAC-LA with random language x 3 seeds, against SAC-LA
 #                  of push-medium: does the description's meaning or the extra input slow
 #                  SAC down? (18 min)
