@@ -20,9 +20,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from atla_ms.atomic import write_text_atomic
 from atla_ms.eval.protocol import Curve
-from atla_ms.eval.report import read_results_csv
+from atla_ms.eval.report import read_results_csv, results_table_command
 from atla_ms.eval.statistics import mean_interval
 
 METRICS = {"best": "best (paper's metric)", "first": "zero-shot", "final": "final", "mean": "mean over the curve"}
@@ -84,21 +83,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--metric", default="best", choices=sorted(METRICS), help="(default: best, the paper's)")
     parser.add_argument("--out", type=Path, help="also write the table here")
     args = parser.parse_args(argv)
-    for path in (args.base, args.ablation):
-        if not path.is_file():
-            print(f"error: no such results file: {path}", file=sys.stderr)
-            return 2
-    try:
-        table = per_tool_table(args.base, args.ablation, args.method, args.metric)
-    except (KeyError, ValueError) as exc:
-        print(
-            f"error: cannot read the results files ({type(exc).__name__}: {exc}): give two results.csv", file=sys.stderr
-        )
-        return 2
-    print(table)
-    if args.out:
-        write_text_atomic(args.out, table + "\n")
-    return 0
+    return results_table_command(
+        lambda: per_tool_table(args.base, args.ablation, args.method, args.metric), [args.base, args.ablation], args.out
+    )
 
 
 if __name__ == "__main__":

@@ -16,9 +16,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from atla_ms.atomic import write_text_atomic
 from atla_ms.eval.protocol import Curve
-from atla_ms.eval.report import read_results_csv
+from atla_ms.eval.report import read_results_csv, results_table_command
 from atla_ms.eval.statistics import Scores, mean_interval
 
 HEADER = (
@@ -81,21 +80,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("variant", type=Path, help="results.csv of the same runs adapted with the variant")
     parser.add_argument("--out", type=Path, help="also write the table here")
     args = parser.parse_args(argv)
-    for path in (args.base, args.variant):
-        if not path.is_file():
-            print(f"error: no such results file: {path}", file=sys.stderr)
-            return 2
-    try:
-        table = compare(args.base, args.variant)
-    except (KeyError, ValueError) as exc:
-        print(
-            f"error: cannot read the results files ({type(exc).__name__}: {exc}): give two results.csv", file=sys.stderr
-        )
-        return 2
-    print(table)
-    if args.out:
-        write_text_atomic(args.out, table + "\n")
-    return 0
+    return results_table_command(lambda: compare(args.base, args.variant), [args.base, args.variant], args.out)
 
 
 if __name__ == "__main__":

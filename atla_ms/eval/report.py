@@ -4,6 +4,7 @@ paper's Table A3 (methods x test tools), and adaptation-curve plots."""
 from __future__ import annotations
 
 import csv
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -292,6 +293,25 @@ def plot_training(path: Path, run_dirs: list[Path]) -> Path:
     fig.savefig(path, bbox_inches="tight")
     plt.close(fig)
     return path
+
+
+def results_table_command(make_table, csv_files: list[Path], out: Path | None = None) -> int:
+    """The shared end of the scripts that compare results.csv files (scripts/): a missing
+    file or one that is not a results.csv is a one-line error and exit status 2; otherwise
+    the table ``make_table()`` returns is printed and, with ``out``, written."""
+    for path in csv_files:
+        if not path.is_file():
+            print(f"error: no such results file: {path}", file=sys.stderr)
+            return 2
+    try:
+        table = make_table()
+    except (KeyError, ValueError) as exc:
+        print(f"error: cannot read the results files ({type(exc).__name__}: {exc}): give results.csv", file=sys.stderr)
+        return 2
+    print(table)
+    if out:
+        write_text_atomic(out, table + "\n")
+    return 0
 
 
 def combine_reports(dirs: list[Path], out: Path, title: str = "", task: str | None = None) -> dict[str, Path]:
