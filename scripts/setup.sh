@@ -7,6 +7,8 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 VENV="${ATLA_MS_VENV:-$ROOT/.venv}"
 PYTHON="${PYTHON:-python3}"
+# The versions the suite last passed with (scripts/freeze_constraints.py); empty: unpinned.
+CONSTRAINTS="${ATLA_MS_CONSTRAINTS-$ROOT/constraints.txt}"
 export DEBIAN_FRONTEND=noninteractive
 
 log() { printf '[setup] %s\n' "$*"; }
@@ -69,8 +71,15 @@ setup_python() {
         log "installing torch==2.13.0 (CPU build)"
         pip_install torch==2.13.0
     fi
-    log "installing atla-ms[dev]"
-    pip_install -e "$ROOT[dev]"
+    local pins=()
+    if [ -n "$CONSTRAINTS" ]; then
+        [ -f "$CONSTRAINTS" ] || die "constraints file $CONSTRAINTS not found: set ATLA_MS_CONSTRAINTS= to install unpinned"
+        pins=(-c "$CONSTRAINTS")
+        log "installing atla-ms[dev] with the tested versions in $CONSTRAINTS"
+    else
+        log "installing atla-ms[dev], unpinned"
+    fi
+    pip_install "${pins[@]}" -e "$ROOT[dev]"
 }
 
 # --- 3. Check rendering ----------------------------------------------------------------

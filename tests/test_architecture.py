@@ -112,3 +112,46 @@ def test_ruff_finds_nothing():
     for args in (["format", "--check", "."], ["check", "."]):
         result = subprocess.run([ruff, *args], cwd=root, capture_output=True, text=True)
         assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-2000:]
+
+
+def _requirements() -> list:
+    """pyproject's dependencies and its dev extra, as packaging Requirements."""
+    import tomllib
+
+    from packaging.requirements import Requirement
+
+    project = tomllib.loads((PACKAGE.parent / "pyproject.toml").read_text())["project"]
+    return [Requirement(line) for line in project["dependencies"] + project["optional-dependencies"]["dev"]]
+
+
+def test_constraints_pin_every_dependency_inside_pyproject_bounds():
+    """setup.sh installs with constraints.txt: a bound changed in pyproject without remaking
+    the file would make a fresh install unresolvable, so every requirement has a pin it allows."""
+    from packaging.utils import canonicalize_name
+
+    pins = {}
+    for line in (PACKAGE.parent / "constraints.txt").read_text().splitlines():
+        if line and not line.startswith("#"):
+            name, version = line.split("==")
+            pins[canonicalize_name(name)] = version
+    for req in _requirements():
+        name = canonicalize_name(req.name)
+        assert name in pins, f"{req.name} has no pin: run scripts/freeze_constraints.py"
+        assert req.specifier.contains(pins[name], prereleases=True), f"pin {req.name}=={pins[name]} outside {req}"
+
+
+def test_freezing_pins_the_installed_dependency_tree_only():
+    sys.path.insert(0, str(PACKAGE.parent / "scripts"))
+    try:
+        from freeze_constraints import dependency_closure
+    finally:
+        sys.path.pop(0)
+    from importlib import metadata
+
+    from packaging.utils import canonicalize_name
+
+    pins = dependency_closure("atla-ms", {"dev"})
+    for req in _requirements():
+        assert pins[canonicalize_name(req.name)] == metadata.version(req.name).split("+")[0]
+    assert "pip" not in pins and "atla-ms" not in pins, "pip and the project itself are not dependencies"
+    assert "pytest" not in dependency_closure("atla-ms", set()), "without the dev extra, no test tools"
