@@ -23,8 +23,7 @@ from pathlib import Path
 from atla_ms.eval.protocol import Curve
 from atla_ms.eval.report import read_results_csv, results_table_command
 from atla_ms.eval.statistics import mean_interval
-
-METRICS = {"best": "best (paper's metric)", "first": "zero-shot", "final": "final", "mean": "mean over the curve"}
+from atla_ms.learners.adaptation import METRICS_SHORT as METRICS
 
 
 def _scores(curves: list[Curve], method: str, metric: str) -> dict[tuple[str, int], float]:
