@@ -28,8 +28,8 @@ import trimesh
 from tqdm import tqdm
 
 from atla_ms.atomic import write_text_atomic
-from atla_ms.eval.experiment import ABLATION_LANGUAGE
 from atla_ms.learners import Run
+from atla_ms.learners.config import trained_ablations
 from atla_ms.tools import get_tool
 
 
@@ -40,8 +40,8 @@ def rows_of(run_dir: Path, last: int) -> list[dict]:
     for episode in episodes:
         returns[episode.tool].append(episode.episode_return)
     config = run.config
-    ablation = {language: name for name, language in ABLATION_LANGUAGE.items()}.get(config.language)
-    label = f"{config.method} ({ablation})" if ablation else config.method  # as experiments label their curves
+    ablations = trained_ablations(config)
+    label = f"{config.method} ({', '.join(ablations)})" if ablations else config.method  # as curves are labelled
     return [
         {"method": label, "seed": config.seed, "tool": tool, "episodes": len(r), "mean_return": np.mean(r)}
         for tool, r in sorted(returns.items())

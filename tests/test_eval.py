@@ -7,6 +7,7 @@ import math
 import os
 import subprocess
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -223,6 +224,33 @@ def test_a_description_ablation_adapts_the_trained_run_with_the_edited_text(tiny
         evaluate_run(out / "runs" / "at-seed0", edited, progress=False)
     with pytest.raises(EvaluationError, match=r"edits crowbar alone: adapt only that tool \(--tools crowbar\)"):
         AdaptationProtocol(tools=("crowbar", "faucet"), description_ablation="crowbar-single-sentence")
+
+
+def test_an_ablated_run_keeps_its_label_wherever_it_is_evaluated(tmp_path):
+    """A run trained with an ablation, evaluated by `atla-ms evaluate` beside its plain method,
+    must not be pooled with it: its curves carry the ablation its config records, and an edit
+    applied while adapting is added to it."""
+    from atla_ms.eval.experiment import evaluate_runs
+    from atla_ms.eval.report import read_results_csv
+    from atla_ms.learners.config import CORPUS_EDITS, TrainConfig, trained_ablations
+    from atla_ms.learners.reptile import ReptileConfig
+
+    assert trained_ablations(TrainConfig()) == []
+    assert trained_ablations(TrainConfig(language="random-matched")) == ["random-language-matched"]
+    edited = TrainConfig(corpus_edits=CORPUS_EDITS["trowel-no-handle"], reptile=ReptileConfig(use_meta_buffer=False))
+    assert trained_ablations(TrainConfig.from_dict(edited.to_dict())) == ["no-meta-buffer", "trowel-no-handle"]
+
+    exp = ExperimentConfig(
+        methods=("atla",), seeds=1, budget="tiny", tools=TOOLS, test_tools=("crowbar",), rollout_workers=0
+    )
+    run_experiment(replace(exp, ablation="no-meta-buffer"), tmp_path / "exp", progress=False)
+    run = tmp_path / "exp" / "runs" / "atla-no-meta-buffer-seed0"
+    plain = AdaptationProtocol(iterations=1, episodes_per_iteration=1, tools=("crowbar",), eval_episodes=1)
+    (curve,) = read_results_csv(Path(evaluate_runs([run], plain, tmp_path / "a", 0, progress=False)["results"]))
+    assert curve.method == "atla (no-meta-buffer)"
+    both = replace(plain, description_ablation="crowbar-single-sentence")
+    (curve,) = read_results_csv(Path(evaluate_runs([run], both, tmp_path / "b", 0, progress=False)["results"]))
+    assert curve.method == "atla (no-meta-buffer, crowbar-single-sentence)"
 
 
 def test_interrupted_experiment_resumes_the_unfinished_run(tmp_path):

@@ -33,7 +33,7 @@ from atla_ms.eval.report import (
     write_results_csv,
 )
 from atla_ms.eval.trial import Trial, evaluate_and_record, recorded_evaluation
-from atla_ms.learners.config import CORPUS_EDITS, TrainConfig
+from atla_ms.learners.config import ABLATION_LANGUAGE, CORPUS_EDITS, TrainConfig
 from atla_ms.learners.methods import get_method
 from atla_ms.learners.reptile import ReptileConfig
 from atla_ms.learners.run import CONFIG_FILE
@@ -86,10 +86,6 @@ ABLATIONS = {
     "random-language": "each description replaced by a fixed standard-normal vector of the same size (a control)",
     "random-language-matched": "as random-language, with the descriptions' per-dimension mean and spread (a control)",
 }
-
-#: The language each ablation trains with (the others: the descriptions).
-ABLATION_LANGUAGE = {"random-language": "random", "random-language-matched": "random-matched"}
-
 
 assert options(Budget) == tuple(BUDGETS) and options(Ablation) == tuple(ABLATIONS), "choices.py lists them"
 
@@ -246,7 +242,7 @@ def experiment_protocol(exp: ExperimentConfig) -> AdaptationProtocol:
 
 
 def _labelled(exp: ExperimentConfig, curves: list[Curve]) -> list[Curve]:
-    for c in curves:  # an ablation's rows are labelled with it
+    for c in curves:  # an ablation's rows carry it (curve_of labels them; records before it did not)
         if exp.ablation and not c.method.endswith(f"({exp.ablation})"):
             c.method = f"{c.method} ({exp.ablation})"
     return curves

@@ -28,7 +28,7 @@ from atla_ms.errors import CheckpointError, ConfigError, EvaluationError
 from atla_ms.eval.statistics import Scores
 from atla_ms.language.corpus import Corpus
 from atla_ms.learners.adaptation import METRICS, AdaptationResult, EvaluationPlan, RewardCurve, adapt
-from atla_ms.learners.config import CORPUS_EDITS
+from atla_ms.learners.config import CORPUS_EDITS, trained_ablations
 from atla_ms.learners.learner import AdaptationOptions
 from atla_ms.learners.rollout import make_collection_env
 from atla_ms.learners.run import Run
@@ -218,17 +218,17 @@ def evaluate_run(
             results = _adapt_on_ray(run, sac_state, jobs, protocol, rollout_workers, done)
         else:
             results = _adapt_here(run, sac_state, jobs, protocol, done)
-    curves = [curve_of(run, r) for r in results]
-    for c in curves if ablation is not None else ():
-        c.method = f"{c.method} ({ablation})"
-    return curves
+    return [curve_of(run, r, () if ablation is None else (ablation,)) for r in results]
 
 
-def curve_of(run: Run, result: AdaptationResult) -> Curve:
-    """One adaptation's curve as reports keep it: labelled by the run, in the paper's units."""
+def curve_of(run: Run, result: AdaptationResult, adapted_with: tuple[str, ...] = ()) -> Curve:
+    """One adaptation's curve as reports keep it, in the paper's units, labelled by the run's
+    method and the ablations it was trained (or, ``adapted_with``, adapted) with:
+    ``atla (no-meta-buffer)``, as experiments label an ablation's rows."""
     scale = paper_units(run.config.task)
+    ablations = [*trained_ablations(run.config), *adapted_with]
     return Curve(
-        run.method.name,
+        run.method.name + (f" ({', '.join(ablations)})" if ablations else ""),
         run.config.seed,
         result.seed,
         result.tool,

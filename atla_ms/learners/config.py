@@ -58,6 +58,9 @@ CORPUS_EDITS: dict[str, tuple[CorpusEdit, ...]] = {
 }
 assert tuple(CORPUS_EDITS) == options(DescriptionAblation), "choices.py lists them"
 
+#: The language each training ablation replaces the descriptions with.
+ABLATION_LANGUAGE: dict[str, LanguageMode] = {"random-language": "random", "random-language-matched": "random-matched"}
+
 
 def _at_least(name: str, value, low) -> None:
     if value < low:
@@ -180,6 +183,16 @@ class TrainConfig:
             return cls(**kwargs)
         except TypeError as exc:  # a field this version does not know, or a value of the wrong type
             raise ConfigError(f"config has a field or value this version cannot use ({exc})") from None
+
+
+def trained_ablations(config: TrainConfig) -> list[str]:
+    """The ablations (``atla-ms experiment --ablation`` names) a run was trained with, read
+    from its config, so that its curves carry them wherever it is evaluated: evaluated beside
+    its plain method, it must not be pooled with it."""
+    out = [] if config.reptile.use_meta_buffer else ["no-meta-buffer"]
+    out += [name for name, language in ABLATION_LANGUAGE.items() if config.language == language]
+    out += [name for name, edits in CORPUS_EDITS.items() if config.corpus_edits == edits]
+    return out
 
 
 def _corpus_edit(value) -> CorpusEdit:
