@@ -12,7 +12,8 @@
 #   push-medium    push, medium budget: atla, at, sac-la, sac, at-tinyla, at-xl x 3 seeds (2.2 h)
 #   sweep-medium   sweep, medium budget: the 4 methods x 3 seeds (2.1 h)
 #   lift-quick     lift, quick budget: the 4 methods x 3 seeds (26 min)
-#   lift-medium    lift, medium budget: the 4 methods x 3 seeds (~1.5 h)
+#   lift-medium    lift, medium budget: the 4 methods x 3 seeds (~4.3 h: about 15 min of training
+#                  and 6 min of evaluation per run, lift's grasping physics being slower than push's)
 #   hammer-quick   hammer, quick budget: the 4 methods x 3 seeds (44 min)
 #   push-ablations push, medium budget: ATLA trained with each of 2 ablations x 3 seeds: the
 #                  matched random language, no meta buffer (23 min and 55 min)
