@@ -79,7 +79,7 @@ setup_python() {
     else
         log "installing atla-ms[dev], unpinned"
     fi
-    pip_install "${pins[@]}" -e "$ROOT[dev]"
+    pip_install ${pins[@]+"${pins[@]}"} -e "$ROOT[dev]"  # (the guard: bash < 4.4 calls an empty array unset)
 }
 
 # --- 3. Check rendering ----------------------------------------------------------------

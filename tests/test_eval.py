@@ -3,6 +3,7 @@ job end to end, videos, adapting to a user's mesh, and bad input."""
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import subprocess
@@ -243,7 +244,8 @@ def test_an_ablated_run_keeps_its_label_wherever_it_is_evaluated(tmp_path):
     exp = ExperimentConfig(
         methods=("atla",), seeds=1, budget="tiny", tools=TOOLS, test_tools=("crowbar",), rollout_workers=0
     )
-    run_experiment(replace(exp, ablation="no-meta-buffer"), tmp_path / "exp", progress=False)
+    paths = run_experiment(replace(exp, ablation="no-meta-buffer"), tmp_path / "exp", progress=False)
+    assert {c.method for c in read_results_csv(Path(paths["results"]))} == {"atla (no-meta-buffer)"}, "once"
     run = tmp_path / "exp" / "runs" / "atla-no-meta-buffer-seed0"
     plain = AdaptationProtocol(iterations=1, episodes_per_iteration=1, tools=("crowbar",), eval_episodes=1)
     (curve,) = read_results_csv(Path(evaluate_runs([run], plain, tmp_path / "a", 0, progress=False)["results"]))
@@ -251,6 +253,12 @@ def test_an_ablated_run_keeps_its_label_wherever_it_is_evaluated(tmp_path):
     both = replace(plain, description_ablation="crowbar-single-sentence")
     (curve,) = read_results_csv(Path(evaluate_runs([run], both, tmp_path / "b", 0, progress=False)["results"]))
     assert curve.method == "atla (no-meta-buffer, crowbar-single-sentence)"
+    record = tmp_path / "a" / "runs" / run.name / "eval.json"  # as written before curves carried ablations
+    data = json.loads(record.read_text())
+    data["curves"][0]["method"] = "atla"
+    record.write_text(json.dumps(data))
+    (curve,) = read_results_csv(Path(evaluate_runs([run], plain, tmp_path / "a", 0, progress=False)["results"]))
+    assert curve.method == "atla (no-meta-buffer)", "read back, relabelled"
 
 
 def test_interrupted_experiment_resumes_the_unfinished_run(tmp_path):

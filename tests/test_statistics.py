@@ -116,6 +116,19 @@ def test_an_ablation_is_compared_within_itself_and_with_its_base():
         c.tool = "spoon"
     at_sac = {(a.comparison.x, a.comparison.y): a for a in answers(curves + extra, {})}["at", "sac"]
     assert at_sac.difference == pytest.approx(by_pair["at", "sac"].difference)
+    # Two ablations stacked: each is judged against the label without it.
+    from atla_ms.eval.questions import comparisons_for
+
+    stacked = {"atla", "atla (no-meta-buffer)", "atla (no-meta-buffer, crowbar-single-sentence)"}
+    ablations = {(c.x, c.y, c.asks) for c, _ in comparisons_for(stacked) if c.question == "ablation"}
+    assert ablations == {
+        ("atla", "atla (no-meta-buffer)", "the ablation no-meta-buffer hurts"),
+        (
+            "atla (no-meta-buffer)",
+            "atla (no-meta-buffer, crowbar-single-sentence)",
+            "the ablation crowbar-single-sentence hurts",
+        ),
+    }
 
 
 def test_compare_protocols_pairs_the_same_runs_adapted_two_ways(tmp_path):

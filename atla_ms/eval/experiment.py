@@ -23,7 +23,7 @@ from atla_ms.choices import Ablation, Budget, MethodName, ObsMode, TaskName, opt
 from atla_ms.errors import ConfigError
 from atla_ms.eval.estimate import RunClock, estimate
 from atla_ms.eval.fanout import run_on_tune
-from atla_ms.eval.protocol import AdaptationProtocol, Curve
+from atla_ms.eval.protocol import AdaptationProtocol, Curve, method_label
 from atla_ms.eval.report import (
     markdown_table,
     paper_table,
@@ -242,9 +242,10 @@ def experiment_protocol(exp: ExperimentConfig) -> AdaptationProtocol:
 
 
 def _labelled(exp: ExperimentConfig, curves: list[Curve]) -> list[Curve]:
-    for c in curves:  # an ablation's rows carry it (curve_of labels them; records before it did not)
-        if exp.ablation and not c.method.endswith(f"({exp.ablation})"):
-            c.method = f"{c.method} ({exp.ablation})"
+    """Each curve labelled from the config its run trained with (records written before
+    curves carried their ablations are read back with the plain method's label)."""
+    for c in curves:
+        c.method = method_label(_train_config(exp, c.method.partition(" (")[0], c.train_seed))
     return curves
 
 

@@ -28,7 +28,7 @@ from atla_ms.errors import CheckpointError, ConfigError, EvaluationError
 from atla_ms.eval.statistics import Scores
 from atla_ms.language.corpus import Corpus
 from atla_ms.learners.adaptation import METRICS, AdaptationResult, EvaluationPlan, RewardCurve, adapt
-from atla_ms.learners.config import CORPUS_EDITS, trained_ablations
+from atla_ms.learners.config import CORPUS_EDITS, TrainConfig, trained_ablations
 from atla_ms.learners.learner import AdaptationOptions
 from atla_ms.learners.rollout import make_collection_env
 from atla_ms.learners.run import Run
@@ -65,7 +65,8 @@ class AdaptationProtocol:
     transitions, while the critic learns."""
     description_ablation: str | None = None
     """One of :data:`~atla_ms.learners.config.CORPUS_EDITS`, applied to the trained run's
-    descriptions while it adapts; its curves are labelled ``METHOD (ABLATION)``."""
+    descriptions while it adapts; its curves are labelled ``METHOD (ABLATION)``, after any
+    ablation the run was trained with (:func:`method_label`)."""
 
     def __post_init__(self):
         if self.iterations < 1:
@@ -221,14 +222,20 @@ def evaluate_run(
     return [curve_of(run, r, () if ablation is None else (ablation,)) for r in results]
 
 
+def method_label(config: TrainConfig, adapted_with: tuple[str, ...] = ()) -> str:
+    """The label of a run's curves in reports: its method and the ablations it was trained
+    (or, ``adapted_with``, adapted) with, ``atla (no-meta-buffer, crowbar-single-sentence)``,
+    so that an ablated run evaluated beside its plain method is never pooled with it."""
+    ablations = list(dict.fromkeys([*trained_ablations(config), *adapted_with]))
+    return config.method + (f" ({', '.join(ablations)})" if ablations else "")
+
+
 def curve_of(run: Run, result: AdaptationResult, adapted_with: tuple[str, ...] = ()) -> Curve:
-    """One adaptation's curve as reports keep it, in the paper's units, labelled by the run's
-    method and the ablations it was trained (or, ``adapted_with``, adapted) with:
-    ``atla (no-meta-buffer)``, as experiments label an ablation's rows."""
+    """One adaptation's curve as reports keep it: in the paper's units, labelled by
+    :func:`method_label`."""
     scale = paper_units(run.config.task)
-    ablations = [*trained_ablations(run.config), *adapted_with]
     return Curve(
-        run.method.name + (f" ({', '.join(ablations)})" if ablations else ""),
+        method_label(run.config, adapted_with),
         run.config.seed,
         result.seed,
         result.tool,

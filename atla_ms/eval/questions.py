@@ -84,7 +84,8 @@ def _base_and_variant(label: str) -> tuple[str, str]:
 def comparisons_for(methods: set[str]) -> list[tuple[Comparison, bool]]:
     """The comparisons ``methods`` (report labels) allow, each with whether the paper's
     figures apply: the paper's questions among the plain methods and among the runs of one
-    ablation, and every ablated method against its plain self (the claim: the ablation hurts)."""
+    ablation, and every ablated method against itself without its last ablation (the claim:
+    the ablation hurts)."""
     variants = sorted({_base_and_variant(m)[1] for m in methods})
     out = []
     for variant in variants:
@@ -92,10 +93,12 @@ def comparisons_for(methods: set[str]) -> list[tuple[Comparison, bool]]:
         for c in COMPARISONS:
             if {c.x + tag, c.y + tag} <= methods:
                 out.append((Comparison(c.question, c.x + tag, c.y + tag, c.asks), not variant))
-    for label in sorted(methods):
+    for label in sorted(methods):  # "atla (a, b)" against "atla (a)": b's own effect
         base, variant = _base_and_variant(label)
-        if variant and base in methods:
-            out.append((Comparison("ablation", base, label, f"the ablation {variant} hurts"), False))
+        *kept, last = variant.split(", ")
+        reference = f"{base} ({', '.join(kept)})" if kept else base
+        if variant and reference in methods:
+            out.append((Comparison("ablation", reference, label, f"the ablation {last} hurts"), False))
     return out
 
 

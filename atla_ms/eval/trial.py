@@ -23,10 +23,11 @@ from atla_ms.eval.protocol import (
     evaluate_run,
     load_curves,
     log_curves,
+    method_label,
     save_curves,
 )
 from atla_ms.learners.config import TrainConfig
-from atla_ms.learners.run import Run
+from atla_ms.learners.run import CONFIG_FILE, Run
 from atla_ms.learners.trainer import start_trainer
 from atla_ms.runtime.ray_runtime import RayRuntime, RuntimeConfig, ray_session
 
@@ -134,7 +135,12 @@ def recorded_evaluation(run_dir: Path, record_dir: Path, protocol: AdaptationPro
     """The curves in ``record_dir`` if they were adapted from the run's present ``best.pt``
     with this protocol (what lets an interrupted ``atla-ms evaluate`` pick up where it was)."""
     source = adapted_from(run_dir, protocol)
-    return None if source is None else load_curves(record_dir / "eval.json", protocol, source)
+    curves = None if source is None else load_curves(record_dir / "eval.json", protocol, source)
+    config = TrainConfig.from_dict(json.loads((run_dir / CONFIG_FILE).read_text()))
+    ablation = () if protocol.description_ablation is None else (protocol.description_ablation,)
+    for c in curves or ():  # as curve_of labels them now (a record may be older)
+        c.method = method_label(config, ablation)
+    return curves
 
 
 @dataclass(frozen=True)

@@ -75,8 +75,9 @@ class AdaptationOptions:
     """The actor head (and the entropy coefficient) stays as trained until the new tool's
     buffer holds this many transitions; the critic, the encoder and language head it trains,
     and the targets learn from the first round. With the actor never updated the start is
-    kept, and the loss needs both halves learning together (docs/results.md, "Adaptation
-    that unlearns"): so the critic refits first."""
+    kept (docs/results.md, "Adaptation that unlearns"); this tests whether a critic refit
+    first is then a safe guide. Measured at ``medium`` it is not: the actor loses the start
+    within two rounds of following it."""
 
     def __post_init__(self):
         if self.warmup_transitions < 0 or self.critic_first_transitions < 0:
