@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import subprocess
 import sys
 from dataclasses import replace
@@ -456,6 +457,7 @@ def test_experiment_estimates_its_wall_time_and_shows_progress_over_runs(tmp_pat
     out = capsys.readouterr().out
     estimate = next(line for line in out.splitlines() if "estimate from a warm-up iteration" in line)
     assert "2 run(s), one after another: about" in estimate
+    assert float(re.search(r"(\d+\.\d+) s per evaluation episode", estimate).group(1)) > 0, "measured, not assumed"
     assert "1/2 runs done (sac-seed0" in out and "about" in out.split("1/2 runs done")[1].splitlines()[0]
     assert "2/2 runs done (sac-seed1" in out
     run_experiment(exp, tmp_path, progress=True)

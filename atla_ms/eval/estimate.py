@@ -2,11 +2,13 @@
 
 Before: two training iterations of the first pending run's config in a scratch folder, in
 this process (the first one pays the start-up costs and is not counted), give the time of
-one iteration and the transitions per second with learning; evaluation is costed at that
-rate from the protocol's episode counts (exploration episodes, plus K evaluation episodes at
-each of the plan's points; at the training rate, an upper bound, since evaluation episodes
-need no updates). After each run, the expectation of the runs left, scaled by how the runs done so far
-compared with theirs, predicts the rest.
+one iteration and the transitions per second with learning, and a few deterministic
+episodes after them the time of one evaluation episode. A run's adaptation is costed from
+the protocol's episode counts: its exploration episodes at the training rate (each round
+is followed by updates), its K evaluation episodes at each of the plan's points at the
+evaluation rate (no updates; costing them at the training rate, as a first version did,
+doubled the estimate of an rgb run). After each run, the expectation of the runs left,
+scaled by how the runs done so far compared with theirs, predicts the rest.
 """
 
 from __future__ import annotations
@@ -17,10 +19,14 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 from atla_ms.eval.trial import Trial, trained_iterations
+from atla_ms.learners.adaptation import EvaluationPlan
 from atla_ms.learners.run import Run
 from atla_ms.learners.trainer import start_trainer
 from atla_ms.tasks import TASKS
 from atla_ms.tools import tool_names
+
+#: Deterministic episodes the warm-up times (a few seconds of state, about 10 s of rgb).
+EVAL_EPISODES_TIMED = 4
 
 
 @dataclass(frozen=True)
@@ -32,10 +38,12 @@ class Estimate:
     train_s: float
     """Per run."""
     eval_s: float
-    """Per run, at the training rate (an upper bound: evaluation episodes need no updates)."""
+    """Per run: exploration at the training rate, evaluation episodes at their own."""
     concurrent: int
     per_run_s: dict[str, tuple[float, float]]
     """Each run's expected training time (its iterations done already left out) and evaluation time."""
+    eval_episode_s: float = 0.0
+    """One deterministic evaluation episode, measured (0: the protocol has none)."""
 
     @property
     def runs(self) -> int:
@@ -50,7 +58,8 @@ class Estimate:
         at_a_time = f"{self.concurrent} at a time" if self.concurrent > 1 else "one after another"
         return (
             f"[experiment] estimate from a warm-up iteration ({self.iteration_s:.1f} s, "
-            f"{self.transitions_per_s:.0f} transitions/s with learning, in this process): per run about "
+            f"{self.transitions_per_s:.0f} transitions/s with learning, {self.eval_episode_s:.2f} s per evaluation "
+            "episode, in this process): per run about "
             f"{self.train_s / 60:.1f} min training + {self.eval_s / 60:.1f} min evaluation; "
             f"{self.runs} run(s), {at_a_time}: about {duration(self.total_s)}"
         )
@@ -74,32 +83,41 @@ def estimate(trials: list[Trial], concurrent: int = 1) -> Estimate:
             trainer.train(iterations=2)
             iteration_s = time.perf_counter() - start
             rate = (trainer.transitions - moved) / iteration_s
+            p = trial.protocol
+            episode_s = 0.0
+            if p.eval_episodes:  # any tool costs about the same: a training one is in the env already
+                starts = EvaluationPlan(episodes=EVAL_EPISODES_TIMED).starts(trainer.run.tools[0])
+                start = time.perf_counter()
+                trainer.collector.evaluate(trainer.run.tools[0], starts)
+                episode_s = (time.perf_counter() - start) / len(starts)
         finally:
             trainer.close()
-    p = trial.protocol
     horizon = TASKS[trial.config.task][1].horizon
     tools = len(p.tools or tool_names("test"))
-    eval_s = tools * len(p.eval_seeds) * evaluation_episodes(p) * horizon / rate
+    explore, evaluate = evaluation_episodes(p, split=True)
+    eval_s = tools * len(p.eval_seeds) * (explore * horizon / rate + evaluate * episode_s)
     per_run = {
         t.name: (iteration_s * max(0, t.config.iterations - trained_iterations(t.run_dir)), eval_s) for t in trials
     }
-    return Estimate(iteration_s, rate, iteration_s * trial.config.iterations, eval_s, concurrent, per_run)
+    return Estimate(iteration_s, rate, iteration_s * trial.config.iterations, eval_s, concurrent, per_run, episode_s)
 
 
-def evaluation_episodes(protocol) -> int:
+def evaluation_episodes(protocol, split: bool = False):
     """Episodes one tool's adaptation runs: the exploration rounds' and K at each point of
-    the evaluation plan."""
+    the evaluation plan (``split``: the two counts apart)."""
     points = len(protocol.plan.points(protocol.iterations)) if protocol.eval_episodes else 0
-    return protocol.iterations * protocol.episodes_per_iteration + points * protocol.eval_episodes
+    explore, evaluate = protocol.iterations * protocol.episodes_per_iteration, points * protocol.eval_episodes
+    return (explore, evaluate) if split else explore + evaluate
 
 
 class RunClock:
     """Progress over the runs of an experiment: how many are done and about how long the rest
     will take. With the estimate's expected (training, evaluation) time per run, the rest is
     that expectation scaled by how the runs done so far compared with theirs: those that
-    trained, once there is one (evaluation is costed at the training rate, an upper bound, so
-    a run that only had its evaluation left comes in early and would scale the training runs
-    down with it); without it, the mean time of the runs that had work to do."""
+    trained, once there is one (evaluation, measured in one process, is the less certain part:
+    on rollout workers it may run faster or, where they contend for cores, slower, so a run
+    that only had its evaluation left says little about the training runs); without it, the
+    mean time of the runs that had work to do."""
 
     def __init__(self, total: int, expected_s: dict[str, tuple[float, float]] | None = None):
         self.total, self.done, self.worked = total, 0, []
