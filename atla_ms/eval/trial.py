@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from atla_ms.atomic import write_text_atomic
+from atla_ms.errors import UserFacingError
 from atla_ms.eval.protocol import (
     AdaptationProtocol,
     Curve,
@@ -136,9 +137,14 @@ def recorded_evaluation(run_dir: Path, record_dir: Path, protocol: AdaptationPro
     with this protocol (what lets an interrupted ``atla-ms evaluate`` pick up where it was)."""
     source = adapted_from(run_dir, protocol)
     curves = None if source is None else load_curves(record_dir / "eval.json", protocol, source)
-    config = TrainConfig.from_dict(json.loads((run_dir / CONFIG_FILE).read_text()))
+    if curves is None:
+        return None
+    try:
+        config = TrainConfig.from_dict(json.loads((run_dir / CONFIG_FILE).read_text()))
+    except (OSError, ValueError, UserFacingError):
+        return None  # adapting it again says what is wrong with the run, in one line
     ablation = () if protocol.description_ablation is None else (protocol.description_ablation,)
-    for c in curves or ():  # as curve_of labels them now (a record may be older)
+    for c in curves:  # as curve_of labels them now (a record may be older)
         c.method = method_label(config, ablation)
     return curves
 
