@@ -28,7 +28,8 @@
 #                  descriptions' per-dimension mean and spread (the plain random vectors
 #                  are about 7 times their magnitude), so only the meaning differs (19 min)
 #   push-rgb-quick push with rgb observations (the paper's setting), quick budget: the 4
-#                  methods x 3 seeds (~3 h)
+#                  methods x 3 seeds (about 3.2 h: 16 min per run, 10 of them adapting and
+#                  evaluating, measured on a quiet machine)
 #   push-medium-warmup  the push-medium runs adapted again with no update before 200
 #                  transitions (the Alg. 2 variant that helped ATLA at quick): does waiting
 #                  stop adaptation unlearning for every method? (35 min)
