@@ -28,7 +28,7 @@ from atla_ms.eval.protocol import (
     save_curves,
 )
 from atla_ms.learners.config import TrainConfig
-from atla_ms.learners.run import CONFIG_FILE, Run
+from atla_ms.learners.run import Run
 from atla_ms.learners.trainer import start_trainer
 from atla_ms.runtime.ray_runtime import RayRuntime, RuntimeConfig, ray_session
 
@@ -140,8 +140,8 @@ def recorded_evaluation(run_dir: Path, record_dir: Path, protocol: AdaptationPro
     if curves is None:
         return None
     try:
-        config = TrainConfig.from_dict(json.loads((run_dir / CONFIG_FILE).read_text()))
-    except (OSError, ValueError, UserFacingError):
+        config = Run.read_config(Path(run_dir))
+    except UserFacingError:
         return None  # adapting it again says what is wrong with the run, in one line
     ablation = () if protocol.description_ablation is None else (protocol.description_ablation,)
     for c in curves:  # as curve_of labels them now (a record may be older)

@@ -116,17 +116,7 @@ class Run:
     def open(cls, run_dir: str | Path, progress: bool = False) -> Run:
         """An existing run, from its ``config.json`` alone (no checkpoint or buffer is read)."""
         run_dir = Path(run_dir)
-        path = run_dir / CONFIG_FILE
-        if not run_dir.is_dir():
-            raise CheckpointError(f"run directory {run_dir} does not exist")
-        if not path.is_file():
-            raise CheckpointError(f"{run_dir} has no {CONFIG_FILE}: is it a run directory? ('atla-ms train' makes one)")
-        try:
-            config = TrainConfig.from_dict(json.loads(path.read_text()))
-        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-            raise CheckpointError(f"{path} is damaged ({exc}); restore it or train the run again") from None
-        except UserFacingError as exc:
-            raise CheckpointError(f"{path} is not a valid run config: {exc}") from None
+        config = cls.read_config(run_dir)
         now = TASKS[config.task][1].sim_freq
         if config.sim_freq != now:
             print(
@@ -135,6 +125,22 @@ class Run:
                 file=sys.stderr,
             )
         return cls.build(config, run_dir, progress)
+
+    @staticmethod
+    def read_config(run_dir: Path) -> TrainConfig:
+        """A run's ``config.json``, without building the run (its language table); a missing or
+        damaged one is a one-line :class:`CheckpointError`."""
+        path = run_dir / CONFIG_FILE
+        if not run_dir.is_dir():
+            raise CheckpointError(f"run directory {run_dir} does not exist")
+        if not path.is_file():
+            raise CheckpointError(f"{run_dir} has no {CONFIG_FILE}: is it a run directory? ('atla-ms train' makes one)")
+        try:
+            return TrainConfig.from_dict(json.loads(path.read_text()))
+        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+            raise CheckpointError(f"{path} is damaged ({exc}); restore it or train the run again") from None
+        except UserFacingError as exc:
+            raise CheckpointError(f"{path} is not a valid run config: {exc}") from None
 
     def with_tools(self, extra: list[str], progress: bool = False) -> Run:
         """This run with more tools known to its embedding table (a user's imported tool),
