@@ -64,11 +64,11 @@ def main(argv: list[str] | None = None) -> int:
     except metadata.PackageNotFoundError:
         print("error: atla-ms is not installed here: run this with the project's .venv/bin/python", file=sys.stderr)
         return 2
+    from atla_ms.atomic import write_text_atomic  # after the check: the error above names the fix
+
     pins = dependency_closure("atla-ms", {"dev"})
     body = "".join(f"{name}=={version}\n" for name, version in sorted(pins.items()))
-    tmp = args.out.with_suffix(".tmp")
-    tmp.write_text(HEADER + body)
-    tmp.replace(args.out)
+    write_text_atomic(args.out, HEADER + body)
     print(f"wrote {len(pins)} pins to {args.out}")
     return 0
 
