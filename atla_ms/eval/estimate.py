@@ -94,7 +94,7 @@ def estimate(trials: list[Trial], concurrent: int = 1) -> Estimate:
             trainer.close()
     horizon = TASKS[trial.config.task][1].horizon
     tools = len(p.tools or tool_names("test"))
-    explore, evaluate = evaluation_episodes(p, split=True)
+    explore, evaluate = episode_counts(p)
     eval_s = tools * len(p.eval_seeds) * (explore * horizon / rate + evaluate * episode_s)
     per_run = {
         t.name: (iteration_s * max(0, t.config.iterations - trained_iterations(t.run_dir)), eval_s) for t in trials
@@ -102,12 +102,16 @@ def estimate(trials: list[Trial], concurrent: int = 1) -> Estimate:
     return Estimate(iteration_s, rate, iteration_s * trial.config.iterations, eval_s, concurrent, per_run, episode_s)
 
 
-def evaluation_episodes(protocol, split: bool = False):
-    """Episodes one tool's adaptation runs: the exploration rounds' and K at each point of
-    the evaluation plan (``split``: the two counts apart)."""
+def episode_counts(protocol) -> tuple[int, int]:
+    """Episodes one tool's adaptation runs: (the exploration rounds', K at each point of the
+    evaluation plan)."""
     points = len(protocol.plan.points(protocol.iterations)) if protocol.eval_episodes else 0
-    explore, evaluate = protocol.iterations * protocol.episodes_per_iteration, points * protocol.eval_episodes
-    return (explore, evaluate) if split else explore + evaluate
+    return protocol.iterations * protocol.episodes_per_iteration, points * protocol.eval_episodes
+
+
+def evaluation_episodes(protocol) -> int:
+    """All the episodes one tool's adaptation runs."""
+    return sum(episode_counts(protocol))
 
 
 class RunClock:
