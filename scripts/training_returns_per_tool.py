@@ -28,8 +28,8 @@ import trimesh
 from tqdm import tqdm
 
 from atla_ms.atomic import write_text_atomic
+from atla_ms.eval.protocol import method_label
 from atla_ms.learners import Run
-from atla_ms.learners.config import trained_ablations
 from atla_ms.tools import get_tool
 
 
@@ -40,8 +40,7 @@ def rows_of(run_dir: Path, last: int) -> list[dict]:
     for episode in episodes:
         returns[episode.tool].append(episode.episode_return)
     config = run.config
-    ablations = trained_ablations(config)
-    label = f"{config.method} ({', '.join(ablations)})" if ablations else config.method  # as curves are labelled
+    label = method_label(config)  # as its curves are labelled
     return [
         {"method": label, "seed": config.seed, "tool": tool, "episodes": len(r), "mean_return": np.mean(r)}
         for tool, r in sorted(returns.items())
@@ -99,6 +98,8 @@ def main(argv: list[str] | None = None) -> None:
     if missing:
         parser.error(f"not a trained run (no config.json): {', '.join(missing)}")
     rows = [row for run_dir in tqdm(args.runs, desc="runs", unit="run") for row in rows_of(run_dir, args.last)]
+    if not rows:
+        parser.error("the runs saved no replay episodes (a run trained without the meta buffer keeps none)")
     text = io.StringIO()
     writer = csv.DictWriter(text, fieldnames=list(rows[0]))
     writer.writeheader()
