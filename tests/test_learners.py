@@ -634,6 +634,7 @@ def test_a_config_json_of_the_first_cut_reads_as_what_it_ran():
         ({"reptile": {"meta_fraction": 1.5}}, "reptile.meta_fraction must satisfy"),
         ({"sac": {"lr": 0}}, "sac.lr must satisfy"),
         ({"method": "atla", "overlap_collection": True}, "overlap_collection applies to the multi-task baselines"),
+        ({"method": "sac", "reptile": {"use_meta_buffer": False}}, "use_meta_buffer=False applies to the meta methods"),
     ],
 )
 def test_an_impossible_config_is_refused_while_it_is_read(fields, message):

@@ -143,6 +143,11 @@ class TrainConfig:
             )
         if self.tools is not None and not self.tools:
             raise ConfigError("tools is empty: give at least one tool name (see 'atla-ms tools list')")
+        if not self.reptile.use_meta_buffer and not method.meta:
+            raise ConfigError(
+                f"reptile.use_meta_buffer=False applies to the meta methods (atla, at, ...), not {self.method}: "
+                "the multi-task baselines keep no meta buffer to ablate"
+            )
         if self.overlap_collection and method.meta:
             raise ConfigError(
                 f"overlap_collection applies to the multi-task baselines (sac, sac-la), not {self.method}: "
