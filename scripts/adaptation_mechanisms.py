@@ -33,7 +33,7 @@ import torch
 from tqdm import tqdm
 
 from atla_ms.atomic import write_text_atomic
-from atla_ms.eval.protocol import paper_units
+from atla_ms.eval.protocol import method_label, paper_units
 from atla_ms.eval.statistics import mean_interval
 from atla_ms.learners.adaptation import EvaluationPlan, run_adaptation
 from atla_ms.learners.buffers import ReplayBuffer, sample_mixed
@@ -147,7 +147,9 @@ def main(argv: list[str] | None = None) -> int:
                     collector = LocalCollector(env, run.spec, learner.sac.policy, learner.sac.embeddings, run.table)
                     result = run_adaptation(learner, collector, tool, 10, run.config.episodes_per_collect, 0, plan=plan)
                     for updates, value in zip(result.eval_updates, result.eval_returns):
-                        rows.append([run.method.name, run.config.seed, variant, tool, updates, round(value * scale, 4)])
+                        rows.append(
+                            [method_label(run.config), run.config.seed, variant, tool, updates, round(value * scale, 4)]
+                        )
         finally:
             env.close()
         text = io.StringIO()  # rewritten after every run: a stopped script keeps what it did
