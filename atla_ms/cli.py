@@ -584,7 +584,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--methods", help="comma-separated (default: atla,at,sac-la,sac)")
     p.add_argument("--seeds", type=int, default=unset, help="training seeds per method (default: 3)")
     p.add_argument("--budget", default=unset, choices=options(Budget), help="(default: small)")
-    p.add_argument("--ablation", default=unset, choices=options(Ablation))
+    p.add_argument(
+        "--ablation",
+        default=unset,
+        choices=options(Ablation),
+        help="train every run with this ablation; name only the methods it applies to (e.g. --methods atla)",
+    )
     p.add_argument("--obs", default=unset, choices=options(ObsMode), help="(default: state)")
     p.add_argument("--tools", help="training tools (default: the train split)")
     p.add_argument("--test-tools", help="adaptation tools (default: the test split)")

@@ -98,9 +98,9 @@ def summary(path: Path) -> str:
     ]
     for (method, variant), runs in values.items():
         last = max(next(iter(runs.values())))
-        base = values[(method, "alg2")]
+        base = values.get((method, "alg2"))  # absent when the script ran without alg2: no pairs
         change = {k: v[last] - v[0] for k, v in runs.items()}
-        paired = {k: v[last] - base[k][last] for k, v in runs.items()}
+        paired = {k: v[last] - base[k][last] for k, v in runs.items()} if base and variant != "alg2" else {}
         means = [np.mean([v[u] for v in runs.values()]) for u in sorted(next(iter(runs.values())))]
         below = sum(c < 0 for c in change.values())
 
@@ -111,7 +111,7 @@ def summary(path: Path) -> str:
         lines.append(
             f"| {method} | {variant} | "
             + " | ".join(f"{m:.2f}" for m in means)
-            + f" | {interval(change)} | {'' if variant == 'alg2' else interval(paired)} | {below}/{len(runs)} |"
+            + f" | {interval(change)} | {interval(paired) if paired else ''} | {below}/{len(runs)} |"
         )
     return "\n".join(lines)
 
@@ -139,6 +139,8 @@ def main(argv: list[str] | None = None) -> int:
         run = Run.open(run_dir)
         state, scale = run.trained_sac_state(), paper_units(run.config.task)
         replay = run.saved_replay() if "replay-training" in variants else None
+        if replay is not None and not len(replay):
+            parser.error(f"{run_dir} saved no training replay (trained without the meta buffer?): drop replay-training")
         env = make_collection_env(run.config.task, run.config.obs, [tools[0]], run.config.sim_freq)
         try:
             for variant in variants:

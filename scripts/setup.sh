@@ -67,9 +67,10 @@ setup_python() {
             { grep -v "is ignored: it is neither a file nor a directory" >&2 || true; }; } 3>&1
     }
     # torch first: a plain requirement resolved by pip could pull a multi-GB CUDA build.
-    if ! "$VENV/bin/python" -c "import torch, sys; sys.exit(torch.__version__.split('+')[0] != '2.13.0')" 2>/dev/null; then
-        log "installing torch==2.13.0 (CPU build)"
-        pip_install torch==2.13.0
+    local torch_version=2.13.0  # constraints.txt pins the same (a test checks)
+    if ! "$VENV/bin/python" -c "import torch, sys; sys.exit(torch.__version__.split('+')[0] != '$torch_version')" 2>/dev/null; then
+        log "installing torch==$torch_version (CPU build)"
+        pip_install "torch==$torch_version"
     fi
     local pins=()
     if [ -n "$CONSTRAINTS" ]; then

@@ -34,7 +34,11 @@ from atla_ms.tools import get_tool
 
 
 def rows_of(run_dir: Path, last: int) -> list[dict]:
+    """One row per tool of the run's last ``last`` replay episodes; none when it saved no replay
+    (trained with save_buffers off, or without the meta buffer, which keeps no episodes)."""
     run = Run.open(run_dir)
+    if not (run.buffer_path.exists() or run.legacy_buffer_path.exists()):
+        return []
     episodes = list(run.saved_replay().episodes)[-last:]
     returns: dict[str, list[float]] = defaultdict(list)
     for episode in episodes:
@@ -97,9 +101,14 @@ def main(argv: list[str] | None = None) -> None:
     missing = [str(r) for r in args.runs if not (r / "config.json").is_file()]
     if missing:
         parser.error(f"not a trained run (no config.json): {', '.join(missing)}")
-    rows = [row for run_dir in tqdm(args.runs, desc="runs", unit="run") for row in rows_of(run_dir, args.last)]
-    if not rows:
-        parser.error("the runs saved no replay episodes (a run trained without the meta buffer keeps none)")
+    per_run = {run_dir: rows_of(run_dir, args.last) for run_dir in tqdm(args.runs, desc="runs", unit="run")}
+    empty = [str(run_dir) for run_dir, rows in per_run.items() if not rows]
+    if empty:
+        parser.error(
+            f"no saved replay episodes in {', '.join(empty)} (a run trained without the meta buffer, "
+            "or with save_buffers off, keeps none): leave them out"
+        )
+    rows = [row for rows in per_run.values() for row in rows]
     text = io.StringIO()
     writer = csv.DictWriter(text, fieldnames=list(rows[0]))
     writer.writeheader()

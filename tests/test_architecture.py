@@ -4,6 +4,7 @@ what implements them, lint-clean code."""
 from __future__ import annotations
 
 import ast
+import re
 import shutil
 import subprocess
 import sys
@@ -138,6 +139,12 @@ def test_constraints_pin_every_dependency_inside_pyproject_bounds():
         name = canonicalize_name(req.name)
         assert name in pins, f"{req.name} has no pin: run scripts/freeze_constraints.py"
         assert req.specifier.contains(pins[name], prereleases=True), f"pin {req.name}=={pins[name]} outside {req}"
+    # setup.sh installs torch first, by its own pin: a different one would have the constrained
+    # install replace the CPU build with whatever the index resolves
+    setup_torch = set(re.findall(r"torch_version=([\w.]+)", (PACKAGE.parent / "scripts" / "setup.sh").read_text()))
+    assert setup_torch == {pins["torch"]}, (
+        f"setup.sh installs torch {setup_torch}, constraints.txt pins {pins['torch']}"
+    )
 
 
 def test_freezing_pins_the_installed_dependency_tree_only():

@@ -232,6 +232,7 @@ def test_an_ablated_run_keeps_its_label_wherever_it_is_evaluated(tmp_path):
     """A run trained with an ablation, evaluated by `atla-ms evaluate` beside its plain method,
     must not be pooled with it: its curves carry the ablation its config records, and an edit
     applied while adapting is added to it."""
+    from atla_ms.errors import ConfigError
     from atla_ms.eval.experiment import evaluate_runs
     from atla_ms.eval.report import read_results_csv
     from atla_ms.learners.config import CORPUS_EDITS, TrainConfig, trained_ablations
@@ -241,6 +242,15 @@ def test_an_ablated_run_keeps_its_label_wherever_it_is_evaluated(tmp_path):
     assert trained_ablations(TrainConfig(language="random-matched")) == ["random-language-matched"]
     edited = TrainConfig(corpus_edits=CORPUS_EDITS["trowel-no-handle"], reptile=ReptileConfig(use_meta_buffer=False))
     assert trained_ablations(TrainConfig.from_dict(edited.to_dict())) == ["no-meta-buffer", "trowel-no-handle"]
+    # an ablation of what a method does not use is refused, naming the methods to drop
+    with pytest.raises(
+        ConfigError, match="ablation no-meta-buffer changes meta-learning, which these methods do not use: sac-la, sac;"
+    ):
+        ExperimentConfig(methods=("atla", "sac-la", "sac"), ablation="no-meta-buffer")
+    with pytest.raises(
+        ConfigError, match="ablation random-language changes language, which these methods do not use: at;"
+    ):
+        ExperimentConfig(methods=("atla", "at"), ablation="random-language")
 
     exp = ExperimentConfig(
         methods=("atla",), seeds=1, budget="tiny", tools=TOOLS, test_tools=("crowbar",), rollout_workers=0
@@ -444,11 +454,13 @@ def test_a_single_seed_table_says_n_1(tmp_path):
 
 
 def test_experiment_estimates_its_wall_time_and_shows_progress_over_runs(tmp_path, capsys):
-    from atla_ms.eval.estimate import RunClock, evaluation_episodes
+    from atla_ms.eval.estimate import RunClock, episode_counts
 
-    # 10 rounds of 2 exploration episodes, K = 40 at rounds 0, 5 and 10; none without K
-    assert evaluation_episodes(AdaptationProtocol(iterations=10, episodes_per_iteration=2)) == 20 + 3 * 40
-    assert evaluation_episodes(AdaptationProtocol(iterations=10, episodes_per_iteration=2, eval_episodes=0)) == 20
+    # 10 rounds of 2 exploration episodes, K = 40 at rounds 0, 5 and 10; none without K;
+    # a protocol that names no episodes per round adapts with the run's own
+    assert episode_counts(AdaptationProtocol(iterations=10, episodes_per_iteration=2), 5) == (20, 3 * 40)
+    assert episode_counts(AdaptationProtocol(iterations=10, episodes_per_iteration=2, eval_episodes=0), 5) == (20, 0)
+    assert episode_counts(AdaptationProtocol(iterations=10), 5) == (50, 3 * 40)
 
     exp = ExperimentConfig(
         methods=("sac",), seeds=2, budget="tiny", tools=TOOLS, test_tools=("crowbar",), rollout_workers=0

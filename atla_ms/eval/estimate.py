@@ -94,7 +94,7 @@ def estimate(trials: list[Trial], concurrent: int = 1) -> Estimate:
             trainer.close()
     horizon = TASKS[trial.config.task][1].horizon
     tools = len(p.tools or tool_names("test"))
-    explore, evaluate = episode_counts(p)
+    explore, evaluate = episode_counts(p, trial.config.episodes_per_collect)
     eval_s = tools * len(p.eval_seeds) * (explore * horizon / rate + evaluate * episode_s)
     per_run = {
         t.name: (iteration_s * max(0, t.config.iterations - trained_iterations(t.run_dir)), eval_s) for t in trials
@@ -102,16 +102,13 @@ def estimate(trials: list[Trial], concurrent: int = 1) -> Estimate:
     return Estimate(iteration_s, rate, iteration_s * trial.config.iterations, eval_s, concurrent, per_run, episode_s)
 
 
-def episode_counts(protocol) -> tuple[int, int]:
+def episode_counts(protocol, run_episodes: int) -> tuple[int, int]:
     """Episodes one tool's adaptation runs: (the exploration rounds', K at each point of the
-    evaluation plan)."""
+    evaluation plan). ``run_episodes``: the run's episodes per collection, which adaptation
+    uses when the protocol names none."""
     points = len(protocol.plan.points(protocol.iterations)) if protocol.eval_episodes else 0
-    return protocol.iterations * protocol.episodes_per_iteration, points * protocol.eval_episodes
-
-
-def evaluation_episodes(protocol) -> int:
-    """All the episodes one tool's adaptation runs."""
-    return sum(episode_counts(protocol))
+    per_round = protocol.episodes_per_iteration or run_episodes
+    return protocol.iterations * per_round, points * protocol.eval_episodes
 
 
 class RunClock:

@@ -36,7 +36,7 @@ from atla_ms.eval.trial import Trial, evaluate_and_record, recorded_evaluation
 from atla_ms.learners.config import ABLATION_LANGUAGE, CORPUS_EDITS, TrainConfig
 from atla_ms.learners.methods import get_method
 from atla_ms.learners.reptile import ReptileConfig
-from atla_ms.learners.run import CONFIG_FILE
+from atla_ms.learners.run import Run
 from atla_ms.runtime.ray_runtime import RuntimeConfig, ray_session
 
 #: Budgets: meta iterations, episodes per collection, base iterations B, adaptation iterations
@@ -129,6 +129,16 @@ class ExperimentConfig:
             get_method(method)
         if not self.methods:
             raise ConfigError("methods is empty: name at least one (atla, at, sac-la, sac, ...)")
+        if self.ablation is not None:
+            needs, reads = (
+                ("meta", "meta-learning") if self.ablation == "no-meta-buffer" else ("uses_language", "language")
+            )
+            unaffected = [m for m in self.methods if not getattr(get_method(m), needs)]
+            if unaffected:
+                raise ConfigError(
+                    f"ablation {self.ablation} changes {reads}, which these methods do not use: "
+                    f"{', '.join(unaffected)}; drop them from --methods"
+                )
         for name in ("seeds", "eval_seeds", "concurrent_runs"):
             if getattr(self, name) < 1:
                 raise ConfigError(f"{name.replace('_', ' ')} must be 1 or more, not {getattr(self, name)}")
@@ -193,7 +203,7 @@ def evaluate_runs(
             print(f"{where}: adapting", flush=True)
             curves.extend(evaluate_and_record(run_dir, protocol, rollout_workers, progress, record_dir=record))
     out.mkdir(parents=True, exist_ok=True)
-    tasks = {json.loads((Path(d) / CONFIG_FILE).read_text()).get("task") for d in run_dirs}
+    tasks = {Run.read_config(Path(d)).task for d in run_dirs}
     paper = paper_table(tasks.pop()) if len(tasks) == 1 else None  # the directions the questions take
     table = write_text_atomic(out / "table.md", markdown_table(curves))
     return {

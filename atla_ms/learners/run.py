@@ -141,6 +141,8 @@ class Run:
             raise CheckpointError(f"{path} is damaged ({exc}); restore it or train the run again") from None
         except UserFacingError as exc:
             raise CheckpointError(f"{path} is not a valid run config: {exc}") from None
+        except OSError as exc:
+            raise CheckpointError(f"cannot read {path} ({exc.strerror}): check its permissions") from None
 
     def with_tools(self, extra: list[str], progress: bool = False) -> Run:
         """This run with more tools known to its embedding table (a user's imported tool),
