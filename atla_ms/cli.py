@@ -208,7 +208,7 @@ def _evaluate(args) -> int:
         **_given(
             args,
             *("iterations", "eval_episodes", "eval_every", "eval_set"),
-            *("fresh_optimizers", "warmup_transitions", "adapt_lr", "critic_first_transitions"),
+            *("fresh_optimizers", "warmup_transitions", "adapt_lr", "critic_first_transitions", "critic_anchor"),
             "description_ablation",
         ),
         episodes_per_iteration=args.episodes,
@@ -558,6 +558,12 @@ def build_parser() -> argparse.ArgumentParser:
         type=int,
         default=unset,
         help="Alg. 2 variant: the actor waits until N transitions while the critic learns",
+    )
+    p.add_argument(
+        "--critic-anchor",
+        type=float,
+        default=unset,
+        help="Alg. 2 variant: weight of an L2 pull of the critic towards the trained weights (default: 0, none)",
     )
     p.add_argument(
         "--adapt-lr",

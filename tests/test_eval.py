@@ -453,6 +453,17 @@ def test_a_single_seed_table_says_n_1(tmp_path):
     assert "4.0 (n = 1)" in table and "±" not in table
 
 
+def test_an_alg2_variant_reaches_the_learner_and_old_records_read_as_without_it():
+    from atla_ms.eval.protocol import PROTOCOL_FIELDS_ADDED
+    from atla_ms.learners.learner import AdaptationOptions
+
+    protocol = AdaptationProtocol(critic_anchor=10.0, critic_first_transitions=200, adapt_lr=1e-4)
+    assert protocol.options == AdaptationOptions(lr=1e-4, critic_first_transitions=200, critic_anchor=10.0)
+    assert PROTOCOL_FIELDS_ADDED["critic_anchor"] == AdaptationProtocol().critic_anchor == 0.0
+    with pytest.raises(EvaluationError, match="critic anchor's weight must be 0 or more, not -1"):
+        AdaptationProtocol(critic_anchor=-1)
+
+
 def test_experiment_estimates_its_wall_time_and_shows_progress_over_runs(tmp_path, capsys):
     from atla_ms.eval.estimate import RunClock, episode_counts
 

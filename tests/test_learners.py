@@ -702,6 +702,20 @@ def test_adaptation_variants_warm_up_and_fresh_optimisers(tmp_path):
     critic_first.add_and_update([episode(25, state_dim=state_dim, action_dim=run.action_dim)])
     assert not torch.equal(actor, flat(critic_first.sac.policy.actor)), "the actor learns once 50 transitions are in"
 
+    def critic_side(learner) -> torch.Tensor:
+        return torch.cat([flat(learner.sac.policy.encoder), flat(learner.sac.critic)])
+
+    trained_critic = critic_side(Learner(run.learner_spec(), Mode.ADAPTING, trained))
+
+    def moved(options) -> float:  # the critic side's squared distance from the trained weights
+        learner = Learner(run.learner_spec(), Mode.ADAPTING, trained, options)
+        for v in (0.5, 0.9, 0.1):
+            learner.add_and_update([episode(25, state_dim=state_dim, action_dim=run.action_dim, value=v)])
+        return float(((critic_side(learner) - trained_critic) ** 2).sum())
+
+    free, anchored = moved(AdaptationOptions()), moved(AdaptationOptions(critic_anchor=100.0))
+    assert 0 < anchored < free / 2, "the anchor holds the critic near the trained weights, not still"
+
     fresh = Learner(run.learner_spec(), Mode.ADAPTING, trained, AdaptationOptions(fresh_optimizers=True))
     carried = Learner(run.learner_spec(), Mode.ADAPTING, trained)
     assert not fresh.sac.critic_opt.state_dict()["state"] and carried.sac.critic_opt.state_dict()["state"]

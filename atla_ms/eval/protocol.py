@@ -63,6 +63,8 @@ class AdaptationProtocol:
     critic_first_transitions: int = 0
     """Alg. 2 variant: the actor head waits until the new tool's buffer holds this many
     transitions, while the critic learns."""
+    critic_anchor: float = 0.0
+    """Alg. 2 variant: weight of an L2 pull of the critic side towards the trained weights."""
     description_ablation: str | None = None
     """One of :data:`~atla_ms.learners.config.CORPUS_EDITS`, applied to the trained run's
     descriptions while it adapts; its curves are labelled ``METHOD (ABLATION)``, after any
@@ -92,6 +94,8 @@ class AdaptationProtocol:
                     f"the {self.description_ablation} ablation edits {', '.join(edited)} alone: adapt only that tool "
                     f"(--tools {','.join(edited)}); the other tools' curves would be the method's own"
                 )
+        if self.critic_anchor < 0:
+            raise EvaluationError(f"the critic anchor's weight must be 0 or more, not {self.critic_anchor}")
         if self.adapt_lr is not None and not self.adapt_lr > 0:
             raise EvaluationError(f"the adaptation learning rate must be > 0, not {self.adapt_lr}")
         if self.eval_episodes < 0 or self.eval_every < 1:
@@ -107,7 +111,11 @@ class AdaptationProtocol:
     @property
     def options(self) -> AdaptationOptions:
         return AdaptationOptions(
-            self.fresh_optimizers, self.warmup_transitions, self.adapt_lr, self.critic_first_transitions
+            self.fresh_optimizers,
+            self.warmup_transitions,
+            self.adapt_lr,
+            self.critic_first_transitions,
+            self.critic_anchor,
         )
 
 
@@ -140,6 +148,7 @@ PROTOCOL_FIELDS_ADDED = {
     "warmup_transitions": 0,
     "adapt_lr": None,
     "critic_first_transitions": 0,
+    "critic_anchor": 0.0,
     "description_ablation": None,
 }
 

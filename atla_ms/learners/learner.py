@@ -78,8 +78,15 @@ class AdaptationOptions:
     kept (docs/results.md, "Adaptation that unlearns"); this tests whether a critic refit
     first is then a safe guide. Measured at ``medium`` it is not: the actor loses the start
     within two rounds of following it."""
+    critic_anchor: float = 0.0
+    """Weight of an L2 pull of the critic side (encoder, language head, critics) towards the
+    trained weights, added to the critic loss: the critic refits to the new tool's few
+    transitions only as far as their evidence outweighs the pull, so the actor follows a
+    critic that stays near the trained one (which it climbs safely, docs/results.md)."""
 
     def __post_init__(self):
+        if self.critic_anchor < 0:
+            raise ValueError(f"the critic anchor's weight must be 0 or more, not {self.critic_anchor}")
         if self.warmup_transitions < 0 or self.critic_first_transitions < 0:
             raise ValueError(
                 "warmup_transitions and critic_first_transitions must be 0 or more, "
@@ -113,6 +120,8 @@ class Learner:
                 self.sac.reset_optimizers()
             if adaptation.lr is not None:
                 self.sac.set_lr(adaptation.lr)
+            if adaptation.critic_anchor:
+                self.sac.anchor_critic(adaptation.critic_anchor)
         self.adaptation = adaptation
         self.reptile = Reptile(self.sac, spec.reptile, seed=spec.seed) if mode is Mode.META else None
         self.buffer = {

@@ -134,6 +134,7 @@ class SAC:
         self._critic_params = list(self.critic.parameters())
         self._target_params = [*self.target_encoder.parameters(), *self.target_critic.parameters()]
         self._online_params = [*self.policy.encoder.parameters(), *self.critic.parameters()]
+        self._anchor: tuple[float, list[torch.Tensor]] | None = None
         self.reset_optimizers()
         self.log_alpha = torch.tensor(math.log(config.alpha), device=device, requires_grad=config.auto_alpha)
         self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=config.lr) if config.auto_alpha else None
@@ -148,6 +149,11 @@ class SAC:
         critic_side = [*self.policy.encoder.parameters(), *self.critic.parameters()]
         self.critic_opt = torch.optim.Adam(critic_side, lr=lr, fused=fused)
         self.actor_opt = torch.optim.Adam(self.policy.actor.parameters(), lr=lr, fused=fused)
+
+    def anchor_critic(self, weight: float) -> None:
+        """From now on the critic loss adds ``weight`` x the squared distance of the critic side
+        (encoder, language head, critics) from its present weights (L2-SP, for adaptation)."""
+        self._anchor = (weight, [p.detach().clone() for p in self._online_params])
 
     def set_lr(self, lr: float) -> None:
         """The actor's and critic's learning rate from now on (their moments kept)."""
@@ -239,6 +245,9 @@ class SAC:
         features = self.policy.encoder(obs, language)
         q1, q2 = self.critic(features, actions)
         critic_loss = F.mse_loss(q1, target) + F.mse_loss(q2, target)
+        if self._anchor is not None:
+            weight, anchor = self._anchor
+            critic_loss = critic_loss + weight * sum(((p - a) ** 2).sum() for p, a in zip(self._online_params, anchor))
         self._check(critic_loss, "critic loss")
         self.critic_opt.zero_grad(set_to_none=True)
         critic_loss.backward()
