@@ -453,15 +453,24 @@ def test_a_single_seed_table_says_n_1(tmp_path):
     assert "4.0 (n = 1)" in table and "±" not in table
 
 
-def test_an_alg2_variant_reaches_the_learner_and_old_records_read_as_without_it():
-    from atla_ms.eval.protocol import PROTOCOL_FIELDS_ADDED
+def test_an_alg2_variant_reaches_the_learner_and_old_records_read_as_without_it(tmp_path):
+    import json
+
+    from atla_ms.eval.protocol import Curve, load_curves, save_curves
     from atla_ms.learners.learner import AdaptationOptions
 
     protocol = AdaptationProtocol(critic_anchor=10.0, critic_first_transitions=200, adapt_lr=1e-4)
     assert protocol.options == AdaptationOptions(lr=1e-4, critic_first_transitions=200, critic_anchor=10.0)
-    assert PROTOCOL_FIELDS_ADDED["critic_anchor"] == AdaptationProtocol().critic_anchor == 0.0
-    with pytest.raises(EvaluationError, match="critic anchor's weight must be 0 or more, not -1"):
-        AdaptationProtocol(critic_anchor=-1)
+    for bad in (-1, float("nan")):
+        with pytest.raises(EvaluationError, match="critic anchor's weight must be 0 or more"):
+            AdaptationProtocol(critic_anchor=bad)
+    # a record written before the field existed was adapted without the anchor
+    record = save_curves(tmp_path / "eval.json", [Curve("atla", 0, 0, "crowbar", [1.0])], AdaptationProtocol())
+    old = json.loads(record.read_text())
+    del old["protocol"]["critic_anchor"]
+    record.write_text(json.dumps(old))
+    assert load_curves(record, AdaptationProtocol()) is not None
+    assert load_curves(record, AdaptationProtocol(critic_anchor=10.0)) is None, "another protocol"
 
 
 def test_experiment_estimates_its_wall_time_and_shows_progress_over_runs(tmp_path, capsys):

@@ -702,19 +702,22 @@ def test_adaptation_variants_warm_up_and_fresh_optimisers(tmp_path):
     critic_first.add_and_update([episode(25, state_dim=state_dim, action_dim=run.action_dim)])
     assert not torch.equal(actor, flat(critic_first.sac.policy.actor)), "the actor learns once 50 transitions are in"
 
-    def critic_side(learner) -> torch.Tensor:
-        return torch.cat([flat(learner.sac.policy.encoder), flat(learner.sac.critic)])
+    # the critic anchor, on a method with a language head (part of the encoder it pulls back)
+    la = Run.build(TrainConfig(method="sac-la", tools=("hammer",)), tmp_path / "sac-la", progress=False)
+    la_trained = Learner(la.learner_spec(), Mode.MULTITASK).sac.state_dict()
+    start = Learner(la.learner_spec(), Mode.ADAPTING, la_trained).sac
+    trained_sides = flat(start.policy.encoder), flat(start.critic)
 
-    trained_critic = critic_side(Learner(run.learner_spec(), Mode.ADAPTING, trained))
-
-    def moved(options) -> float:  # the critic side's squared distance from the trained weights
-        learner = Learner(run.learner_spec(), Mode.ADAPTING, trained, options)
+    def moved(options) -> tuple[float, float]:  # encoder's and critics' squared distances from the trained
+        learner = Learner(la.learner_spec(), Mode.ADAPTING, la_trained, options)
         for v in (0.5, 0.9, 0.1):
-            learner.add_and_update([episode(25, state_dim=state_dim, action_dim=run.action_dim, value=v)])
-        return float(((critic_side(learner) - trained_critic) ** 2).sum())
+            learner.add_and_update([episode(25, state_dim=state_dim, action_dim=la.action_dim, value=v)])
+        now = flat(learner.sac.policy.encoder), flat(learner.sac.critic)
+        return tuple(float(((a - b) ** 2).sum()) for a, b in zip(now, trained_sides))
 
     free, anchored = moved(AdaptationOptions()), moved(AdaptationOptions(critic_anchor=100.0))
-    assert 0 < anchored < free / 2, "the anchor holds the critic near the trained weights, not still"
+    for part, f, a in zip(("encoder", "critics"), free, anchored):
+        assert 0 < a < f / 2, f"the anchor holds the {part} near the trained weights, not still"
 
     fresh = Learner(run.learner_spec(), Mode.ADAPTING, trained, AdaptationOptions(fresh_optimizers=True))
     carried = Learner(run.learner_spec(), Mode.ADAPTING, trained)

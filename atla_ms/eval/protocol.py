@@ -15,6 +15,7 @@ hammer), which training uses as it is; curves are multiplied back by that maximu
 from __future__ import annotations
 
 import json
+import math
 import shutil
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -94,7 +95,7 @@ class AdaptationProtocol:
                     f"the {self.description_ablation} ablation edits {', '.join(edited)} alone: adapt only that tool "
                     f"(--tools {','.join(edited)}); the other tools' curves would be the method's own"
                 )
-        if self.critic_anchor < 0:
+        if not (math.isfinite(self.critic_anchor) and self.critic_anchor >= 0):
             raise EvaluationError(f"the critic anchor's weight must be 0 or more, not {self.critic_anchor}")
         if self.adapt_lr is not None and not self.adapt_lr > 0:
             raise EvaluationError(f"the adaptation learning rate must be > 0, not {self.adapt_lr}")

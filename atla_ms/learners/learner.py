@@ -15,6 +15,7 @@ episodes in, metrics and a versioned flat weight vector out.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from enum import StrEnum
 from pathlib import Path
@@ -85,7 +86,7 @@ class AdaptationOptions:
     critic that stays near the trained one (which it climbs safely, docs/results.md)."""
 
     def __post_init__(self):
-        if self.critic_anchor < 0:
+        if not (math.isfinite(self.critic_anchor) and self.critic_anchor >= 0):
             raise ValueError(f"the critic anchor's weight must be 0 or more, not {self.critic_anchor}")
         if self.warmup_transitions < 0 or self.critic_first_transitions < 0:
             raise ValueError(

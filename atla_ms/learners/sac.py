@@ -301,6 +301,7 @@ class SAC:
         """Copies ``state``: torch optimizers keep the tensors they are given, and later steps
         would change them in place (one state adapted to several tools must stay intact)."""
         state = copy.deepcopy(state)
+        self._anchor = None  # it held the weights being replaced
         self.policy.load_state_dict(state["policy"])
         self.critic.load_state_dict(state["critic"])
         self.target_encoder.load_state_dict(state["target_encoder"])
