@@ -33,10 +33,12 @@
 #   push-medium-warmup  the push-medium runs adapted again with no update before 200
 #                  transitions (the Alg. 2 variant that helped ATLA at quick): does waiting
 #                  stop adaptation unlearning for every method? (35 min)
+#   push-medium-critic-anchor  push-medium's ATLA runs adapted again with the critic side
+#                  pulled towards its trained weights, W = 10 and W = 100 (12 min each, quiet)
 set -euo pipefail
 atla=${ATLA_MS:-.venv/bin/atla-ms}
 all=(push-medium sweep-medium lift-quick lift-medium hammer-quick push-ablations push-description-edits sac-la-random
-  sac-la-random-matched push-rgb-quick push-medium-warmup)
+  sac-la-random-matched push-rgb-quick push-medium-warmup push-medium-critic-anchor)
 steps=("${@:-${all[@]}}")
 
 experiment() {  # name [atla-ms experiment options]
@@ -84,6 +86,13 @@ for step in "${steps[@]}"; do
       "$atla" evaluate runs/experiments/push-medium/runs/*-seed? --iterations 10 --episodes 2 \
         --eval-episodes 40 --eval-every 5 --warmup-transitions 200 --out runs/experiments/push-medium-warmup
       cp runs/experiments/push-medium-warmup/results.csv docs/results/push_medium_warmup_results.csv ;;
+    push-medium-critic-anchor)
+      for weight in 10 100; do
+        "$atla" evaluate runs/experiments/push-medium/runs/atla-seed? --iterations 10 --episodes 2 \
+          --eval-episodes 40 --eval-every 5 --critic-anchor "$weight" --out "runs/experiments/push-medium-critic-anchor-$weight"
+        cp "runs/experiments/push-medium-critic-anchor-$weight/results.csv" \
+          "docs/results/push_medium_critic_anchor_${weight}_results.csv"
+      done ;;
     *)
       echo "unknown step '$step': choose from ${all[*]}" >&2
       exit 2 ;;
