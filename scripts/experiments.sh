@@ -30,6 +30,8 @@
 #   push-rgb-quick push with rgb observations (the paper's setting), quick budget: the 4
 #                  methods x 3 seeds (about 3.2 h: 16 min per run, 10 of them adapting and
 #                  evaluating, measured on a quiet machine)
+#   push-quick-state-50hz  push-rgb-quick's settings with state observations, ATLA and AT
+#                  x 3 seeds: what pixels cost, paired by (tool, seed) (20 min)
 #   push-medium-warmup  the push-medium runs adapted again with no update before 200
 #                  transitions (the Alg. 2 variant that helped ATLA at quick): does waiting
 #                  stop adaptation unlearning for every method? (35 min)
@@ -38,7 +40,7 @@
 set -euo pipefail
 atla=${ATLA_MS:-.venv/bin/atla-ms}
 all=(push-medium sweep-medium lift-quick lift-medium hammer-quick push-ablations push-description-edits sac-la-random
-  sac-la-random-matched push-rgb-quick push-medium-warmup push-medium-critic-anchor)
+  sac-la-random-matched push-rgb-quick push-quick-state-50hz push-medium-warmup push-medium-critic-anchor)
 steps=("${@:-${all[@]}}")
 
 experiment() {  # name [atla-ms experiment options]
@@ -82,6 +84,8 @@ for step in "${steps[@]}"; do
         --ablation random-language-matched ;;
     push-rgb-quick)
       experiment push-rgb-quick --task push --budget quick --obs rgb ;;
+    push-quick-state-50hz)
+      experiment push-quick-state-50hz --task push --budget quick --methods atla,at ;;
     push-medium-warmup)  # the experiment's protocol (K = 40 at 0, 5, 10) plus the warm-up
       "$atla" evaluate runs/experiments/push-medium/runs/*-seed? --iterations 10 --episodes 2 \
         --eval-episodes 40 --eval-every 5 --warmup-transitions 200 --out runs/experiments/push-medium-warmup
