@@ -83,7 +83,8 @@ class AdaptationOptions:
     """Weight of an L2 pull of the critic side (encoder, language head, critics) towards the
     trained weights, added to the critic loss: the critic refits to the new tool's few
     transitions only as far as their evidence outweighs the pull, so the actor follows a
-    critic that stays near the trained one (which it climbs safely, docs/results.md)."""
+    critic that stays near the trained one. Measured at ``medium`` (W = 10, 100) it raises
+    ATLA's final reward and leaves the dip after 5 rounds as deep (docs/results.md)."""
 
     def __post_init__(self):
         if not (math.isfinite(self.critic_anchor) and self.critic_anchor >= 0):
