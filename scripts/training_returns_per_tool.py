@@ -37,8 +37,6 @@ def rows_of(run_dir: Path, last: int) -> list[dict]:
     """One row per tool of the run's last ``last`` replay episodes; none when it saved no replay
     (trained with save_buffers off, or without the meta buffer, which keeps no episodes)."""
     run = Run.open(run_dir)
-    if not (run.buffer_path.exists() or run.legacy_buffer_path.exists()):
-        return []
     episodes = list(run.saved_replay().episodes)[-last:]
     returns: dict[str, list[float]] = defaultdict(list)
     for episode in episodes:

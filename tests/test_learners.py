@@ -4,6 +4,7 @@ gradient contract, every method end to end with bit-exact checkpoints, resume, b
 from __future__ import annotations
 
 import copy
+import shutil
 
 import numpy as np
 import pytest
@@ -512,6 +513,9 @@ def test_a_run_gives_back_the_replay_it_saved(tmp_path):
     trained = trainer.learner.buffer
     assert len(replay) == len(trained) > 0 and [e.tool for e in replay.episodes] == [e.tool for e in trained.episodes]
     assert all(np.array_equal(a.rewards, b.rewards) for a, b in zip(replay.episodes, trained.episodes))
+    run = Run.open(tmp_path / "run")
+    shutil.rmtree(run.buffer_path)  # as a run trained with save_buffers off
+    assert len(run.saved_replay()) == 0, "no saved replay: an empty one, for the caller to report"
 
 
 def test_resume_continues_exactly(tmp_path):

@@ -236,9 +236,12 @@ class Run:
 
     def saved_replay(self) -> ReplayBuffer:
         """The replay this run's trainer saved last: the meta buffer, or a baseline's replay
-        (for analyses of what training saw, and adaptation variants that replay it)."""
+        (for analyses of what training saw, and adaptation variants that replay it); empty
+        when the run saved none (trained with save_buffers off)."""
         learner = Learner(self.learner_spec(), self.learner_spec().training_mode)
-        learner.load_buffer(self.buffer_path if self.buffer_path.exists() else self.legacy_buffer_path)
+        path = self.buffer_path if self.buffer_path.exists() else self.legacy_buffer_path
+        if path.exists():
+            learner.load_buffer(path)
         return learner.persistent_buffer()
 
     def trained_sac_state(self, checkpoint: Path | None = None) -> dict:
