@@ -16,9 +16,16 @@ import numpy as np
 import pytest
 import trimesh
 
+from atla_ms.cli import main as cli
+from atla_ms.errors import ConfigError, EvaluationError
+from atla_ms.eval.evaluation import evaluate_run
 from atla_ms.eval.experiment import ExperimentConfig, run_experiment
-from atla_ms.eval.protocol import AdaptationProtocol, EvaluationError, evaluate_run
+from atla_ms.eval.protocol import AdaptationProtocol
+from atla_ms.eval.records import evaluate_runs, read_record
+from atla_ms.eval.report import read_results, write_tables
+from atla_ms.eval.results_file import read_results_csv
 from atla_ms.learners.adaptation import EvaluationPlan
+from atla_ms.learners.adaptation_options import AdaptationOptions
 from atla_ms.tools import tool_names
 
 TOOLS = ("hammer", "wrench")
@@ -68,27 +75,10 @@ def test_table_is_methods_by_test_tools(tiny_experiment):
     assert "budget `tiny`" in report and "wall time" in report and "curves.png" in report
 
 
-def test_report_combines_results_and_refuses_a_result_given_twice(tiny_experiment, tmp_path):
-    from atla_ms.eval.report import combine_reports
-
+def test_report_combines_results_and_refuses_a_result_given_twice(tiny_experiment, tmp_path, capsys):
     _, out, paths = tiny_experiment
-    combined = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "atla_ms.cli",
-            "report",
-            str(out),
-            "--out",
-            str(tmp_path / "combined"),
-            "--task",
-            "push",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    assert combined.returncode == 0, combined.stderr[-2000:]
+    assert cli(["report", "tables", str(out), "--out", str(tmp_path / "combined"), "--task", "push"]) == 0
+    assert "| at |" in capsys.readouterr().out
     assert (tmp_path / "combined" / "table.md").read_text() == Path(paths["table"]).read_text(), (
         "results.csv round-trips to the same table, the paper's rows included"
     )
@@ -96,7 +86,7 @@ def test_report_combines_results_and_refuses_a_result_given_twice(tiny_experimen
     assert questions == (out / "questions.md").read_text() and "| Q2 | at vs sac |" in questions
     assert "| Q2 | at vs sac | meta-learning, without language | +0.92 |" in questions, "the paper: 12.2 - 11.3"
     assert "**no clear direction in the paper (" in questions, "SAC's spread over the paper's seeds is wide on push"
-    combine_reports([out / "results.csv"], tmp_path / "no-task")  # the CSV itself, as under docs/results/
+    write_tables(tmp_path / "no-task", read_results([out / "results.csv"]))  # the CSV itself, as under docs/results/
     assert (
         "| Q2 | at vs sac | meta-learning, without language | - |"
         in (tmp_path / "no-task" / "questions.md").read_text()
@@ -104,8 +94,7 @@ def test_report_combines_results_and_refuses_a_result_given_twice(tiny_experimen
     assert "P(" not in (tmp_path / "combined" / "aggregates.md").read_text(), "no atla here: no improvement table"
     assert "mean [95% CI]" in (tmp_path / "combined" / "aggregates.md").read_text()
     assert (tmp_path / "combined" / "curves.png").stat().st_size > 20_000
-    from atla_ms.eval.report import read_results_csv
-
+    assert "## Zero-shot reward" in (tmp_path / "combined" / "report.md").read_text()
     curves = read_results_csv(Path(paths["results"]))
     first_rows = {
         line.strip("|").split("|")[0].strip(): line
@@ -122,11 +111,38 @@ def test_report_combines_results_and_refuses_a_result_given_twice(tiny_experimen
             "the zero-shot table holds each curve's first return, averaged over tools then seeds"
         )
     with pytest.raises(EvaluationError, match="give each result once"):
-        combine_reports([out, out], tmp_path / "twice")
+        read_results([out, out])
     with pytest.raises(EvaluationError, match="no results.csv"):
-        combine_reports([tmp_path], tmp_path / "none")
+        read_results([tmp_path])
     with pytest.raises(EvaluationError, match="no such results file: .*missing.csv"):
-        combine_reports([tmp_path / "missing.csv"], tmp_path / "none")
+        read_results([tmp_path / "missing.csv"])
+
+
+def test_a_report_refuses_a_cut_or_foreign_results_file_and_incomplete_results(tiny_experiment, tmp_path, capsys):
+    """A results.csv cut off mid-row, one without the columns, or results that lack a tool or
+    an evaluation point are refused in one line that names the problem (or, with
+    --allow-incomplete, reported with the gaps written at the top)."""
+    _, out, paths = tiny_experiment
+    whole = Path(paths["results"]).read_bytes()
+    cut = tmp_path / "cut.csv"
+    cut.write_bytes(whole[:300])
+    assert cli(["report", "tables", str(cut), "--out", str(tmp_path / "r")]) == 2
+    assert "is cut off or damaged" in capsys.readouterr().err and not (tmp_path / "r").exists()
+    foreign = tmp_path / "foreign.csv"
+    foreign.write_text("a,b\n1,2\n")
+    assert cli(["report", "tables", str(foreign), "--out", str(tmp_path / "r")]) == 2
+    err = capsys.readouterr().err
+    assert "lacks the column(s) eval_seed, iteration, method" in err and err.count("\n") == 1
+    lines = whole.decode().splitlines()
+    rows_per_curve = 3  # tiny: 2 rounds, then the evaluation after the last
+    fewer = tmp_path / "fewer.csv"  # the last curve has lost its last evaluation point, the rest a tool
+    fewer.write_text("\n".join(lines[: 1 + 9 * rows_per_curve] + lines[1 + 9 * rows_per_curve + 3 : -1]) + "\n")
+    assert cli(["report", "tables", str(fewer), "--out", str(tmp_path / "r")]) == 2
+    err = capsys.readouterr().err
+    assert "is incomplete (at, train seed 1, eval seed 0: no curve on crowbar" in err, err
+    assert "of 3 evaluation points" in err and "--allow-incomplete" in err
+    assert cli(["report", "tables", str(fewer), "--out", str(tmp_path / "r"), "--allow-incomplete"]) == 0
+    assert (tmp_path / "r" / "report.md").read_text().splitlines()[2].startswith("**Incomplete:** ")
 
 
 def test_restarted_experiment_skips_finished_runs_and_gives_the_same_report(tiny_experiment, capsys):
@@ -141,48 +157,47 @@ def test_restarted_experiment_skips_finished_runs_and_gives_the_same_report(tiny
 def test_evaluating_with_another_protocol_leaves_the_experiments_record_as_it_was(tiny_experiment, tmp_path):
     """`atla-ms evaluate` keeps its curves beside its report: the runs' eval.json (which the
     experiment reads back) and timing stay, and runs of the same name get a folder each."""
-    from atla_ms.errors import ConfigError
-    from atla_ms.eval.experiment import evaluate_runs
-    from atla_ms.eval.protocol import load_curves
-
     _, out, _ = tiny_experiment
     runs = [out / "runs" / "sac-seed0", out / "runs" / "sac-seed1"]
     kept = [r / name for r in runs for name in ("eval.json", "timing.json")]
     before = [p.read_bytes() for p in kept]
     variant = AdaptationProtocol(
-        iterations=2, episodes_per_iteration=1, tools=("crowbar",), eval_episodes=1, warmup_transitions=10**6
+        iterations=2,
+        episodes_per_iteration=1,
+        tools=("crowbar",),
+        eval_episodes=1,
+        options=AdaptationOptions(warmup_transitions=10**6),
     )
     evaluate_runs([*runs, runs[0]], variant, tmp_path / "variant", rollout_workers=0, progress=False)
     assert [p.read_bytes() for p in kept] == before
     both = evaluate_runs([out / "runs" / "at-seed0", runs[0]], variant, tmp_path / "both", 0, progress=False)
-    questions = Path(both["questions"]).read_text()
+    questions = Path(write_tables(tmp_path / "both", both, task="push")["questions"]).read_text()
     assert "| Q2 | at vs sac | meta-learning, without language | -5.10 |" in questions, "the paper on the crowbar"
     records = tmp_path / "variant" / "runs"
     assert sorted(p.name for p in records.iterdir()) == ["0-sac-seed0", "2-sac-seed0", "sac-seed1"]
-    (curve,) = load_curves(records / "sac-seed1" / "eval.json", variant)
+    (curve,) = read_record(records / "sac-seed1", runs[1], variant)
     assert curve.tool == "crowbar" and (records / "sac-seed1" / "tb" / "eval").is_dir()
-    with pytest.raises(ConfigError, match="would record over the evaluation of .*sac-seed0 itself"):
+    assert read_record(records / "sac-seed1", runs[1], replace(variant, iterations=1)) is None, "another protocol"
+    with pytest.raises(EvaluationError, match="would record over the evaluation of .*sac-seed0 itself"):
         evaluate_runs([runs[0]], variant, out, rollout_workers=0, progress=False)  # out/runs/sac-seed0 is the run
     assert [p.read_bytes() for p in kept] == before
+    (tmp_path / "a-file").write_text("")
+    with pytest.raises(EvaluationError, match="--out .*a-file is a file: give a folder"):
+        evaluate_runs([runs[0]], variant, tmp_path / "a-file", rollout_workers=0, progress=False)
 
 
 def test_evaluate_reads_back_what_it_adapted_until_the_checkpoint_changes(tiny_experiment, tmp_path, capsys):
     """An interrupted `atla-ms evaluate` picks up where it was: a run adapted into the same
     --out with the same protocol from the same best.pt is read back, not adapted anew."""
-    import os
-
-    from atla_ms.eval.experiment import evaluate_runs
-
     _, out, _ = tiny_experiment
     runs = [out / "runs" / "sac-seed0", out / "runs" / "sac-seed1"]
     variant = AdaptationProtocol(iterations=1, episodes_per_iteration=1, tools=("crowbar",), eval_episodes=1)
     first = evaluate_runs(runs, variant, tmp_path / "v", rollout_workers=0, progress=False)
-    results = Path(first["results"]).read_text()
     capsys.readouterr()
 
     again = evaluate_runs(runs, variant, tmp_path / "v", rollout_workers=0, progress=False)
     assert capsys.readouterr().out.count("adapted with this protocol already") == 2
-    assert Path(again["results"]).read_text() == results
+    assert again == first
 
     best = runs[1] / "checkpoints" / "best.pt"
     stat = best.stat()
@@ -200,31 +215,24 @@ def test_a_description_ablation_adapts_the_trained_run_with_the_edited_text(tiny
     """`atla-ms evaluate --description-ablation`: the same weights adapted with the crowbar's
     single sentence, labelled as the ablation (so reports pair it with the method's rows); a
     method without language is refused in one line."""
-    from atla_ms.eval.experiment import evaluate_runs
-    from atla_ms.eval.report import read_results_csv
-
     exp = ExperimentConfig(
         methods=("sac-la",), seeds=1, budget="tiny", tools=TOOLS, test_tools=("crowbar",), rollout_workers=0
     )
     run_experiment(exp, tmp_path / "exp", progress=False)
     run = tmp_path / "exp" / "runs" / "sac-la-seed0"
     edited = AdaptationProtocol(
-        iterations=1,
-        episodes_per_iteration=1,
-        tools=("crowbar",),
-        eval_episodes=2,
-        description_ablation="crowbar-single-sentence",
+        iterations=1, episodes_per_iteration=1, eval_episodes=2, description_ablation="crowbar-single-sentence"
     )
+    assert edited.tools == ("crowbar",), "by default, the edited tool"
     plain = AdaptationProtocol(iterations=1, episodes_per_iteration=1, tools=("crowbar",), eval_episodes=2)
-    paths = evaluate_runs([run], edited, tmp_path / "edited", rollout_workers=0, progress=False)
-    (curve,) = read_results_csv(Path(paths["results"]))
-    assert curve.method == "sac-la (crowbar-single-sentence)" and curve.tool == "crowbar"
-    (same,) = read_results_csv(Path(evaluate_runs([run], plain, tmp_path / "plain", 0, progress=False)["results"]))
-    assert same.method == "sac-la" and same.eval_returns != curve.eval_returns, "the text reaches the policy"
+    (curve,) = evaluate_runs([run], edited, tmp_path / "edited", rollout_workers=0, progress=False)
+    assert curve.label == "sac-la (crowbar-single-sentence)" and curve.tool == "crowbar"
+    (same,) = evaluate_runs([run], plain, tmp_path / "plain", 0, progress=False)
+    assert same.label == "sac-la" and same.eval_returns != curve.eval_returns, "the text reaches the policy"
     _, out, _ = tiny_experiment
     with pytest.raises(EvaluationError, match="at reads no descriptions"):
         evaluate_run(out / "runs" / "at-seed0", edited, progress=False)
-    with pytest.raises(EvaluationError, match=r"edits crowbar alone: adapt only that tool \(--tools crowbar\)"):
+    with pytest.raises(ConfigError, match=r"edits crowbar alone: adapt only that tool \(--tools crowbar\)"):
         AdaptationProtocol(tools=("crowbar", "faucet"), description_ablation="crowbar-single-sentence")
 
 
@@ -232,16 +240,15 @@ def test_an_ablated_run_keeps_its_label_wherever_it_is_evaluated(tmp_path):
     """A run trained with an ablation, evaluated by `atla-ms evaluate` beside its plain method,
     must not be pooled with it: its curves carry the ablation its config records, and an edit
     applied while adapting is added to it."""
-    from atla_ms.errors import ConfigError
-    from atla_ms.eval.experiment import evaluate_runs
-    from atla_ms.eval.report import read_results_csv
-    from atla_ms.learners.config import CORPUS_EDITS, TrainConfig, trained_ablations
+    from atla_ms.learners.ablations import ABLATIONS, trained_ablations
+    from atla_ms.learners.config import TrainConfig
     from atla_ms.learners.reptile import ReptileConfig
 
-    assert trained_ablations(TrainConfig()) == []
-    assert trained_ablations(TrainConfig(language="random-matched")) == ["random-language-matched"]
-    edited = TrainConfig(corpus_edits=CORPUS_EDITS["trowel-no-handle"], reptile=ReptileConfig(use_meta_buffer=False))
-    assert trained_ablations(TrainConfig.from_dict(edited.to_dict())) == ["no-meta-buffer", "trowel-no-handle"]
+    assert trained_ablations(TrainConfig()) == ()
+    assert trained_ablations(TrainConfig(language="random-matched")) == ("random-language-matched",)
+    edits = ABLATIONS["trowel-no-handle"].corpus_edits
+    edited = TrainConfig(corpus_edits=edits, reptile=ReptileConfig(use_meta_buffer=False))
+    assert trained_ablations(TrainConfig.from_dict(edited.to_dict())) == ("no-meta-buffer", "trowel-no-handle")
     # an ablation of what a method does not use is refused, naming the methods to drop
     with pytest.raises(
         ConfigError, match="ablation no-meta-buffer changes meta-learning, which these methods do not use: sac-la, sac;"
@@ -256,20 +263,22 @@ def test_an_ablated_run_keeps_its_label_wherever_it_is_evaluated(tmp_path):
         methods=("atla",), seeds=1, budget="tiny", tools=TOOLS, test_tools=("crowbar",), rollout_workers=0
     )
     paths = run_experiment(replace(exp, ablation="no-meta-buffer"), tmp_path / "exp", progress=False)
-    assert {c.method for c in read_results_csv(Path(paths["results"]))} == {"atla (no-meta-buffer)"}, "once"
+    written = read_results_csv(Path(paths["results"]))
+    assert {(c.method, c.ablations) for c in written} == {("atla", ("no-meta-buffer",))}, "apart, in the CSV too"
     run = tmp_path / "exp" / "runs" / "atla-no-meta-buffer-seed0"
     plain = AdaptationProtocol(iterations=1, episodes_per_iteration=1, tools=("crowbar",), eval_episodes=1)
-    (curve,) = read_results_csv(Path(evaluate_runs([run], plain, tmp_path / "a", 0, progress=False)["results"]))
-    assert curve.method == "atla (no-meta-buffer)"
+    (curve,) = evaluate_runs([run], plain, tmp_path / "a", 0, progress=False)
+    assert curve.label == "atla (no-meta-buffer)"
     both = replace(plain, description_ablation="crowbar-single-sentence")
-    (curve,) = read_results_csv(Path(evaluate_runs([run], both, tmp_path / "b", 0, progress=False)["results"]))
-    assert curve.method == "atla (no-meta-buffer, crowbar-single-sentence)"
+    (curve,) = evaluate_runs([run], both, tmp_path / "b", 0, progress=False)
+    assert curve.ablations == ("no-meta-buffer", "crowbar-single-sentence")
     record = tmp_path / "a" / "runs" / run.name / "eval.json"  # as written before curves carried ablations
     data = json.loads(record.read_text())
     data["curves"][0]["method"] = "atla"
+    del data["curves"][0]["ablations"]
     record.write_text(json.dumps(data))
-    (curve,) = read_results_csv(Path(evaluate_runs([run], plain, tmp_path / "a", 0, progress=False)["results"]))
-    assert curve.method == "atla (no-meta-buffer)", "read back, relabelled"
+    (curve,) = evaluate_runs([run], plain, tmp_path / "a", 0, progress=False)
+    assert curve.label == "atla (no-meta-buffer)", "read back, relabelled"
 
 
 def test_interrupted_experiment_resumes_the_unfinished_run(tmp_path):
@@ -293,6 +302,7 @@ def test_interrupted_experiment_resumes_the_unfinished_run(tmp_path):
     assert (run_dir / "eval.json").is_file()
 
 
+@pytest.mark.slow
 def test_main_job_runs_end_to_end_with_a_test_budget(tmp_path):
     env = dict(os.environ)
     result = subprocess.run(
@@ -332,7 +342,7 @@ def test_video_before_and_after_adaptation(tiny_experiment, tmp_path):
 
 
 def test_adapt_to_a_users_own_mesh(tiny_experiment, tmp_path, monkeypatch):
-    from atla_ms.eval.video import adapt_user_tool
+    from atla_ms.eval.user_tool import adapt_user_tool
 
     monkeypatch.setenv("ATLA_MS_TOOLS_DIR", str(tmp_path / "tools"))
     monkeypatch.setenv("ATLA_MS_CORPUS_DIR", str(tmp_path / "corpus"))
@@ -359,35 +369,36 @@ def test_adapt_to_a_users_own_mesh(tiny_experiment, tmp_path, monkeypatch):
         assert path.stat().st_size > 0
 
 
-def test_bad_input_gives_one_clear_error(tmp_path, tiny_experiment):
+def test_bad_input_gives_one_clear_error(tmp_path, tiny_experiment, capsys):
     _, out, _ = tiny_experiment
 
-    def cli(*args):
-        return subprocess.run([sys.executable, "-m", "atla_ms.cli", *args], capture_output=True, text=True, timeout=300)
+    def error(*args) -> str:
+        """The one line a bad command prints (its exit status checked)."""
+        assert cli(list(args)) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and err[0].startswith("error: "), err
+        return err[0]
 
-    missing = cli("evaluate", str(tmp_path / "nope"))
-    assert missing.returncode == 2 and "does not exist" in missing.stderr.strip().splitlines()[-1]
+    assert "does not exist" in error("evaluate", str(tmp_path / "nope"))
     (tmp_path / "empty").mkdir()
-    empty = cli("evaluate", str(tmp_path / "empty"))
-    assert empty.returncode == 2 and "no config.json" in empty.stderr
-    method = cli("experiment", "--methods", "atla,magic", "--budget", "tiny", "--out", str(tmp_path / "x"))
-    assert method.returncode == 2 and "unknown method 'magic'" in method.stderr
-    tool = cli("evaluate", str(out / "runs" / "at-seed0"), "--tools", "lightsaber")
-    assert tool.returncode == 2 and "unknown tool 'lightsaber'" in tool.stderr
-    eval_seeds = cli(
+    assert "no config.json" in error("evaluate", str(tmp_path / "empty"))
+    assert "unknown method 'magic'" in error("experiment", "--methods", "atla,magic", "--budget", "tiny")
+    assert "unknown tool 'lightsaber'" in error("evaluate", str(out / "runs" / "at-seed0"), "--tools", "lightsaber")
+    assert "eval seeds must be 1 or more" in error(
         "experiment", "--methods", "at", "--budget", "tiny", "--eval-seeds", "0", "--out", str(tmp_path / "y")
     )
-    assert (
-        eval_seeds.returncode == 2
-        and "eval seeds must be 1 or more" in eval_seeds.stderr
-        and not (tmp_path / "y").exists()
+    assert not (tmp_path / "y").exists()
+    assert "rollout workers must be 0" in error("evaluate", str(out / "runs" / "at-seed0"), "--rollout-workers", "-1")
+    (tmp_path / "out.txt").write_text("")
+    assert "is a file: give a folder" in error(
+        "evaluate", str(out / "runs" / "at-seed0"), "--out", str(tmp_path / "out.txt")
     )
-    workers = cli("evaluate", str(out / "runs" / "at-seed0"), "--rollout-workers", "-1")
-    assert workers.returncode == 2 and "rollout workers must be 0" in workers.stderr
-    few = cli("adapt", str(out / "runs" / "at-seed0"), "--mesh", str(tmp_path / "m.stl"), "--eval-episodes", "1")
-    assert few.returncode == 2 and "give --eval-episodes 2 or more" in few.stderr
+    few = error("adapt", str(out / "runs" / "at-seed0"), "--mesh", str(tmp_path / "m.stl"), "--eval-episodes", "1")
+    assert "give --eval-episodes 2 or more" in few
+    assert "prior_fraction is a share of each batch" in error("evaluate", str(tmp_path), "--prior-fraction", "1.5")
+    assert "unknown command 'evaluat'" in error("evaluat", str(tmp_path))
     with pytest.raises(EvaluationError):
-        evaluate_run(tmp_path / "empty")
+        evaluate_run(tmp_path / "empty", AdaptationProtocol())
 
 
 def test_evaluation_reads_only_the_config_and_the_best_checkpoint(tmp_path, tiny_experiment):
@@ -404,21 +415,15 @@ def test_evaluation_reads_only_the_config_and_the_best_checkpoint(tmp_path, tiny
     assert curve.tool == "crowbar" and len(curve.returns) == 1
 
 
-def test_a_damaged_run_directory_gives_one_clear_error(tmp_path, tiny_experiment):
+def test_a_damaged_run_directory_gives_one_clear_error(tmp_path, tiny_experiment, capsys):
     import shutil
 
     _, out, _ = tiny_experiment
     run_dir = tmp_path / "run"
     shutil.copytree(out / "runs" / "at-seed0", run_dir)
     (run_dir / "config.json").write_text('{"task": "push", "method": ')
-    damaged = subprocess.run(
-        [sys.executable, "-m", "atla_ms.cli", "evaluate", str(run_dir), "--rollout-workers", "0"],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    assert damaged.returncode == 2 and "config.json is damaged" in damaged.stderr, damaged.stderr[-2000:]
-    assert "Traceback" not in damaged.stderr
+    assert cli(["evaluate", str(run_dir), "--rollout-workers", "0"]) == 2
+    assert "config.json is damaged" in capsys.readouterr().err
     (run_dir / "config.json").write_text('{"task": "push", "method": "magic"}')
     with pytest.raises(EvaluationError, match="not a valid run config: unknown method 'magic'"):
         evaluate_run(run_dir, AdaptationProtocol(iterations=1, tools=("crowbar",)), progress=False)
@@ -430,8 +435,6 @@ def test_evaluation_episodes_are_apart_from_adaptation_and_shared_by_every_metho
     from atla_ms.learners.adaptation import EvaluationPlan
 
     _, out, paths = tiny_experiment
-    from atla_ms.eval.report import read_results_csv
-
     curves = read_results_csv(Path(paths["results"]))
     assert all(c.eval_updates == [0, 1, 2] and len(c.returns) == 2 for c in curves)
     plan = EvaluationPlan(episodes=2, every=1)
@@ -446,31 +449,44 @@ def test_evaluation_episodes_are_apart_from_adaptation_and_shared_by_every_metho
 
 
 def test_a_single_seed_table_says_n_1(tmp_path):
-    from atla_ms.eval.protocol import Curve
-    from atla_ms.eval.report import markdown_table
+    from atla_ms.eval.curves import Curve
+    from atla_ms.eval.tables import markdown_table
 
     table = markdown_table([Curve("atla", 0, 0, "crowbar", [1.0, 2.0], eval_updates=[0, 2], eval_returns=[3.0, 4.0])])
     assert "4.0 (n = 1)" in table and "±" not in table
 
 
-def test_an_alg2_variant_reaches_the_learner_and_old_records_read_as_without_it(tmp_path):
-    import json
+def test_adaptation_options_are_one_type_and_old_records_read_as_alg2(tmp_path):
+    """The protocol carries the options as a field; its record is asdict; a record written
+    before options were a type (flat, with adapt_lr) or before a field existed reads back with
+    the paper's Alg. 2 value for what it lacks."""
+    from dataclasses import asdict, fields
 
-    from atla_ms.eval.protocol import Curve, load_curves, save_curves
-    from atla_ms.learners.learner import AdaptationOptions
-
-    protocol = AdaptationProtocol(critic_anchor=10.0, critic_first_transitions=200, adapt_lr=1e-4)
-    assert protocol.options == AdaptationOptions(lr=1e-4, critic_first_transitions=200, critic_anchor=10.0)
+    options = AdaptationOptions(critic_anchor=10.0, critic_first_transitions=200, lr=1e-4)
+    protocol = AdaptationProtocol(options=options)
+    assert AdaptationProtocol.from_record(json.loads(json.dumps(protocol.to_record()))) == protocol
     for bad in (-1, float("nan")):
-        with pytest.raises(EvaluationError, match="critic anchor's weight must be 0 or more"):
-            AdaptationProtocol(critic_anchor=bad)
-    # a record written before the field existed was adapted without the anchor
-    record = save_curves(tmp_path / "eval.json", [Curve("atla", 0, 0, "crowbar", [1.0])], AdaptationProtocol())
-    old = json.loads(record.read_text())
-    del old["protocol"]["critic_anchor"]
-    record.write_text(json.dumps(old))
-    assert load_curves(record, AdaptationProtocol()) is not None
-    assert load_curves(record, AdaptationProtocol(critic_anchor=10.0)) is None, "another protocol"
+        with pytest.raises(ConfigError, match="critic anchor's weight must be 0 or more"):
+            AdaptationOptions(critic_anchor=bad)
+    with pytest.raises(ConfigError, match="unknown adaptation option learn='neither'"):
+        AdaptationOptions(learn="neither")
+    flat = {k: v for k, v in asdict(AdaptationProtocol()).items() if k != "options"}
+    flat.update(adapt_lr=1e-4, warmup_transitions=200)  # a record of the first options, flat
+    old = AdaptationProtocol.from_record(flat)
+    assert old.options == replace(AdaptationOptions.alg2(), lr=1e-4, warmup_transitions=200)
+    first_cut = AdaptationProtocol.from_record({"iterations": 10, "tools": ["crowbar"], "eval_seeds": [0]})
+    assert first_cut.eval_episodes == 0 and first_cut.options == AdaptationOptions.alg2()
+    assert first_cut.comparable() == replace(first_cut, eval_every=3).comparable(), "no episodes: no schedule"
+    with pytest.raises(ConfigError, match="fields this version does not know: colour"):
+        AdaptationProtocol.from_record({**flat, "colour": "red"})
+    # every option reaches the command line, under its own name, with its docstring
+    from atla_ms.cli.evaluate import Evaluate
+
+    parsed = __import__("tyro").cli(
+        Evaluate, args=["run", "--learn", "actor", "--prior-fraction", "0.3", "--lr", "1e-4"]
+    )
+    assert parsed.protocol.options == replace(AdaptationOptions(), learn="actor", prior_fraction=0.3, lr=1e-4)
+    assert all(f.name for f in fields(AdaptationOptions))
 
 
 def test_experiment_estimates_its_wall_time_and_shows_progress_over_runs(tmp_path, capsys):

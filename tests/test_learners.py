@@ -674,7 +674,7 @@ def test_each_adaptation_draws_its_update_noise_from_its_own_seed(tmp_path):
 
 
 def test_adaptation_variants_warm_up_and_fresh_optimisers(tmp_path):
-    from atla_ms.learners.learner import AdaptationOptions
+    from atla_ms.learners.adaptation_options import AdaptationOptions
 
     run = Run.build(TrainConfig(method="sac", tools=("hammer",)), tmp_path, progress=False)
     trainer_side = Learner(run.learner_spec(), Mode.MULTITASK)
@@ -733,6 +733,42 @@ def test_adaptation_variants_warm_up_and_fresh_optimisers(tmp_path):
     assert {g["lr"] for g in carried.sac.critic_opt.param_groups} == {run.config.sac.lr}
     with pytest.raises(ValueError, match="learning rate must be > 0"):
         AdaptationOptions(lr=0.0)
+
+    # one side learns alone: the actor on the trained critic side, or the critic side under a still actor
+    for learn, still, moves in (("actor", ("encoder", "critic"), ("actor",)), ("critic", ("actor",), ("critic",))):
+        learner = Learner(run.learner_spec(), Mode.ADAPTING, trained, AdaptationOptions(learn=learn))
+        parts = {"encoder": learner.sac.policy.encoder, "actor": learner.sac.policy.actor, "critic": learner.sac.critic}
+        before = {k: flat(m) for k, m in parts.items()}
+        learner.add_and_update([episode(50, state_dim=state_dim, action_dim=run.action_dim, value=0.7)])
+        assert all(torch.equal(before[k], flat(parts[k])) for k in still), f"learn={learn}: {still} stay"
+        assert all(not torch.equal(before[k], flat(parts[k])) for k in moves), f"learn={learn}: {moves} move"
+
+
+def test_adapting_with_prior_data_mixes_the_training_replay_into_every_batch(tmp_path, monkeypatch):
+    """prior_fraction: that share of each batch comes from the run's training replay, the rest
+    from the new tool's buffer; without a prior buffer such options are refused."""
+    from atla_ms.learners import learner as learner_module
+    from atla_ms.learners.adaptation_options import AdaptationOptions
+    from atla_ms.learners.buffers import ReplayBuffer
+
+    run = Run.build(TrainConfig(method="sac", tools=("hammer",)), tmp_path, progress=False)
+    trained = Learner(run.learner_spec(), Mode.MULTITASK).sac.state_dict()
+    dims = dict(state_dim=run.spec.state_dim, action_dim=run.action_dim)
+    prior = ReplayBuffer(None)
+    prior.add(episode(200, **dims, value=0.9))
+    options = AdaptationOptions(prior_fraction=0.25)
+    assert options.needs_prior and not AdaptationOptions().needs_prior
+    with pytest.raises(ValueError, match="read the run's training replay: pass it as prior"):
+        Learner(run.learner_spec(), Mode.ADAPTING, trained, options)
+    drawn = []
+    real = learner_module.sample_mixed
+    monkeypatch.setattr(learner_module, "sample_mixed", lambda *a: drawn.append(real(*a)) or drawn[-1])
+    learner = Learner(run.learner_spec(), Mode.ADAPTING, trained, options, prior)
+    learner.add_and_update([episode(200, **dims, value=0.1)])
+    assert drawn and all(int(b.from_meta.sum()) == 32 for b in drawn), "a quarter of 128 from the prior, each batch"
+    for b in drawn:
+        state = b.obs["state"]
+        assert np.isclose(state[b.from_meta], 0.9).all() and np.isclose(state[~b.from_meta], 0.1).all()
 
 
 def test_a_run_keeps_its_training_tools_when_the_library_grows(tmp_path, monkeypatch):

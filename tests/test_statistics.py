@@ -51,14 +51,20 @@ def test_one_seed_gives_no_interval():
     assert interval.low == interval.high == interval.estimate and "n = 9" in str(interval)
 
 
-def _curves(method: str, level: float, rng: np.random.Generator, noise: float = 0.3) -> list:
-    from atla_ms.eval.protocol import Curve
+def _curves(row: str, level: float, rng: np.random.Generator, noise: float = 0.3) -> list:
+    """Curves of a report row, ``atla`` or ``atla (random-language)``."""
+    from atla_ms.eval.curves import Curve
+    from atla_ms.learners.ablations import parse_label
 
+    method, ablations = parse_label(row)
     return [
-        Curve(method, seed, 0, tool, [0.0], eval_updates=[0, 5], eval_returns=[level + rng.normal(0, noise)] * 2)
+        Curve(
+            method, seed, 0, tool, [0.0], eval_updates=[0, 5], eval_returns=[level + rng.normal(0, noise)] * 2,
+            ablations=ablations,
+        )
         for tool in ("crowbar", "faucet", "hammer")
         for seed in range(3)
-    ]
+    ]  # fmt: skip
 
 
 def test_each_question_is_answered_against_the_papers_direction():
@@ -118,9 +124,11 @@ def test_an_ablation_is_compared_within_itself_and_with_its_base():
     assert at_sac.difference == pytest.approx(by_pair["at", "sac"].difference)
     # Two ablations stacked: each is judged against the label without it.
     from atla_ms.eval.questions import comparisons_for
+    from atla_ms.learners.ablations import parse_label
 
     stacked = {"atla", "atla (no-meta-buffer)", "atla (no-meta-buffer, crowbar-single-sentence)"}
-    ablations = {(c.x, c.y, c.asks) for c, _ in comparisons_for(stacked) if c.question == "ablation"}
+    pairs = {parse_label(row) for row in stacked}
+    ablations = {(c.x, c.y, c.asks) for c, _ in comparisons_for(pairs) if c.question == "ablation"}
     assert ablations == {
         ("atla", "atla (no-meta-buffer)", "the ablation no-meta-buffer hurts"),
         (
@@ -131,15 +139,12 @@ def test_an_ablation_is_compared_within_itself_and_with_its_base():
     }
 
 
-def test_compare_protocols_pairs_the_same_runs_adapted_two_ways(tmp_path):
-    """scripts/compare_protocols.py: per method, the paired difference of the variant from the
+def test_compare_protocols_pairs_the_same_runs_adapted_two_ways(tmp_path, capsys):
+    """`atla-ms report compare`: per method, the paired difference of the variant from the
     base on each (tool, seed), and how many curves end below their start."""
-    import subprocess
-    import sys
-    from pathlib import Path
-
-    from atla_ms.eval.protocol import Curve
-    from atla_ms.eval.report import write_results_csv
+    from atla_ms.cli import main as cli
+    from atla_ms.eval.curves import Curve
+    from atla_ms.eval.results_file import write_results_csv
 
     def curves(final: float) -> list:
         return [
@@ -152,10 +157,10 @@ def test_compare_protocols_pairs_the_same_runs_adapted_two_ways(tmp_path):
         write_results_csv(tmp_path / "base.csv", curves(4.0)),
         write_results_csv(tmp_path / "v.csv", curves(6.0)),
     )
-    script = Path(__file__).resolve().parents[1] / "scripts" / "compare_protocols.py"
-    done = subprocess.run([sys.executable, script, base, variant], capture_output=True, text=True, timeout=120)
-    assert done.returncode == 0, done.stderr
-    row = next(line for line in done.stdout.splitlines() if line.startswith("| atla |"))
+    assert cli(["report", "compare", str(base), str(variant), "--out", str(tmp_path / "t.md")]) == 0
+    printed = capsys.readouterr().out
+    assert (tmp_path / "t.md").read_text() in printed
+    row = next(line for line in printed.splitlines() if line.startswith("| atla |"))
     cells = [c.strip() for c in row.strip("|").split("|")]
     assert cells[1:] == [
         "9",
@@ -167,67 +172,63 @@ def test_compare_protocols_pairs_the_same_runs_adapted_two_ways(tmp_path):
         "+2.00 [+2.00, +2.00]",
         "+1.00 [+1.00, +1.00]",
     ]
-    missing = subprocess.run([sys.executable, script, base, tmp_path / "none.csv"], capture_output=True, text=True)
-    assert missing.returncode == 2 and missing.stderr.strip() == f"error: no such results file: {tmp_path / 'none.csv'}"
+    assert cli(["report", "compare", str(base), str(tmp_path / "none.csv")]) == 2
+    assert capsys.readouterr().err.strip() == f"error: no such results file: {tmp_path / 'none.csv'}"
 
 
-def test_ablation_per_tool_compares_each_tool_as_the_paper_does(tmp_path):
-    """scripts/ablation_per_tool.py: per tool the seeds' means, the relative change and the
+def test_ablation_per_tool_compares_each_tool_as_the_paper_does(tmp_path, capsys):
+    """`atla-ms report ablation`: per tool the seeds' means, the relative change and the
     seeds where the ablation is below; pooled, the mean paired difference."""
-    import subprocess
-    import sys
-    from pathlib import Path
+    from atla_ms.cli import main as cli
+    from atla_ms.eval.curves import Curve
+    from atla_ms.eval.results_file import write_results_csv
 
-    from atla_ms.eval.protocol import Curve
-    from atla_ms.eval.report import write_results_csv
-
-    def curves(method: str, lift) -> list:  # lift(tool, seed): added to the zero-shot reward
+    def curves(ablations: tuple, lift) -> list:  # lift(tool, seed): added to the zero-shot reward
         return [
-            Curve(method, seed, 0, tool, [0.0], eval_updates=[0, 5], eval_returns=[5.0 + seed + lift(tool, seed), 1.0])
+            Curve(
+                "atla", seed, 0, tool, [0.0], eval_updates=[0, 5], eval_returns=[5.0 + seed + lift(tool, seed), 1.0],
+                ablations=ablations,
+            )
             for tool in ("crowbar", "faucet")
             for seed in range(3)
-        ]
+        ]  # fmt: skip
 
-    base = write_results_csv(tmp_path / "base.csv", curves("atla", lambda tool, seed: 0.0))
+    base = write_results_csv(tmp_path / "base.csv", curves((), lambda tool, seed: 0.0))
     edited = {"crowbar": lambda seed: -1.0, "faucet": lambda seed: 3.0 if seed == 0 else 0.0}
     ablation = write_results_csv(
-        tmp_path / "ablation.csv", curves("atla (no-meta-buffer)", lambda tool, seed: edited[tool](seed))
+        tmp_path / "ablation.csv", curves(("no-meta-buffer",), lambda tool, seed: edited[tool](seed))
     )
-    script = Path(__file__).resolve().parents[1] / "scripts" / "ablation_per_tool.py"
-    done = subprocess.run([sys.executable, script, base, ablation], capture_output=True, text=True, timeout=120)
-    assert done.returncode == 0, done.stderr
+    assert cli(["report", "ablation", str(base), str(ablation)]) == 0
+    printed = capsys.readouterr().out
     rows = {
-        line.split("|")[1].strip(): [c.strip() for c in line.strip("|").split("|")] for line in done.stdout.splitlines()
+        line.split("|")[1].strip(): [c.strip() for c in line.strip("|").split("|")] for line in printed.splitlines()
     }
+    assert rows["tool, best (paper's metric)"][2] == "atla (no-meta-buffer)"
     assert rows["crowbar"][1:5] == ["6.00", "5.00", "-17%", "3/3"]
     assert rows["faucet"][1:5] == ["6.00", "7.00", "+17%", "0/3"]
     assert rows["all 2 tools"][1:5] == ["6.00", "6.00", "+0%", "3/6"]
     assert rows["all 2 tools"][5].startswith("paired difference +0.00 [")
-    wrong = subprocess.run([sys.executable, script, base, base], capture_output=True, text=True, timeout=120)
-    assert wrong.returncode != 0 and "expected one 'atla (ABLATION)' method" in wrong.stderr
+    assert cli(["report", "ablation", str(base), str(base)]) == 2
+    assert "expected one ablation of atla in the ablation file" in capsys.readouterr().err
 
 
-def test_training_curves_are_remade_from_their_csv(tmp_path):
-    """scripts/training_curves.py: the runs' running returns into one CSV, and the same plot
+def test_training_curves_are_remade_from_their_csv(tmp_path, capsys):
+    """`atla-ms report training`: the runs' running returns into one CSV, and the same plot
     from the CSV alone; a folder without metrics.csv is a one-line error."""
-    import subprocess
-    import sys
-    from pathlib import Path
+    from atla_ms.cli import main as cli
 
     for name, values in (("atla-seed0", (1.0, 2.0)), ("atla-no-meta-buffer-seed0", (0.5, 0.75))):
         run = tmp_path / name
         run.mkdir()
         rows = "".join(f"{i + 1},crowbar,{10 * (i + 1)},{250 * (i + 1)},{v}\n" for i, v in enumerate(values))
         (run / "metrics.csv").write_text("iteration,tool,episodes,transitions,train/running_return\n" + rows)
-    script = Path(__file__).resolve().parents[1] / "scripts" / "training_curves.py"
-    runs = [tmp_path / "atla-seed0", tmp_path / "atla-no-meta-buffer-seed0"]
+    runs = [str(tmp_path / "atla-seed0"), str(tmp_path / "atla-no-meta-buffer-seed0")]
     out, png, again = tmp_path / "curves.csv", tmp_path / "a.png", tmp_path / "b.png"
-    done = subprocess.run([sys.executable, script, "--csv", out, "--png", png, *runs], capture_output=True, text=True)
-    assert done.returncode == 0, done.stderr
+    assert cli(["report", "training", *runs, "--csv", str(out), "--png", str(png)]) == 0
     assert out.read_text().splitlines()[1:3] == ["atla-seed0,1,250,1.0", "atla-seed0,2,500,2.0"]
-    remade = subprocess.run([sys.executable, script, "--csv", out, "--png", again], capture_output=True, text=True)
-    assert remade.returncode == 0 and png.read_bytes() == again.read_bytes()
+    assert cli(["report", "training", "--csv", str(out), "--png", str(again)]) == 0
+    assert png.read_bytes() == again.read_bytes(), "the same plot from the CSV alone"
     empty = tmp_path / "empty"
     empty.mkdir()
-    missing = subprocess.run([sys.executable, script, "--csv", out, empty], capture_output=True, text=True)
-    assert missing.returncode != 0 and "has no metrics.csv" in missing.stderr
+    assert cli(["report", "training", str(empty), "--csv", str(out)]) == 2
+    assert "has no metrics.csv" in capsys.readouterr().err

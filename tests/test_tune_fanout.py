@@ -109,15 +109,15 @@ def test_submit_script_sends_a_whole_experiment_as_one_ray_job(tmp_path):
 def test_dockerfile_installs_with_setup_and_warms_real_commands():
     """No image registry or Docker daemon is reachable here, so the image is not built in
     tests: this checks what it runs exists (docs/scaling.md says how to build and push it)."""
-    from atla_ms.cli import build_parser
+    from atla_ms.cli import parse, resolve
 
     text = (ROOT / "cluster" / "Dockerfile").read_text()
     assert text.splitlines()[[line.startswith("FROM") for line in text.splitlines()].index(True)].endswith("bookworm")
     assert "bash scripts/setup.sh" in text and (ROOT / "scripts" / "setup.sh").is_file()
-    parser = build_parser()
     for command in ("language embed", "doctor --quiet"):
         assert f"atla-ms {command}" in text
-        parser.parse_args(command.split())  # exits on an unknown command
+        prog, found, rest = resolve(command.split())  # an unknown command is a UsageError
+        parse(found, rest, prog)
     assert "image: atla-ms:latest" in (ROOT / "cluster" / "rayjob.yaml").read_text()
 
 

@@ -1,5 +1,2 @@
-"""Evaluation: the adaptation protocol, reports (tables, curves), experiments, videos."""
-
-from atla_ms.eval.protocol import AdaptationProtocol, Curve, EvaluationError, evaluate_run, summarize
-
-__all__ = ["AdaptationProtocol", "Curve", "EvaluationError", "evaluate_run", "summarize"]
+"""Evaluation: the adaptation protocol, evaluating runs, experiments, reports, plots, videos
+and the user-tool command; one concept per module (docs/architecture.md)."""

@@ -15,28 +15,29 @@ import json
 import os
 import platform
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import Annotated
 
-from atla_ms.atomic import write_text_atomic
+import tyro
+
+from atla_ms.arguments import CommaSeparated
 from atla_ms.choices import Ablation, Budget, MethodName, ObsMode, TaskName, options
 from atla_ms.errors import ConfigError
+from atla_ms.eval.curves import Curve
 from atla_ms.eval.estimate import RunClock, estimate
 from atla_ms.eval.fanout import run_on_tune
-from atla_ms.eval.protocol import AdaptationProtocol, Curve, method_label
-from atla_ms.eval.report import (
-    markdown_table,
-    paper_table,
-    plot_curves,
-    plot_training,
-    write_aggregates,
-    write_results_csv,
-)
-from atla_ms.eval.trial import Trial, evaluate_and_record, recorded_evaluation
-from atla_ms.learners.config import ABLATION_LANGUAGE, CORPUS_EDITS, TrainConfig
+from atla_ms.eval.plots import plot_training
+from atla_ms.eval.protocol import AdaptationProtocol
+from atla_ms.eval.records import timing
+from atla_ms.eval.report import write_tables
+from atla_ms.eval.results_file import write_results_csv
+from atla_ms.eval.trial import Trial
+from atla_ms.learners.ablations import get_ablation
+from atla_ms.learners.adaptation_options import AdaptationOptions
+from atla_ms.learners.config import TrainConfig
 from atla_ms.learners.methods import get_method
 from atla_ms.learners.reptile import ReptileConfig
-from atla_ms.learners.run import Run
 from atla_ms.runtime.ray_runtime import RuntimeConfig, ray_session
 
 #: Budgets: meta iterations, episodes per collection, base iterations B, adaptation iterations
@@ -78,29 +79,22 @@ BUDGETS = {
     ),
 }  # fmt: skip
 
-#: Ablations: what each changes in the training config.
-ABLATIONS = {
-    "no-meta-buffer": "ATLA without the meta replay buffer (paper Sec. 5 ablation)",
-    "crowbar-single-sentence": "the crowbar described only by 'A crowbar is a long and thin bar.' (paper Fig. 5a)",
-    "trowel-no-handle": "'handle' removed from all of the trowel's descriptions (paper Fig. 5b)",
-    "random-language": "each description replaced by a fixed standard-normal vector of the same size (a control)",
-    "random-language-matched": "as random-language, with the descriptions' per-dimension mean and spread (a control)",
-}
-
-assert options(Budget) == tuple(BUDGETS) and options(Ablation) == tuple(ABLATIONS), "choices.py lists them"
+assert options(Budget) == tuple(BUDGETS), "choices.py lists them"
 
 
 @dataclass(frozen=True)
 class ExperimentConfig:
     task: TaskName = "push"
-    methods: tuple[MethodName, ...] = ("atla", "at", "sac-la", "sac")
+    methods: CommaSeparated[MethodName] = ("atla", "at", "sac-la", "sac")
+    """Comma-separated methods (see docs/learners.md)."""
     seeds: int = 3
     """Training seeds per method."""
     budget: Budget = "small"
     ablation: Ablation | None = None
-    tools: tuple[str, ...] | None = None
+    """Train every run with this ablation; name only the methods it applies to (e.g. --methods atla)."""
+    tools: CommaSeparated[str] | None = None
     """Training tools (default: the train split)."""
-    test_tools: tuple[str, ...] | None = None
+    test_tools: CommaSeparated[str] | None = None
     """Adaptation tools (default: the test split)."""
     rollout_workers: int = 2
     """0 trains and adapts in-process; otherwise on Ray with this many rollout actors."""
@@ -110,33 +104,31 @@ class ExperimentConfig:
     obs: ObsMode = "state"
     eval_episodes: int | None = None
     """K deterministic evaluation episodes per evaluation point (default: the budget's)."""
+    adaptation: Annotated[AdaptationOptions, tyro.conf.arg(name="")] = field(default_factory=AdaptationOptions)
+    """How every run adapts to the test tools."""
     concurrent_runs: int = 1
     """Runs trained and evaluated at the same time, as Ray Tune trials in placement groups of
     their own (on a cluster: as many as its CPUs allow). 1: one after another in this process."""
     max_failures: int = 2
     """With concurrent runs: retries of a run whose process or node died, each resuming from
     the run's last checkpoint."""
-    extra: dict = field(default_factory=dict)
+    extra: Annotated[dict, tyro.conf.Suppress] = field(default_factory=dict)
     """More TrainConfig fields for every run, overriding the budget's (tests and benchmarks)."""
 
     def __post_init__(self):
         for name, value, choice in (("budget", self.budget, Budget), ("task", self.task, TaskName)):
             if value not in options(choice):
                 raise ConfigError(f"unknown {name} {value!r}: choose one of {', '.join(options(choice))}")
-        if self.ablation is not None and self.ablation not in ABLATIONS:
-            raise ConfigError(f"unknown ablation {self.ablation!r}: choose one of {', '.join(ABLATIONS)}")
-        for method in self.methods:
-            get_method(method)
         if not self.methods:
             raise ConfigError("methods is empty: name at least one (atla, at, sac-la, sac, ...)")
+        for method in self.methods:
+            get_method(method)
         if self.ablation is not None:
-            needs, reads = (
-                ("meta", "meta-learning") if self.ablation == "no-meta-buffer" else ("uses_language", "language")
-            )
-            unaffected = [m for m in self.methods if not getattr(get_method(m), needs)]
+            ablation = get_ablation(self.ablation)
+            unaffected = [m for m in self.methods if not ablation.applies_to(m)]
             if unaffected:
                 raise ConfigError(
-                    f"ablation {self.ablation} changes {reads}, which these methods do not use: "
+                    f"ablation {self.ablation} changes {ablation.changes}, which these methods do not use: "
                     f"{', '.join(unaffected)}; drop them from --methods"
                 )
         for name in ("seeds", "eval_seeds", "concurrent_runs"):
@@ -147,10 +139,15 @@ class ExperimentConfig:
         if self.max_failures < 0:
             raise ConfigError(f"max failures must be 0 or more, not {self.max_failures}")
 
+    @property
+    def name(self) -> str:
+        """The default report folder's name: TASK-BUDGET[-ABLATION]."""
+        return f"{self.task}-{self.budget}{'-' + self.ablation if self.ablation else ''}"
+
 
 def _train_config(exp: ExperimentConfig, method: str, seed: int) -> TrainConfig:
     b = BUDGETS[exp.budget]
-    fields = dict(
+    config = TrainConfig(
         task=exp.task,
         method=method,
         obs=exp.obs,
@@ -159,68 +156,16 @@ def _train_config(exp: ExperimentConfig, method: str, seed: int) -> TrainConfig:
         episodes_per_collect=b["episodes_per_collect"],
         seed=seed,
         tools=exp.tools,
-        reptile=ReptileConfig(
-            use_meta_buffer=exp.ablation != "no-meta-buffer", base_init_transitions=b["base_init_transitions"]
-        ),
+        reptile=ReptileConfig(base_init_transitions=b["base_init_transitions"]),
         running_average=b["running_average"],
-        language=ABLATION_LANGUAGE.get(exp.ablation, "text"),
-        corpus_edits=CORPUS_EDITS.get(exp.ablation, ()),
     )
-    return TrainConfig(**{**fields, **exp.extra})
+    if exp.ablation is not None:
+        config = get_ablation(exp.ablation).train(config)
+    return replace(config, **exp.extra) if exp.extra else config
 
 
 def _run_name(method: str, ablation: str | None, seed: int) -> str:
     return f"{method}{'-' + ablation if ablation else ''}-seed{seed}"
-
-
-def evaluate_runs(
-    run_dirs: list[Path],
-    protocol: AdaptationProtocol,
-    out: Path,
-    rollout_workers: int,
-    progress: bool = True,
-    again: bool = False,
-) -> dict[str, Path]:
-    """``atla-ms evaluate``: each run evaluated, one table, results.csv and plot. Each run's
-    curves are kept under ``out/runs/<run>`` rather than in the run, so that evaluating with
-    another protocol (an Alg. 2 variant, say) leaves the experiment's own record intact.
-    Resumable: a run already adapted into ``out`` with this protocol from its present
-    ``best.pt`` is read back, unless ``again``."""
-    records = record_dirs(run_dirs, out / "runs")
-    for run_dir, record in zip(run_dirs, records):
-        if Path(record).resolve() == Path(run_dir).resolve():
-            raise ConfigError(
-                f"--out {out} would record over the evaluation of {run_dir} itself: choose another --out folder"
-            )
-    curves = []
-    for number, (run_dir, record) in enumerate(zip(run_dirs, records), 1):
-        recorded = None if again else recorded_evaluation(run_dir, record, protocol)
-        where = f"[evaluate] run {number}/{len(run_dirs)} {run_dir}"
-        if recorded is not None:
-            print(f"{where}: adapted with this protocol already, read back from {record} (--again redoes it)")
-            curves.extend(recorded)
-        else:
-            print(f"{where}: adapting", flush=True)
-            curves.extend(evaluate_and_record(run_dir, protocol, rollout_workers, progress, record_dir=record))
-    out.mkdir(parents=True, exist_ok=True)
-    tasks = {Run.read_config(Path(d)).task for d in run_dirs}
-    paper = paper_table(tasks.pop()) if len(tasks) == 1 else None  # the directions the questions take
-    table = write_text_atomic(out / "table.md", markdown_table(curves))
-    return {
-        "table": table,
-        "report": table,
-        **write_aggregates(out, curves, paper),
-        "results": write_results_csv(out / "results.csv", curves),
-        "curves": plot_curves(out / "curves.png", curves),
-        "training": run_dirs[0] / "metrics.csv",
-    }
-
-
-def record_dirs(run_dirs: list[Path], parent: Path) -> list[Path]:
-    """One folder under ``parent`` per run, named after it; runs of the same name (the same
-    method and seed of two experiments) are told apart by their position."""
-    names = [Path(d).name for d in run_dirs]
-    return [parent / (n if names.count(n) == 1 else f"{i}-{n}") for i, n in enumerate(names)]
 
 
 def experiment_trials(exp: ExperimentConfig, report_dir: Path) -> list[Trial]:
@@ -248,15 +193,8 @@ def experiment_protocol(exp: ExperimentConfig) -> AdaptationProtocol:
         eval_seeds=tuple(range(exp.eval_seeds)),
         eval_episodes=b["eval_episodes"] if exp.eval_episodes is None else exp.eval_episodes,
         eval_every=b["eval_every"],
+        options=exp.adaptation,
     )
-
-
-def _labelled(exp: ExperimentConfig, curves: list[Curve]) -> list[Curve]:
-    """Each curve labelled from the config its run trained with (records written before
-    curves carried their ablations are read back with the plain method's label)."""
-    for c in curves:
-        c.method = method_label(_train_config(exp, c.method.partition(" (")[0], c.train_seed))
-    return curves
 
 
 def run_experiment(exp: ExperimentConfig, report_dir: str | Path, progress: bool = True) -> dict[str, Path]:
@@ -281,14 +219,13 @@ def run_experiment(exp: ExperimentConfig, report_dir: str | Path, progress: bool
                 print(f"[experiment] {t.name}: trained and evaluated already, skipping")
 
         def partial_results(done: list[Curve]) -> None:
-            write_results_csv(report_dir / "results.csv", _labelled(exp, done))
+            write_results_csv(report_dir / "results.csv", done)
 
         if to_do:
             print(f"[experiment] {len(to_do)} run(s) on Ray Tune, up to {exp.concurrent_runs} at a time")
             with ray_session(RuntimeConfig(rollout_workers=exp.rollout_workers)):
                 run_on_tune(to_do, report_dir / "tune", exp.concurrent_runs, exp.max_failures, partial_results, trials)
         curves = [c for t in trials for c in t.recorded_curves()]
-    curves = _labelled(exp, curves)
     run_dirs = [t.run_dir for t in trials]
     return write_report(report_dir, exp, curves, run_dirs, trials[0].protocol, time.perf_counter() - started)
 
@@ -301,86 +238,39 @@ def write_report(
     protocol: AdaptationProtocol,
     session_s: float,
 ) -> dict[str, Path]:
-    paths = {
-        "results": write_results_csv(report_dir / "results.csv", curves),
-        "curves": plot_curves(report_dir / "curves.png", curves, f"{exp.task}: adaptation to test tools"),
-        "training": plot_training(report_dir / "training.png", run_dirs),
-    }
-    paper = paper_table(exp.task) if not exp.ablation else {}
-    best, final, first, mean = (
-        markdown_table(curves, metric, paper if metric == "best" else None)
-        for metric in ("best", "final", "first", "mean")
-    )
-    paths["table"] = write_text_atomic(report_dir / "table.md", best)
-    paths.update(write_aggregates(report_dir, curves, paper or None))
+    """The report folder (:func:`~atla_ms.eval.report.write_tables`), training curves, and a
+    ``report.md`` that starts with what was run: budget, seeds, machine, times, protocol."""
     evaluation = (
         f"{protocol.eval_episodes} deterministic evaluation episodes (mean action, the same {protocol.eval_episodes} "
-        f"start states and descriptions per tool for every method and seed) before the first update, every "
-        f"{protocol.eval_every} updates and after the last"
+        f"start states and descriptions per tool for every method and seed) before the first round, every "
+        f"{protocol.eval_every} rounds and after the last"
         if protocol.eval_episodes
         else "no evaluation episodes: metrics on the exploration returns (the first cut's protocol)"
     )
-    timing = {d.name: json.loads((d / "timing.json").read_text()) for d in run_dirs if (d / "timing.json").exists()}
+    times = {d.name: timing(d) for d in run_dirs}
     params = {
         d.name: json.loads((d / "parameters.json").read_text()) for d in run_dirs if (d / "parameters.json").exists()
     }
     b = BUDGETS[exp.budget]
     episodes = b["iterations"] * b["base_iterations"] * b["episodes_per_collect"]
-    total = sum(t.get("train_s", 0) + t.get("eval_s", 0) for t in timing.values())
-    lines = [
-        f"# {exp.task}: {', '.join(exp.methods)}{' (' + exp.ablation + ')' if exp.ablation else ''}",
-        "",
+    total = sum(t.get("train_s", 0) + t.get("eval_s", 0) for t in times.values())
+    variant = ", ".join(f"{k}={v}" for k, v in protocol.options.changed.items()) or "the paper's Alg. 2"
+    preamble = [
         f"- budget `{exp.budget}`: {b['iterations']} meta iterations x B={b['base_iterations']} collections "
         f"x {b['episodes_per_collect']} episodes = {episodes} training episodes per run (multi-task methods: "
-        f"the same number); adaptation B_nu={protocol.iterations} iterations "
-        f"x {protocol.episodes_per_iteration} episodes per test tool",
+        f"the same number); adaptation B_nu={protocol.iterations} rounds "
+        f"x {protocol.episodes_per_iteration} episodes per test tool, adapting with {variant}",
         f"- seeds: {exp.seeds} training x {len(protocol.eval_seeds)} adaptation; observation: {exp.obs}; "
         f"rollout workers: {exp.rollout_workers}",
         f"- machine: {platform.node()}, {platform.machine()}, {os.cpu_count()} CPUs; wall time of all runs: "
         f"{total / 60:.1f} min (this invocation: {session_s / 60:.1f} min)",
         "- parameters: " + ", ".join(f"{k}: {v['total']}" for k, v in params.items()),
-        f"- evaluation: {evaluation}; rewards in the paper's units (the envs' normalized_dense reward times "
-        "its maximum); training used the normalized_dense reward",
-        "",
-        "## Aggregates over (test tool, training seed), 95% stratified-bootstrap intervals",
-        "",
-        paths["aggregates"].read_text(),
-        "![intervals](intervals.png)",
-        "",
-        *(
-            [
-                "## The paper's questions (answer: by P(X > Y) on the paper's metric, against the paper's direction)",
-                "",
-                paths["questions"].read_text(),
-            ]
-            if "questions" in paths
-            else []
-        ),
-        "## Highest reward reached during adaptation (the paper's metric), mean ± std over seeds",
-        "",
-        "Rows `paper: ...` are the paper's Table A3 for the same task (rgb observations, 1000 meta iterations).",
-        "",
-        best,
-        "## Reward after the last update",
-        "",
-        final,
-        "## Reward before any adaptation update (zero-shot: the trained policy, given the new tool's "
-        "descriptions if it reads them)",
-        "",
-        first,
-        "## Mean over the adaptation curve (area under it)",
-        "",
-        mean,
-        "## Adaptation curves",
-        "",
-        "![adaptation curves](curves.png)",
-        "",
-        "## Training",
+        f"- evaluation: {evaluation}",
         "",
         "![training](training.png)",
         "",
-        "Per-iteration figures: `results.csv`; runs: `runs/`.",
     ]
-    write_text_atomic(report_dir / "report.md", "\n".join(lines) + "\n")
-    paths["report"] = report_dir / "report.md"
+    title = f"{exp.task}: {', '.join(exp.methods)}{' (' + exp.ablation + ')' if exp.ablation else ''}"
+    paths = write_tables(report_dir, curves, title, None if exp.ablation else exp.task, preamble=preamble)
+    paths["training"] = plot_training(report_dir / "training.png", run_dirs)
     return paths

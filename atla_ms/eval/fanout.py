@@ -20,7 +20,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from atla_ms.errors import ConfigError, EvaluationError
-from atla_ms.eval.protocol import Curve
+from atla_ms.eval.curves import Curve
 from atla_ms.eval.trial import Trial, end_attempt, note_attempt
 
 

@@ -9,8 +9,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from atla_ms.eval.protocol import Curve, scores
+from atla_ms.eval.curves import Curve, scores
 from atla_ms.eval.statistics import Interval, probability_of_improvement
+from atla_ms.learners.ablations import label
 from atla_ms.learners.adaptation import METRICS_SHORT
 
 
@@ -75,30 +76,21 @@ class Answer:
         return "inconclusive"
 
 
-def _base_and_variant(label: str) -> tuple[str, str]:
-    """``"atla (random-language)"`` -> ``("atla", "random-language")``; ``"atla"`` -> ``("atla", "")``."""
-    base, _, rest = label.partition(" (")
-    return base, rest.removesuffix(")")
-
-
-def comparisons_for(methods: set[str]) -> list[tuple[Comparison, bool]]:
-    """The comparisons ``methods`` (report labels) allow, each with whether the paper's
-    figures apply: the paper's questions among the plain methods and among the runs of one
-    ablation, and every ablated method against itself without its last ablation (the claim:
-    the ablation hurts)."""
-    variants = sorted({_base_and_variant(m)[1] for m in methods})
+def comparisons_for(rows: set[tuple[str, tuple[str, ...]]]) -> list[tuple[Comparison, bool]]:
+    """The comparisons the report rows ``rows`` ((method, ablations) pairs) allow, each with
+    whether the paper's figures apply: the paper's questions among the plain methods and among
+    the runs of one set of ablations, and every ablated method against itself without its last
+    ablation (the claim: the ablation hurts)."""
     out = []
-    for variant in variants:
-        tag = f" ({variant})" if variant else ""
+    for ablations in sorted({a for _, a in rows}):
         for c in COMPARISONS:
-            if {c.x + tag, c.y + tag} <= methods:
-                out.append((Comparison(c.question, c.x + tag, c.y + tag, c.asks), not variant))
-    for label in sorted(methods):  # "atla (a, b)" against "atla (a)": b's own effect
-        base, variant = _base_and_variant(label)
-        *kept, last = variant.split(", ")
-        reference = f"{base} ({', '.join(kept)})" if kept else base
-        if variant and reference in methods:
-            out.append((Comparison("ablation", reference, label, f"the ablation {last} hurts"), False))
+            if {(c.x, ablations), (c.y, ablations)} <= rows:
+                x, y = label(c.x, ablations), label(c.y, ablations)
+                out.append((Comparison(c.question, x, y, c.asks), not ablations))
+    for method, ablations in sorted(rows):  # "atla (a, b)" against "atla (a)": b's own effect
+        if ablations and (method, ablations[:-1]) in rows:
+            claim = f"the ablation {ablations[-1]} hurts"
+            out.append((Comparison("ablation", label(method, ablations[:-1]), label(method, ablations), claim), False))
     return out
 
 
@@ -116,7 +108,7 @@ def answers(curves: list[Curve], paper: dict[str, dict[str, tuple[float, float]]
     """Every comparison the curves' methods allow (:func:`comparisons_for`). ``paper``: Table
     A3 of the same task ({method: {tool: (mean, std)}}), or None."""
     out = []
-    for comparison, paper_applies in comparisons_for({c.method for c in curves}):
+    for comparison, paper_applies in comparisons_for({(c.method, c.ablations) for c in curves}):
         per_metric = {m: (scores(curves, comparison.x, m), scores(curves, comparison.y, m)) for m in QUESTION_METRICS}
         x_best, y_best = per_metric["best"]
         tools = sorted({t for t, _ in x_best} & {t for t, _ in y_best})

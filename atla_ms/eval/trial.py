@@ -16,17 +16,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from atla_ms.atomic import write_text_atomic
-from atla_ms.errors import UserFacingError
-from atla_ms.eval.protocol import (
-    AdaptationProtocol,
-    Curve,
-    adapted_from,
-    evaluate_run,
-    load_curves,
-    log_curves,
-    method_label,
-    save_curves,
-)
+from atla_ms.eval.curves import Curve
+from atla_ms.eval.protocol import AdaptationProtocol
+from atla_ms.eval.records import adapted_from, add_time, evaluate_and_record, read_record, timing, update_timing
 from atla_ms.learners.config import TrainConfig
 from atla_ms.learners.run import Run
 from atla_ms.learners.trainer import start_trainer
@@ -52,38 +44,21 @@ def finished_training(run_dir: Path, iterations: int) -> bool:
     )
 
 
-def timing(run_dir: Path) -> dict:
-    """``timing.json``: train_s and eval_s, the iterations training resumed from, and (for
-    Tune trials) each attempt's node and wall-clock start and end."""
-    path = run_dir / "timing.json"
-    return json.loads(path.read_text()) if path.exists() else {}
-
-
-def _update_timing(run_dir: Path, **changes) -> None:
-    run_dir.mkdir(parents=True, exist_ok=True)
-    write_text_atomic(run_dir / "timing.json", json.dumps({**timing(run_dir), **changes}))
-
-
-def _add_time(run_dir: Path, key: str, seconds: float, replace: bool = False) -> None:
-    """Training time adds up over resumes; an evaluation made again replaces the last one's."""
-    _update_timing(run_dir, **{key: seconds if replace else timing(run_dir).get(key, 0.0) + seconds})
-
-
 def _note_resume(run_dir: Path, iteration: int) -> None:
-    _update_timing(run_dir, resumed_from=[*timing(run_dir).get("resumed_from", []), iteration])
+    update_timing(run_dir, resumed_from=[*timing(run_dir).get("resumed_from", []), iteration])
 
 
 def note_attempt(run_dir: Path, node: str) -> int:
     """Record that an attempt at this run started on ``node``; returns its number."""
     attempts = [*timing(run_dir).get("attempts", []), {"node": node, "start": time.time(), "end": None}]
-    _update_timing(run_dir, attempts=attempts)
+    update_timing(run_dir, attempts=attempts)
     return len(attempts) - 1
 
 
 def end_attempt(run_dir: Path, number: int) -> None:
     attempts = timing(run_dir)["attempts"]
     attempts[number]["end"] = time.time()
-    _update_timing(run_dir, attempts=attempts)
+    update_timing(run_dir, attempts=attempts)
 
 
 def train_run(config: TrainConfig, run_dir: Path, rollout_workers: int, progress: bool = True) -> None:
@@ -105,48 +80,7 @@ def train_run(config: TrainConfig, run_dir: Path, rollout_workers: int, progress
             write_text_atomic(run_dir / "parameters.json", json.dumps(trainer.learner.parameter_counts()))
         finally:
             trainer.close()
-    _add_time(run_dir, "train_s", time.perf_counter() - start)
-
-
-def evaluate_and_record(
-    run_dir: Path,
-    protocol: AdaptationProtocol,
-    rollout_workers: int,
-    progress: bool = True,
-    record_dir: Path | None = None,
-) -> list[Curve]:
-    """Evaluate one run and keep the result in ``record_dir``: ``eval.json``, TensorBoard
-    curves under ``tb/eval`` and the time it took (``timing.json``). By default that is the
-    run itself, whose ``eval.json`` an experiment reads back while the protocol is the same;
-    another folder leaves the run's own evaluation and timing as they were. The record names
-    what it was adapted from (the checkpoint, the descriptions), so that ``atla-ms evaluate``
-    can read it back while those stay."""
-    record_dir = run_dir if record_dir is None else record_dir
-    source = adapted_from(run_dir, protocol)  # before adapting: a run still training may replace best.pt
-    start = time.perf_counter()
-    curves = evaluate_run(run_dir, protocol, progress, rollout_workers=rollout_workers)
-    record_dir.mkdir(parents=True, exist_ok=True)
-    save_curves(record_dir / "eval.json", curves, protocol, source)
-    log_curves(record_dir, curves)
-    _add_time(record_dir, "eval_s", time.perf_counter() - start, replace=True)
-    return curves
-
-
-def recorded_evaluation(run_dir: Path, record_dir: Path, protocol: AdaptationProtocol) -> list[Curve] | None:
-    """The curves in ``record_dir`` if they were adapted from the run's present ``best.pt``
-    with this protocol (what lets an interrupted ``atla-ms evaluate`` pick up where it was)."""
-    source = adapted_from(run_dir, protocol)
-    curves = None if source is None else load_curves(record_dir / "eval.json", protocol, source)
-    if curves is None:
-        return None
-    try:
-        config = Run.read_config(Path(run_dir))
-    except UserFacingError:
-        return None  # adapting it again says what is wrong with the run, in one line
-    ablation = () if protocol.description_ablation is None else (protocol.description_ablation,)
-    for c in curves:  # as curve_of labels them now (a record may be older)
-        c.method = method_label(config, ablation)
-    return curves
+    add_time(run_dir, "train_s", time.perf_counter() - start)
 
 
 @dataclass(frozen=True)
@@ -161,10 +95,11 @@ class Trial:
     """0: train and adapt in the trial's own process; otherwise on that many rollout actors."""
 
     def recorded_curves(self) -> list[Curve] | None:
-        """The evaluation on disk, if training is done and it was made with this protocol."""
+        """The evaluation on disk, if training is done and it was made with this protocol from
+        the run's present checkpoint and descriptions (:func:`~atla_ms.eval.records.read_record`)."""
         if not finished_training(self.run_dir, self.config.iterations):
             return None
-        return load_curves(self.run_dir / "eval.json", self.protocol)
+        return read_record(self.run_dir, self.run_dir, self.protocol)
 
     def run(self, progress: bool = True, say=print) -> list[Curve]:
         if finished_training(self.run_dir, self.config.iterations):
@@ -172,12 +107,13 @@ class Trial:
         else:
             say(f"[experiment] training {self.name} ({self.config.iterations} iterations)")
             train_run(self.config, self.run_dir, self.rollout_workers, progress)
-        curves = load_curves(self.run_dir / "eval.json", self.protocol)
+        curves = read_record(self.run_dir, self.run_dir, self.protocol)
         if curves is not None:
             say(f"[experiment] {self.name}: evaluated already, skipping")
             return curves
         say(f"[experiment] adapting {self.name} to {len(self.protocol.tools or ()) or 'the test'} tools")
-        return evaluate_and_record(self.run_dir, self.protocol, self.rollout_workers, progress)
+        source = adapted_from(self.run_dir, self.protocol)
+        return evaluate_and_record(self.run_dir, self.protocol, self.rollout_workers, progress, self.run_dir, source)
 
     def bundles(self, runtime: RuntimeConfig = RuntimeConfig()) -> list[dict[str, float]]:
         """The trial's placement group: one CPU for its driver (the trainer, and the learner

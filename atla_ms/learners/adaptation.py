@@ -16,7 +16,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import torch
 
-from atla_ms.learners.learner import AdaptationOptions, Learner, Mode
+from atla_ms.learners.adaptation_options import AdaptationOptions
+from atla_ms.learners.buffers import ReplayBuffer
+from atla_ms.learners.learner import Learner, Mode
 from atla_ms.learners.rollout import LocalCollector, draw_seed
 from atla_ms.learners.run import Run
 from atla_ms.learners.sac import SAC, SACConfig
@@ -196,11 +198,34 @@ def adapt(
     keep_state: bool = False,
     plan: EvaluationPlan | None = None,
     options: AdaptationOptions = AdaptationOptions(),
+    prior: ReplayBuffer | None = None,
 ) -> AdaptationResult:
     """Alg. 2 in this process on ``env`` (a collection env of the run's task): a fresh
-    adapting learner from ``sac_state``, which stays untouched."""
+    adapting learner from ``sac_state``, which stays untouched; ``prior``: the run's training
+    replay, for the options that read it."""
     with torch_threads(run.config.torch_threads):
-        learner = Learner(run.learner_spec(seed), Mode.ADAPTING, sac_state, options)
+        learner = Learner(run.learner_spec(seed), Mode.ADAPTING, sac_state, options, prior)
         collector = LocalCollector(env, run.spec, learner.sac.policy, learner.sac.embeddings, run.table)
         episodes = episodes or run.config.episodes_per_collect
         return run_adaptation(learner, collector, tool, iterations, episodes, seed, keep_state, plan)
+
+
+def adapt_each(
+    run: Run,
+    sac_state: dict,
+    env,
+    jobs: list[tuple[str, int]],
+    iterations: int,
+    episodes: int | None,
+    plan: EvaluationPlan | None,
+    options: AdaptationOptions,
+    prior: ReplayBuffer | None = None,
+    on_done=None,
+) -> list[AdaptationResult]:
+    """Alg. 2 for each (tool, seed) job, one after another in this process, on ``env``."""
+    results = []
+    for tool, seed in jobs:
+        results.append(adapt(run, sac_state, tool, env, iterations, episodes, seed, False, plan, options, prior))
+        if on_done is not None:
+            on_done(results[-1])
+    return results

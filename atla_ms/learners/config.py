@@ -14,7 +14,7 @@ from typing import Annotated, Literal
 
 import tyro
 
-from atla_ms.choices import DescriptionAblation, LanguageMode, MethodName, ObsMode, TaskName, options
+from atla_ms.choices import LanguageMode, MethodName, ObsMode, TaskName, options
 from atla_ms.errors import ConfigError
 from atla_ms.learners.methods import get_method
 from atla_ms.learners.reptile import ReptileConfig
@@ -46,20 +46,6 @@ class CorpusEdit:
         if self.kind == "replace":
             return corpus.with_replaced(self.tool, [self.text])
         return corpus.without_phrase(self.tool, self.text)
-
-
-#: The paper's description ablations (Fig. 5) as corpus edits. Both edit a test tool, whose
-#: descriptions meta-training never reads: a run trained with one learns as one without, so
-#: the edit can also be applied to a trained run when it adapts (``atla-ms evaluate
-#: --description-ablation``), which pairs the two on the same weights.
-CORPUS_EDITS: dict[str, tuple[CorpusEdit, ...]] = {
-    "crowbar-single-sentence": (CorpusEdit("replace", "crowbar", "A crowbar is a long and thin bar."),),
-    "trowel-no-handle": (CorpusEdit("remove", "trowel", "handle"),),
-}
-assert tuple(CORPUS_EDITS) == options(DescriptionAblation), "choices.py lists them"
-
-#: The language each training ablation replaces the descriptions with.
-ABLATION_LANGUAGE: dict[str, LanguageMode] = {"random-language": "random", "random-language-matched": "random-matched"}
 
 
 def _at_least(name: str, value, low) -> None:
@@ -188,16 +174,6 @@ class TrainConfig:
             return cls(**kwargs)
         except TypeError as exc:  # a field this version does not know, or a value of the wrong type
             raise ConfigError(f"config has a field or value this version cannot use ({exc})") from None
-
-
-def trained_ablations(config: TrainConfig) -> list[str]:
-    """The ablations (``atla-ms experiment --ablation`` names) a run was trained with, read
-    from its config, so that its curves carry them wherever it is evaluated: evaluated beside
-    its plain method, it must not be pooled with it."""
-    out = [] if config.reptile.use_meta_buffer else ["no-meta-buffer"]
-    out += [name for name, language in ABLATION_LANGUAGE.items() if config.language == language]
-    out += [name for name, edits in CORPUS_EDITS.items() if config.corpus_edits == edits]
-    return out
 
 
 def _corpus_edit(value) -> CorpusEdit:

@@ -4,7 +4,8 @@
   ``add_episodes``, ``base_update``, ``meta_update``, ``end_tool``.
 - ``MULTITASK``: the baselines' SAC on one replay buffer of every tool: ``add_and_update``.
 - ``ADAPTING``: Alg. 2 from a trained SAC state, on a fresh unbounded buffer of the new
-  tool's episodes only: ``add_and_update``.
+  tool's episodes (and, with the options that read it, the run's training replay):
+  ``add_and_update``.
 
 A step that does not belong to the learner's mode is refused with a message that names both.
 Plain Python with no Ray inside: the in-process driver calls it directly; the Ray runtime
@@ -15,13 +16,13 @@ episodes in, metrics and a versioned flat weight vector out.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from enum import StrEnum
 from pathlib import Path
 
 import numpy as np
 
+from atla_ms.learners.adaptation_options import AdaptationOptions
 from atla_ms.learners.buffer_store import BufferStore
 from atla_ms.learners.buffers import Episode, ReplayBuffer, sample_mixed
 from atla_ms.learners.checkpoint import load_legacy_buffer
@@ -58,46 +59,6 @@ class LearnerSpec:
         return Mode.META if self.meta else Mode.MULTITASK
 
 
-@dataclass(frozen=True)
-class AdaptationOptions:
-    """Variants of Alg. 2 (the defaults are the paper's: SAC's updates from the first round on,
-    with the trained run's optimiser state)."""
-
-    fresh_optimizers: bool = False
-    """Start the actor's and critic's Adam moments afresh instead of carrying those of the last
-    training tool (whose direction the first updates on the new tool would still follow)."""
-    warmup_transitions: int = 0
-    """No update until the new tool's buffer holds this many transitions (the first rounds'
-    updates otherwise fit the critic to 50 transitions)."""
-    lr: float | None = None
-    """The base learning rate while adapting (None: the run's): smaller steps move the policy
-    less towards a critic refit to the new tool's few transitions."""
-    critic_first_transitions: int = 0
-    """The actor head (and the entropy coefficient) stays as trained until the new tool's
-    buffer holds this many transitions; the critic, the encoder and language head it trains,
-    and the targets learn from the first round. With the actor never updated the start is
-    kept (docs/results.md, "Adaptation that unlearns"); this tests whether a critic refit
-    first is then a safe guide. Measured at ``medium`` it is not: the actor loses the start
-    within two rounds of following it."""
-    critic_anchor: float = 0.0
-    """Weight of an L2 pull of the critic side (encoder, language head, critics) towards the
-    trained weights, added to the critic loss: the critic refits to the new tool's few
-    transitions only as far as their evidence outweighs the pull, so the actor follows a
-    critic that stays near the trained one. Measured at ``medium`` (W = 10, 100) it raises
-    ATLA's final reward and leaves the dip after 5 rounds as deep (docs/results.md)."""
-
-    def __post_init__(self):
-        if not (math.isfinite(self.critic_anchor) and self.critic_anchor >= 0):
-            raise ValueError(f"the critic anchor's weight must be 0 or more, not {self.critic_anchor}")
-        if self.warmup_transitions < 0 or self.critic_first_transitions < 0:
-            raise ValueError(
-                "warmup_transitions and critic_first_transitions must be 0 or more, "
-                f"not {self.warmup_transitions} / {self.critic_first_transitions}"
-            )
-        if self.lr is not None and not self.lr > 0:
-            raise ValueError(f"the adaptation learning rate must be > 0, not {self.lr}")
-
-
 class Learner:
     def __init__(
         self,
@@ -105,14 +66,18 @@ class Learner:
         mode: Mode,
         sac_state: dict | None = None,
         adaptation: AdaptationOptions = AdaptationOptions(),
+        prior: ReplayBuffer | None = None,
     ):
         """``sac_state``: the trained SAC to adapt (ADAPTING mode only), with ``adaptation``'s
-        variant of Alg. 2. Networks are built from ``spec.seed`` without touching torch's
-        global RNG or thread count."""
+        variant of Alg. 2 and, where the variant reads it, ``prior``: the run's training
+        replay. Networks are built from ``spec.seed`` without touching torch's global RNG or
+        thread count."""
         if (mode is Mode.ADAPTING) != (sac_state is not None):
             raise ValueError("an ADAPTING learner needs the trained sac_state, and only it takes one")
         if mode is not Mode.ADAPTING and mode is not spec.training_mode:
             raise ValueError(f"this method trains in {spec.training_mode.value} mode, not {mode.value}")
+        if adaptation.needs_prior and mode is Mode.ADAPTING and prior is None:
+            raise ValueError("these adaptation options read the run's training replay: pass it as prior")
         self.mode = mode
         self.sac = SAC(spec.obs, spec.action_dim, spec.embeddings, spec.sac, seed=spec.seed)
         if sac_state is not None:
@@ -131,6 +96,7 @@ class Learner:
             Mode.MULTITASK: ReplayBuffer(spec.multitask_capacity),
             Mode.ADAPTING: ReplayBuffer(None),  # Alg. 2: the new tool's episodes only, no meta samples
         }[mode]
+        self.prior = prior if mode is Mode.ADAPTING else None
         self.rng = np.random.default_rng(spec.seed)
         self.version = 0
         """Bumped by every change of the weights; workers refetch when theirs is older."""
@@ -178,11 +144,15 @@ class Learner:
             self.buffer.add(e)
         if self.mode is Mode.ADAPTING and len(self.buffer) < self.adaptation.warmup_transitions:
             return {}  # still warming up: the weights stay as they are
-        config = self.sac.config
-        actor = not (self.mode is Mode.ADAPTING and len(self.buffer) < self.adaptation.critic_first_transitions)
+        config, options = self.sac.config, self.adaptation
+        adapting = self.mode is Mode.ADAPTING
+        actor = not adapting or (options.learn != "critic" and len(self.buffer) >= options.critic_first_transitions)
+        critic = not adapting or options.learn != "actor"
+        prior_fraction = options.prior_fraction if adapting else 0.0
         metrics: dict[str, float] = {}
         for _ in range(updates_for(sum(len(e) for e in episodes), config.replay_ratio, config.batch_size)):
-            metrics = self.sac.update(sample_mixed(self.buffer, None, config.batch_size, 0.0, self.rng), actor)
+            batch = sample_mixed(self.buffer, self.prior, config.batch_size, prior_fraction, self.rng)
+            metrics = self.sac.update(batch, actor=actor, critic=critic)
         self.version += 1
         return metrics
 

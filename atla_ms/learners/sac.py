@@ -211,10 +211,17 @@ class SAC:
 
     # --- learning --------------------------------------------------------------------------
 
-    def update(self, batch: Batch, actor: bool = True) -> dict[str, float]:
+    def update(self, batch: Batch, actor: bool = True, critic: bool = True) -> dict[str, float]:
         """One critic update and, every ``actor_update_period``, one actor update. ``actor``
-        False: the actor head and the entropy coefficient wait; the targets still follow."""
-        features, metrics = self.critic_step(batch)
+        False: the actor head and the entropy coefficient wait; the targets still follow.
+        ``critic`` False: the critic side (encoder, language head, critics) stays as it is and
+        the actor learns on it (an adaptation variant)."""
+        if critic:
+            features, metrics = self.critic_step(batch)
+        else:
+            with torch.no_grad():
+                obs = self.policy.encoder.prepare(obs_to_torch(batch.obs, self.device))
+                features, metrics = self.policy.encoder(obs, self.language(batch.language)), {}
         self.updates += 1
         if self.updates % self.config.actor_update_period == 0:
             if actor:

@@ -15,7 +15,9 @@ import uuid
 import ray
 import torch
 
-from atla_ms.learners.learner import AdaptationOptions, Learner, LearnerSpec, Mode
+from atla_ms.learners.adaptation_options import AdaptationOptions
+from atla_ms.learners.buffers import ReplayBuffer
+from atla_ms.learners.learner import Learner, LearnerSpec, Mode
 
 
 class LearnerActor(Learner):
@@ -25,10 +27,11 @@ class LearnerActor(Learner):
         mode: Mode,
         sac_state: dict | None = None,
         adaptation: AdaptationOptions = AdaptationOptions(),
+        prior: ReplayBuffer | None = None,
         threads: int = 1,
     ):
         torch.set_num_threads(threads)  # this actor's own process
-        super().__init__(spec, mode, sac_state, adaptation)
+        super().__init__(spec, mode, sac_state, adaptation, prior)
 
     def rebuild(
         self,
@@ -36,10 +39,11 @@ class LearnerActor(Learner):
         mode: Mode,
         sac_state: dict | None = None,
         adaptation: AdaptationOptions = AdaptationOptions(),
+        prior: ReplayBuffer | None = None,
     ) -> None:
         """A fresh learner in this same process (adaptation jobs reuse their actor: a new
         process per job would cost its start-up, about as long as a short job)."""
-        Learner.__init__(self, spec, mode, sac_state, adaptation)
+        Learner.__init__(self, spec, mode, sac_state, adaptation, prior)
 
     def get_updates(self) -> int:
         return self.updates

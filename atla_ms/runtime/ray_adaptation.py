@@ -1,5 +1,6 @@
-"""Test-time adaptation on Ray: the adaptation protocol's jobs (one per test tool and
-evaluation seed) collect on rollout workers and update in learner actors, like training.
+"""Test-time adaptation jobs (one per test tool and evaluation seed), on Ray or in this
+process (:func:`adapt_jobs`). On Ray they collect on rollout workers and update in learner
+actors, like training.
 
 Each job gets one rollout worker and a fresh learner built from the trained SAC
 (a Learner in ADAPTING mode) in the learner actor paired with that worker (the actor
@@ -20,11 +21,44 @@ from concurrent.futures import CancelledError, ThreadPoolExecutor
 
 import ray
 
-from atla_ms.learners.adaptation import AdaptationResult, EvaluationPlan, run_adaptation
-from atla_ms.learners.learner import AdaptationOptions, Mode
+from atla_ms.learners.adaptation import AdaptationResult, EvaluationPlan, adapt_each, run_adaptation
+from atla_ms.learners.adaptation_options import AdaptationOptions
+from atla_ms.learners.buffers import ReplayBuffer
+from atla_ms.learners.learner import Mode
+from atla_ms.learners.rollout import make_collection_env
 from atla_ms.learners.run import Run
 from atla_ms.runtime.collector import RayCollector
-from atla_ms.runtime.ray_runtime import RayRuntime, RuntimeConfig, init_ray
+from atla_ms.runtime.ray_runtime import RayRuntime, RuntimeConfig, init_ray, ray_session
+
+
+def adapt_jobs(
+    run: Run,
+    sac_state: dict,
+    jobs: list[tuple[str, int]],
+    iterations: int,
+    episodes: int | None,
+    plan: EvaluationPlan | None,
+    options: AdaptationOptions,
+    prior: ReplayBuffer | None = None,
+    workers: int = 0,
+    on_done: Callable[[AdaptationResult], None] | None = None,
+) -> list[AdaptationResult]:
+    """Each (tool, seed) job adapted from ``sac_state``: on Ray with ``workers`` rollout
+    workers (one job per worker at a time), or with 0 one after another in this process, on
+    one collection env. Results in the order of ``jobs``."""
+    if workers > 0:
+        config = RuntimeConfig(rollout_workers=min(workers, len(jobs)))
+        with ray_session(config):
+            adaptation = RayAdaptation(run, config)
+            try:
+                return adaptation.run(sac_state, jobs, iterations, episodes, False, on_done, plan, options, prior)
+            finally:
+                adaptation.close()
+    env = make_collection_env(run.config.task, run.config.obs, [jobs[0][0]], run.config.sim_freq)
+    try:
+        return adapt_each(run, sac_state, env, jobs, iterations, episodes, plan, options, prior, on_done)
+    finally:
+        env.close()
 
 
 class RayAdaptation:
@@ -49,12 +83,15 @@ class RayAdaptation:
         on_done: Callable[[AdaptationResult], None] | None = None,
         plan: EvaluationPlan | None = None,
         options: AdaptationOptions = AdaptationOptions(),
+        prior: ReplayBuffer | None = None,
     ) -> list[AdaptationResult]:
         """Adapt ``sac_state`` to each (tool, seed) in ``jobs``; results in the order of ``jobs``.
+        ``prior``: the run's training replay, for the options that read it (put once, like the state).
         A failed job's error is raised once the jobs in flight beside it have ended; the jobs
         still queued do not start. Ctrl-C waits for none and ends the workers and actors."""
         episodes = episodes or self.trained_run.config.episodes_per_collect
         state_ref = ray.put(sac_state)
+        prior_ref = None if prior is None else ray.put(prior)
         free: queue.Queue = queue.Queue()  # indices of the workers without a job
         for i in range(len(self.workers)):
             free.put(i)
@@ -68,7 +105,7 @@ class RayAdaptation:
             i = free.get()  # one thread at a time holds worker i and its actor
             try:
                 learner = self.runtime.start_learner(
-                    self.trained_run.learner_spec(seed), Mode.ADAPTING, state_ref, self.actors[i], options
+                    self.trained_run.learner_spec(seed), Mode.ADAPTING, state_ref, self.actors[i], options, prior_ref
                 )
                 self.actors[i] = learner.actor
                 collector = RayCollector([self.workers[i]], learner, self.runtime.table_ref)

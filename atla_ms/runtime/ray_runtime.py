@@ -21,7 +21,8 @@ from dataclasses import dataclass
 import ray
 
 from atla_ms.errors import ConfigError
-from atla_ms.learners.learner import AdaptationOptions, LearnerSpec, Mode
+from atla_ms.learners.adaptation_options import AdaptationOptions
+from atla_ms.learners.learner import LearnerSpec, Mode
 from atla_ms.learners.run import Run
 from atla_ms.runtime.collector import RayCollector
 from atla_ms.runtime.learner_actor import LearnerActor, LearnerHandle
@@ -103,19 +104,20 @@ class RayRuntime:
         sac_state=None,
         actor=None,
         adaptation: AdaptationOptions = AdaptationOptions(),
+        prior=None,
     ) -> LearnerHandle:
         """A learner actor; given an ``actor``, a fresh Learner is built in that actor's
-        process instead. ``sac_state`` (ADAPTING) may be an object ref."""
+        process instead. ``sac_state`` and ``prior`` (ADAPTING) may be object refs."""
         cfg = self.config
         if actor is None:
             options = _options(cfg.learner_cpus, cfg.learner_resources)
             actor = (
                 ray.remote(LearnerActor)
                 .options(**options, max_restarts=0)
-                .remote(spec, mode, sac_state, adaptation, cfg.learner_threads)
+                .remote(spec, mode, sac_state, adaptation, prior, cfg.learner_threads)
             )
         else:
-            ray.get(actor.rebuild.remote(spec, mode, sac_state, adaptation))
+            ray.get(actor.rebuild.remote(spec, mode, sac_state, adaptation, prior))
         return LearnerHandle(actor)  # a new handle: a new lineage for the new learner's weights
 
     def start_workers(self, run: Run) -> list:

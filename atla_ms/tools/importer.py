@@ -31,6 +31,8 @@ NAME_PATTERN = re.compile(r"^[a-z0-9][a-z0-9_-]{0,63}$")
 
 
 def _read_mesh(path: Path) -> trimesh.Trimesh:
+    if path.is_dir():
+        raise ToolError(f"cannot import {path}: it is a folder; give one mesh file in it (OBJ, STL, PLY, GLB, ...)")
     if not path.is_file():
         raise ToolError(f"cannot import {path}: no such file")
     try:

@@ -18,6 +18,7 @@ from typing import Annotated
 
 import tyro
 
+from atla_ms.cli import Command
 from atla_ms.learners.config import TrainConfig
 from atla_ms.learners.run import Run
 from atla_ms.learners.trainer import start_trainer
@@ -34,8 +35,7 @@ class TrainArgs:
     """Continue the run in this directory from its last checkpoint (its saved config wins)."""
 
 
-def train_command(argv: list[str]) -> int:
-    args = tyro.cli(TrainArgs, args=argv, prog="atla-ms train", description=__doc__)
+def train(args: TrainArgs) -> int:
     if args.resume is not None:
         run = Run.open(args.resume, progress=True)
     else:
@@ -58,3 +58,6 @@ def train_command(argv: list[str]) -> int:
         finally:
             trainer.close()
     return 0
+
+
+COMMANDS = {"train": Command(TrainArgs, train, "meta-train (or train a baseline) on Ray or in-process", __doc__)}

@@ -1,0 +1,163 @@
+"""``atla-ms report``: the report folder of results files (``tables``), and the analyses that
+docs/results/ quote, each printing a Markdown table (``--out`` also writes it)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import tyro
+
+from atla_ms.choices import TaskName
+from atla_ms.cli import Command
+from atla_ms.errors import UserError
+
+
+def _emit(table: str, out: Path | None) -> int:
+    from atla_ms.atomic import write_text_atomic
+
+    print(table, end="")
+    if out is not None:
+        print(f"wrote {write_text_atomic(out, table)}")
+    return 0
+
+
+@dataclass(frozen=True)
+class Tables:
+    sources: tyro.conf.Positional[tuple[Path, ...]]
+    """Folders holding a results.csv (experiment reports, RUN_DIR/eval), or such CSV files themselves."""
+    out: Path
+    """Folder for report.md, table.md (best), table_final.md, table_first.md, aggregates, results.csv, curves."""
+    title: str = ""
+    """Title of the page and of the curves plot."""
+    task: TaskName | None = None
+    """The task the results are on: adds the paper's Table A3 rows and its direction for each question."""
+    allow_incomplete: bool = False
+    """Report results whose curves lack tools or evaluation points, marked as such (default: refuse)."""
+
+
+def tables(o: Tables) -> int:
+    from atla_ms.eval.report import check_complete, read_results, write_tables
+
+    if not o.sources:
+        raise UserError("give one or more results.csv files or the folders holding them")
+    curves = read_results(list(o.sources))
+    gaps = check_complete(curves, ", ".join(map(str, o.sources)), o.allow_incomplete)
+    paths = write_tables(o.out, curves, o.title, o.task, gaps)
+    print(Path(paths["table"]).read_text())
+    if "questions" in paths:
+        print(Path(paths["questions"]).read_text())
+    for key in ("report", "final", "first", "aggregates", "questions", "results", "curves", "intervals"):
+        if key in paths:
+            print(f"{key}: {paths[key]}")
+    return 0
+
+
+@dataclass(frozen=True)
+class Compare:
+    base: tyro.conf.Positional[Path]
+    """results.csv adapted with the base protocol."""
+    variant: tyro.conf.Positional[Path]
+    """results.csv of the same runs adapted with the variant."""
+    out: Path | None = None
+
+
+def compare(o: Compare) -> int:
+    from atla_ms.eval.analyses import compare_protocols
+    from atla_ms.eval.report import read_results
+
+    return _emit(compare_protocols(read_results([o.base]), read_results([o.variant])), o.out)
+
+
+@dataclass(frozen=True)
+class Ablation:
+    base: tyro.conf.Positional[Path]
+    """results.csv with the method's own runs."""
+    ablation: tyro.conf.Positional[Path]
+    """results.csv of the method with the ablation."""
+    method: str = "atla"
+    metric: str = "best"
+    """best (the paper's), first (zero-shot), final or mean."""
+    out: Path | None = None
+
+
+def ablation(o: Ablation) -> int:
+    from atla_ms.eval.analyses import ablation_per_tool
+    from atla_ms.eval.report import read_results
+
+    if o.metric not in ("best", "first", "final", "mean"):
+        raise UserError(f"unknown --metric {o.metric!r}: choose best, first, final or mean")
+    base, ablated = read_results([o.base]), read_results([o.ablation])
+    return _emit(ablation_per_tool(base, ablated, o.method, o.metric), o.out)
+
+
+@dataclass(frozen=True)
+class Training:
+    run_dirs: tyro.conf.Positional[tuple[Path, ...]] = ()
+    """Trained run folders (none: read --csv)."""
+    csv: Path = Path("training.csv")
+    """Written from the runs, or read without them."""
+    png: Path | None = None
+    """The plot: one line per run, coloured by its name less -seedN."""
+
+
+def training(o: Training) -> int:
+    from atla_ms.eval.analyses import plot_training_rows, read_training_csv, training_rows, write_training_csv
+
+    if o.run_dirs:
+        rows = training_rows(list(o.run_dirs))
+        write_training_csv(o.csv, rows)
+    elif o.csv.is_file():
+        rows = read_training_csv(o.csv)
+    else:
+        raise UserError(f"no such CSV: {o.csv} (give run folders to write it)")
+    if o.png:
+        plot_training_rows(o.png, rows)
+    print(f"{len(rows)} rows of {len({r['run'] for r in rows})} runs" + (f"; plot: {o.png}" if o.png else ""))
+    return 0
+
+
+@dataclass(frozen=True)
+class TrainingPerTool:
+    csv: Path
+    """Written from the runs, or read without them."""
+    run_dirs: tyro.conf.Positional[tuple[Path, ...]] = ()
+    """Trained run folders whose saved replay is read (none: read --csv)."""
+    last: int = 1000
+    """Episodes at the end of each run's replay."""
+    out: Path | None = None
+
+
+def training_per_tool(o: TrainingPerTool) -> int:
+    from atla_ms.eval.analyses import read_rows_csv, replay_rows, training_returns_per_tool, write_rows_csv
+
+    if o.last < 1:
+        raise UserError(f"--last must be 1 or more, not {o.last}")
+    if not o.run_dirs:
+        if not o.csv.is_file():
+            raise UserError(f"no such CSV: {o.csv} (give run folders to write it)")
+        return _emit(training_returns_per_tool(read_rows_csv(o.csv)), o.out)
+    missing = [str(r) for r in o.run_dirs if not (r / "config.json").is_file()]
+    if missing:
+        raise UserError(f"not a trained run (no config.json): {', '.join(missing)}")
+    per_run = {run_dir: replay_rows(run_dir, o.last) for run_dir in o.run_dirs}
+    empty = [str(run_dir) for run_dir, rows in per_run.items() if not rows]
+    if empty:
+        raise UserError(
+            f"no saved replay episodes in {', '.join(empty)} (a run trained without the meta buffer, "
+            "or with save_buffers off, keeps none): leave them out"
+        )
+    rows = [row for rows in per_run.values() for row in rows]
+    write_rows_csv(o.csv, rows)
+    return _emit(training_returns_per_tool(rows), o.out)
+
+
+COMMANDS = {
+    "tables": Command(Tables, tables, "one report folder (tables, questions, curves) from results.csv files"),
+    "compare": Command(Compare, compare, "the same runs adapted with two protocols, paired by (tool, seed)"),
+    "ablation": Command(Ablation, ablation, "a method against itself with an ablation, per test tool"),
+    "training": Command(Training, training, "training curves of several runs in one CSV and plot"),
+    "training-per-tool": Command(
+        TrainingPerTool, training_per_tool, "each method's return on each training tool, from its saved replay"
+    ),
+}

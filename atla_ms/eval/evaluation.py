@@ -1,0 +1,76 @@
+"""Evaluating trained runs with the adaptation protocol: load a run's best checkpoint, adapt
+it to each test tool with its descriptions, and keep two curves per tool: the exploration
+episodes' returns (the ones the adaptation learns from) and deterministic evaluation points
+(K episodes with the mean action from fixed starts,
+:class:`~atla_ms.learners.adaptation.EvaluationPlan`), on which the metrics are computed.
+Adaptations run on Ray rollout workers and learner actors like training (one job per worker
+at a time), or in this process with ``rollout_workers=0``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from tqdm import tqdm
+
+from atla_ms.errors import CheckpointError, ConfigError, EvaluationError
+from atla_ms.eval.curves import Curve, curve_of
+from atla_ms.eval.protocol import AdaptationProtocol
+from atla_ms.learners.adaptation import AdaptationResult
+from atla_ms.learners.run import Run
+from atla_ms.runtime.ray_adaptation import adapt_jobs
+from atla_ms.tools import get_tool
+
+
+def open_trained_run(run_dir: str | Path, protocol: AdaptationProtocol | None = None) -> Run:
+    """A run to evaluate: its ``config.json`` and the presence of ``best.pt``, nothing else
+    (neither ``last.pt`` nor the replay buffers are read), with the protocol's description
+    edits applied to its table."""
+    run_dir = Path(run_dir)
+    try:
+        run = Run.open(run_dir)
+    except CheckpointError as exc:
+        raise EvaluationError(str(exc)) from None
+    if not run.best_checkpoint.is_file():
+        raise EvaluationError(
+            f"{run_dir} has no checkpoints/best.pt: train it first ('atla-ms train --run-dir {run_dir}')"
+        )
+    if protocol is None or protocol.description_ablation is None:
+        return run
+    try:
+        return run.with_corpus_edits(protocol.edits)
+    except ConfigError as exc:
+        raise EvaluationError(f"{run_dir}: {exc}") from None
+
+
+def evaluate_run(
+    run_dir: str | Path, protocol: AdaptationProtocol, progress: bool = True, rollout_workers: int = 0
+) -> list[Curve]:
+    """Adaptation curves of one run, one per (tool, evaluation seed), in that order.
+    ``rollout_workers`` > 0 adapts on Ray with that many workers; 0 in this process."""
+    if rollout_workers < 0:
+        raise EvaluationError(f"rollout workers must be 0 (in-process) or more, not {rollout_workers}")
+    tools = protocol.test_tools
+    for name in tools:
+        get_tool(name)  # an unknown tool fails here, before any work
+    run = open_trained_run(run_dir, protocol)
+    options = protocol.options
+    prior = run.saved_replay() if options.needs_prior else None
+    if prior is not None and not len(prior):
+        raise EvaluationError(
+            f"{run_dir} saved no training replay (trained with save_buffers off, or without a meta buffer), "
+            f"which these adaptation options read ({', '.join(options.changed)}): drop them for this run"
+        )
+    jobs = [(t, s) for t in tools for s in protocol.eval_seeds]
+    with tqdm(total=len(jobs), desc=f"adapting {run.run_dir.name}", unit="tool", disable=not progress) as bar:
+
+        def done(result: AdaptationResult) -> None:
+            bar.update(1)
+            bar.set_postfix(tool=result.tool, best=f"{result.best:.2f}")
+
+        p = protocol
+        results = adapt_jobs(
+            run, run.trained_sac_state(), jobs, p.iterations, p.episodes_per_iteration, p.plan, options, prior,
+            rollout_workers, done,
+        )  # fmt: skip
+    return [curve_of(run, r, protocol.ablations) for r in results]

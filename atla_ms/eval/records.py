@@ -1,0 +1,191 @@
+"""Evaluation records: what an evaluation leaves in its record folder (a run itself, or
+``OUT/runs/<run>`` of ``atla-ms evaluate``): ``eval.json`` (the protocol, what the curves were
+adapted from, the curves), TensorBoard curves under ``tb/eval`` and ``timing.json``; and the
+evaluation of runs that records each run once and reads it back after (:func:`evaluate_runs`).
+
+One rule reads a record back, for every caller: it holds curves of the same protocol,
+adapted from the run's present ``best.pt`` and descriptions (:func:`read_record`). A
+retrained checkpoint, a description added or an edit changed makes it stale.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import time
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+from torch.utils.tensorboard import SummaryWriter
+
+from atla_ms.atomic import write_text_atomic
+from atla_ms.errors import ConfigError, EvaluationError, UserFacingError
+from atla_ms.eval.curves import Curve
+from atla_ms.eval.evaluation import evaluate_run
+from atla_ms.eval.protocol import AdaptationProtocol
+from atla_ms.language.corpus import Corpus
+from atla_ms.learners.ablations import trained_ablations
+from atla_ms.learners.run import Run
+
+RECORD = "eval.json"
+
+
+def adapted_from(run_dir: str | Path, protocol: AdaptationProtocol) -> dict | None:
+    """What a run's curves are adapted from besides the protocol (None while the run has no
+    ``best.pt``): the checkpoint's path, size and modification time, the descriptions'
+    digest and the description ablation's edits."""
+    best = Path(run_dir).resolve() / "checkpoints" / "best.pt"
+    if not best.is_file():
+        return None
+    stat = best.stat()
+    return {
+        "best_pt": str(best),
+        "size": stat.st_size,
+        "mtime_ns": stat.st_mtime_ns,
+        "corpus": Corpus.load().digest(),
+        "edits": [asdict(e) for e in protocol.edits],
+    }
+
+
+def save_record(
+    record_dir: Path, curves: list[Curve], protocol: AdaptationProtocol, source: dict | None, seconds: float
+) -> Path:
+    """``eval.json``, the TensorBoard curves and the evaluation's time in ``timing.json``;
+    ``source``: :func:`adapted_from`, taken before adapting."""
+    record_dir.mkdir(parents=True, exist_ok=True)
+    data = {"protocol": protocol.to_record(), "units": "paper", "adapted_from": source}
+    data["curves"] = [asdict(c) for c in curves]
+    log_curves(record_dir, curves)
+    add_time(record_dir, "eval_s", seconds, replace=True)
+    return write_text_atomic(record_dir / RECORD, json.dumps(data, indent=1))
+
+
+def read_record(
+    record_dir: Path, run_dir: Path, protocol: AdaptationProtocol, source: dict | None = None
+) -> list[Curve] | None:
+    """The curves in ``record_dir`` if they were adapted with ``protocol`` from the run's
+    present ``best.pt`` and descriptions (``source``: :func:`adapted_from`, taken now when not
+    given); None otherwise (absent, stale, another protocol, the first cut's units, or a run
+    that cannot be read: adapting it again says what is wrong)."""
+    path = Path(record_dir) / RECORD
+    source = source or adapted_from(run_dir, protocol)
+    if source is None or not path.is_file():
+        return None
+    try:
+        data = json.loads(path.read_text())
+        recorded = AdaptationProtocol.from_record(data["protocol"])
+        config = Run.read_config(Path(run_dir))
+    except (json.JSONDecodeError, KeyError, TypeError, ConfigError, UserFacingError):
+        return None
+    if data.get("units") != "paper" or data.get("adapted_from") != source:
+        return None
+    if recorded.comparable() != protocol.comparable():
+        return None
+    curves = [Curve.from_dict(c) for c in data["curves"]]
+    ablations = tuple(dict.fromkeys([*trained_ablations(config), *protocol.ablations]))
+    for c in curves:  # as curve_of names them now: an older record may lack the run's ablations
+        c.ablations = ablations
+    return curves
+
+
+def evaluate_and_record(
+    run_dir: Path,
+    protocol: AdaptationProtocol,
+    rollout_workers: int,
+    progress: bool,
+    record_dir: Path,
+    source: dict | None,
+) -> list[Curve]:
+    """Evaluate one run and keep the result in ``record_dir`` (the run itself, whose record an
+    experiment reads back, or another folder, which leaves the run's own record as it was).
+    ``source``: :func:`~atla_ms.eval.records.adapted_from`, taken before adapting (a run still
+    training may replace its best.pt meanwhile)."""
+    start = time.perf_counter()
+    curves = evaluate_run(run_dir, protocol, progress, rollout_workers=rollout_workers)
+    save_record(record_dir, curves, protocol, source, time.perf_counter() - start)
+    return curves
+
+
+def record_dirs(run_dirs: list[Path], parent: Path) -> list[Path]:
+    """One folder under ``parent`` per run, named after it; runs of the same name (the same
+    method and seed of two experiments) are told apart by their position."""
+    names = [Path(d).name for d in run_dirs]
+    return [parent / (n if names.count(n) == 1 else f"{i}-{n}") for i, n in enumerate(names)]
+
+
+def evaluate_runs(
+    run_dirs: list[Path],
+    protocol: AdaptationProtocol,
+    out: Path,
+    rollout_workers: int,
+    progress: bool = True,
+    again: bool = False,
+) -> list[Curve]:
+    """``atla-ms evaluate``'s work: each run's curves, kept under ``out/runs/<run>`` rather than
+    in the run, so that evaluating with another protocol (an Alg. 2 variant, say) leaves the
+    experiment's own record intact. A run already adapted into ``out`` with this protocol
+    from its present ``best.pt`` is read back, unless ``again``."""
+    if out.exists() and not out.is_dir():
+        raise EvaluationError(f"--out {out} is a file: give a folder for the report (it is made if missing)")
+    records = record_dirs(run_dirs, out / "runs")
+    for run_dir, record in zip(run_dirs, records):
+        if Path(record).resolve() == Path(run_dir).resolve():
+            raise EvaluationError(
+                f"--out {out} would record over the evaluation of {run_dir} itself: choose another --out folder"
+            )
+    curves = []
+    for number, (run_dir, record) in enumerate(zip(run_dirs, records), 1):
+        source = adapted_from(run_dir, protocol)
+        recorded = None if again else read_record(record, run_dir, protocol, source)
+        where = f"[evaluate] run {number}/{len(run_dirs)} {run_dir}"
+        if recorded is not None:
+            print(f"{where}: adapted with this protocol already, read back from {record} (--again redoes it)")
+            curves.extend(recorded)
+        else:
+            print(f"{where}: adapting", flush=True)
+            curves.extend(evaluate_and_record(run_dir, protocol, rollout_workers, progress, record, source))
+    return curves
+
+
+def log_curves(record_dir: Path, curves: list[Curve]) -> Path:
+    """The curves as TensorBoard scalars under ``record_dir/tb/eval``, means over evaluation
+    seeds: ``eval/<tool>/return`` per evaluation point (step: rounds done),
+    ``explore/<tool>/return`` per round, and the mean over tools of the best and final rewards.
+    A new evaluation replaces the last one's events."""
+    directory = Path(record_dir) / "tb" / "eval"
+    shutil.rmtree(directory, ignore_errors=True)
+    writer = SummaryWriter(str(directory))
+    try:
+        for tool in dict.fromkeys(c.tool for c in curves):
+            same = [c for c in curves if c.tool == tool]
+            for i, value in enumerate(np.mean([c.returns for c in same], axis=0)):
+                writer.add_scalar(f"explore/{tool}/return", float(value), i + 1)
+            if same[0].eval_returns:
+                for updates, value in zip(same[0].eval_updates, np.mean([c.eval_returns for c in same], axis=0)):
+                    writer.add_scalar(f"eval/{tool}/return", float(value), updates)
+        writer.add_scalar("eval/mean_best", float(np.mean([c.best for c in curves])), 0)
+        writer.add_scalar("eval/mean_final", float(np.mean([c.final for c in curves])), 0)
+    finally:
+        writer.close()
+    return directory
+
+
+# --- timing.json -----------------------------------------------------------------------------
+
+
+def timing(folder: Path) -> dict:
+    """``timing.json``: train_s and eval_s, the iterations training resumed from, and (for
+    Tune trials) each attempt's node and wall-clock start and end."""
+    path = Path(folder) / "timing.json"
+    return json.loads(path.read_text()) if path.exists() else {}
+
+
+def update_timing(folder: Path, **changes) -> None:
+    folder.mkdir(parents=True, exist_ok=True)
+    write_text_atomic(folder / "timing.json", json.dumps({**timing(folder), **changes}))
+
+
+def add_time(folder: Path, key: str, seconds: float, replace: bool = False) -> None:
+    """Training time adds up over resumes; an evaluation made again replaces the last one's."""
+    update_timing(folder, **{key: seconds if replace else timing(folder).get(key, 0.0) + seconds})

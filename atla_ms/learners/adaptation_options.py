@@ -1,0 +1,113 @@
+"""How a trained policy adapts to a new tool: the paper's Alg. 2 and its variants, as one
+typed options record. It is validated here, once; the command line (tyro reads the fields
+and their docstrings), the protocol's record in ``eval.json`` (``asdict``) and the reading of
+older records (:meth:`AdaptationOptions.from_record`) all derive from the fields, so a new
+variant is one field here and the code that reads it in :class:`~atla_ms.learners.learner.Learner`.
+
+A field whose default is not the paper's carries its Alg. 2 value in its metadata
+(:func:`paper`); a record written before a field existed adapted as Alg. 2 does, so it reads
+with that value. Light on purpose (no torch): the command line imports it to parse.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import MISSING, dataclass, field, fields
+from typing import Literal
+
+from atla_ms.errors import ConfigError
+
+Learn = Literal["both", "actor", "critic"]
+
+
+def paper(value, **more) -> dict:
+    """Field metadata: the value of the paper's Alg. 2, where the default differs from it."""
+    return {"alg2": value, **more}
+
+
+def _paper_value(f):
+    return f.metadata.get("alg2", f.default if f.default is not MISSING else f.default_factory())
+
+
+@dataclass(frozen=True)
+class AdaptationOptions:
+    """Variants of Alg. 2; ``AdaptationOptions.alg2()`` is the paper's as written."""
+
+    fresh_optimizers: bool = False
+    """Start the actor's and critic's Adam moments afresh instead of carrying those of the last
+    training tool (whose direction the first updates on the new tool would still follow)."""
+    warmup_transitions: int = 0
+    """No update until the new tool's buffer holds this many transitions (the first rounds'
+    updates otherwise fit the critic to 50 transitions)."""
+    lr: float | None = field(default=None, metadata={"was": "adapt_lr"})
+    """The base learning rate while adapting (None: the run's): smaller steps move the policy
+    less towards a critic refit to the new tool's few transitions."""
+    critic_first_transitions: int = 0
+    """The actor head (and the entropy coefficient) stays as trained until the new tool's
+    buffer holds this many transitions; the critic, the encoder and language head it trains,
+    and the targets learn from the first round. Measured at ``medium`` the actor loses the
+    start within two rounds of following the refit critic (docs/results/findings.md)."""
+    critic_anchor: float = 0.0
+    """Weight of an L2 pull of the critic side (encoder, language head, critics) towards the
+    trained weights, added to the critic loss: the critic refits to the new tool's few
+    transitions only as far as their evidence outweighs the pull. Measured at ``medium``
+    (W = 10, 100) it raises ATLA's final reward and leaves the dip after 5 rounds as deep."""
+    learn: Learn = "both"
+    """Which side learns: ``both`` (Alg. 2); ``actor``: the actor head alone, on the trained
+    critic and encoder (the critic side frozen); ``critic``: the critic side alone, its
+    targets following (the actor frozen, so the policy acts as trained)."""
+    prior_fraction: float = field(default=0.0, metadata={"prior": True})
+    """Share of each batch drawn from the run's own training replay (its meta buffer, or a
+    baseline's replay), as meta-training's inner loop draws 30% of each batch from the meta
+    buffer; 0: the new tool's transitions only (Alg. 2)."""
+
+    def __post_init__(self):
+        for name in ("warmup_transitions", "critic_first_transitions"):
+            if getattr(self, name) < 0:
+                raise ConfigError(f"adaptation option {name} must be 0 or more, not {getattr(self, name)}")
+        if not (math.isfinite(self.critic_anchor) and self.critic_anchor >= 0):
+            raise ConfigError(f"the critic anchor's weight must be 0 or more, not {self.critic_anchor}")
+        if self.lr is not None and not (math.isfinite(self.lr) and self.lr > 0):
+            raise ConfigError(f"the adaptation learning rate must be > 0, not {self.lr}")
+        if self.learn not in ("both", "actor", "critic"):
+            raise ConfigError(f"unknown adaptation option learn={self.learn!r}: choose both, actor or critic")
+        if not 0.0 <= self.prior_fraction < 1.0:
+            raise ConfigError(
+                f"prior_fraction is a share of each batch, 0 or more and below 1, not {self.prior_fraction}"
+            )
+
+    @classmethod
+    def alg2(cls) -> AdaptationOptions:
+        """The paper's Alg. 2 as written: SAC's updates from the first round on, with the
+        trained run's optimiser state, on the new tool's transitions alone."""
+        return cls(**{f.name: _paper_value(f) for f in fields(cls)})
+
+    @property
+    def needs_prior(self) -> bool:
+        """Whether adapting reads the run's training replay (then it is loaded for the learner)."""
+        return any(f.metadata.get("prior") and getattr(self, f.name) for f in fields(self))
+
+    @property
+    def changed(self) -> dict:
+        """The options that differ from Alg. 2, by name (what a report calls the variant)."""
+        paper_options = self.alg2()
+        return {
+            f.name: getattr(self, f.name)
+            for f in fields(self)
+            if getattr(self, f.name) != getattr(paper_options, f.name)
+        }
+
+    @classmethod
+    def from_record(cls, record: dict) -> AdaptationOptions:
+        """The options a protocol record holds (nested, or the flat fields of a record written
+        before options were a type); a field it lacks had not been made yet: Alg. 2's value."""
+        values = {}
+        for f in fields(cls):
+            was = f.metadata.get("was")
+            if f.name in record:
+                values[f.name] = record[f.name]
+            elif was in record:
+                values[f.name] = record[was]
+            else:
+                values[f.name] = _paper_value(f)
+        return cls(**values)
