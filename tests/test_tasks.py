@@ -48,7 +48,7 @@ def test_spaces_horizon_and_reward_bounds(state_env):
     obs, info = env.reset(seed=1)
     assert env.action_space.shape == (len(spec.axes),)
     assert obs.shape == (1, env.observation_space.shape[-1])
-    assert info["tool"] in TRAIN_TOOLS
+    assert env.unwrapped.tool_name(info["tool_index"]) in TRAIN_TOOLS
     env.action_space.seed(1)
     for step in range(1, spec.horizon + 1):
         obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
@@ -91,12 +91,13 @@ def test_state_round_trip(state_env):
 
 def test_tool_switch_reconfigures_only_when_needed(state_env):
     _, env = state_env
+    name = env.unwrapped.tool_name
     _, info = env.reset(seed=0, options={"tool": "axe"})
-    assert info["tool"] == "axe"
+    assert name(info["tool_index"]) == "axe"
     _, info = env.reset(seed=0, options={"tool": "hammer"})
-    assert info["reconfigure"] and info["tool"] == "hammer"
+    assert info["reconfigure"] and name(info["tool_index"]) == "hammer"
     _, info = env.reset(seed=1)
-    assert not info["reconfigure"] and info["tool"] == "hammer"
+    assert not info["reconfigure"] and name(info["tool_index"]) == "hammer"
     _, info = env.reset(seed=1, options={"tool": "hammer"})
     assert not info["reconfigure"]
 
@@ -107,7 +108,7 @@ def test_every_tool_loads_and_stays_on_the_table(task):
     try:
         for name in tool_names():
             _, info = env.reset(seed=0, options={"tool": name})
-            assert info["tool"] == name
+            assert env.unwrapped.tool_name(info["tool_index"]) == name
             rest = env.unwrapped.tools[name].rest_height
             for _ in range(2):
                 env.step(np.zeros(env.action_space.shape, np.float32))
@@ -348,3 +349,15 @@ def test_tool_too_large_for_the_task(tmp_path, monkeypatch):
 def test_wrong_control_mode_is_refused():
     with pytest.raises(ValueError, match="control_mode must be"):
         make("push", control_mode="pd_joint_pos")
+
+
+def test_the_pointcloud_picture_shows_the_scene(tmp_path, capsys):
+    """`atla-ms tasks pointcloud`: the fused points of every camera, in the work area."""
+    from atla_ms.cli import main as cli
+    from atla_ms.tasks.pointcloud import WORK_AREA, scene_points
+
+    xyz, rgb = scene_points("push", "hammer")
+    assert len(xyz) > 5000 and rgb.shape == (len(xyz), 3)
+    assert (xyz[:, 0] > WORK_AREA[0][0]).all() and (abs(xyz[:, 1]) < WORK_AREA[1]).all()
+    assert cli(["tasks", "pointcloud", "--task", "lift", "--out", str(tmp_path / "lift.png")]) == 0
+    assert (tmp_path / "lift.png").stat().st_size > 20_000 and "wrote" in capsys.readouterr().out

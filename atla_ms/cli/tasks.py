@@ -86,8 +86,27 @@ def scripted(o: Scripted) -> int:
     return 0
 
 
+@dataclass(frozen=True)
+class Pointcloud:
+    task: TaskName
+    tool: str = "hammer"
+    out: Path | None = None
+    """PNG path (default: TASK-pointcloud.png)."""
+    seed: int = 0
+
+
+def pointcloud(o: Pointcloud) -> int:
+    from atla_ms.tasks.pointcloud import plot_pointcloud
+    from atla_ms.tools import get_tool
+
+    get_tool(o.tool)
+    print(f"wrote {plot_pointcloud(o.task, o.tool, o.out or Path(f'{o.task}-pointcloud.png'), o.seed)}")
+    return 0
+
+
 COMMANDS = {
     "list": Command(ListTasks, list_tasks, "the tasks with their action dims, horizons and views"),
     "demo": Command(Demo, demo, "record one episode with a scripted or random policy"),
     "scripted": Command(Scripted, scripted, "run the scripted policy over tools and report per-tool returns"),
+    "pointcloud": Command(Pointcloud, pointcloud, "a picture of one reset scene's pointcloud observation"),
 }

@@ -124,17 +124,8 @@ class ToolTaskEnv(BaseEnv):
     """Base class of the tool tasks; subclasses set ``task_spec`` and add their task objects."""
 
     SUPPORTED_ROBOTS = [ToolPanda.uid]
-    SUPPORTED_OBS_MODES = (
-        "none",
-        "state",
-        "state_dict",
-        "rgb",
-        "rgbd",
-        "depth",
-        "sensor_data",
-        "rgb+depth",
-        "rgb+state",
-    )
+    # SUPPORTED_OBS_MODES: ManiSkill's own (state first, so the default; any camera textures;
+    # point clouds). The tasks' cameras and privileged state serve all of them (docs/tasks.md).
     agent: ToolPanda
     task_spec: TaskSpec
 
@@ -154,6 +145,11 @@ class ToolTaskEnv(BaseEnv):
         #: "low": the Panda drawn with decimated visual meshes (cheap cameras, same physics);
         #: "full": ManiSkill's meshes, for videos and previews.
         self.robot_meshes = robot_meshes
+        if robot_uids != ToolPanda.uid:
+            raise ValueError(
+                f"tool tasks drive the Panda through their own velocity controller and gripper heuristic; "
+                f"robot_uids must be {ToolPanda.uid!r}, not {robot_uids!r}"
+            )
         control_mode = kwargs.setdefault("control_mode", CONTROL_MODE)
         if control_mode != CONTROL_MODE:
             raise ValueError(
@@ -255,6 +251,8 @@ class ToolTaskEnv(BaseEnv):
                 )
             )
         self.tool = built[0] if len(built) == 1 else Actor.merge(built, name="tool")
+        order = list(self.tools)
+        self._scene_tool_index = torch.tensor([order.index(n) for n in self._scene_tools], device=self.device)
         per_env = [self.tools[n] for n in self._scene_tools]
         self._tool_rest_height = common.to_tensor(
             np.array([t.rest_height for t in per_env], np.float32), device=self.device
@@ -430,9 +428,21 @@ class ToolTaskEnv(BaseEnv):
         return dict(tcp_pose=self.agent.tcp.pose.raw_pose, gripper_closed=self._gripper_closed.float()[:, None])
 
     def get_info(self):
+        """ManiSkill's info, tensors only: the tool of each sub-scene is ``tool_index``, a row of
+        :attr:`tool_names` (:meth:`tool_name` turns it back into a name)."""
         info = super().get_info()
-        info["tool"] = self._scene_tools[0] if self.num_envs == 1 else list(self._scene_tools)
+        info["tool_index"] = self._scene_tool_index.clone()
         return info
+
+    @property
+    def tool_names(self) -> list[str]:
+        """The tools this env knows, in the order it met them: what ``info["tool_index"]`` indexes."""
+        return list(self.tools)
+
+    def tool_name(self, index) -> str | list[str]:
+        """The name of a ``tool_index`` (a tensor of one sub-scene's, or of each of them)."""
+        names, rows = self.tool_names, torch.as_tensor(index).reshape(-1).tolist()
+        return names[rows[0]] if self.num_envs == 1 else [names[i] for i in rows]
 
     # --- state -------------------------------------------------------------------------------
     # ManiSkill's flat set_state restores only the simulator; the end-effector controller's
