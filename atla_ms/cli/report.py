@@ -152,11 +152,54 @@ def training_per_tool(o: TrainingPerTool) -> int:
     return _emit(training_returns_per_tool(rows), o.out)
 
 
+@dataclass(frozen=True)
+class InnerLoop:
+    run_dirs: tyro.conf.Positional[tuple[Path, ...]]
+    """Trained meta-learners (ATLA, AT, ...) whose saved replay is read."""
+    out: Path | None = None
+
+
+def inner_loop(o: InnerLoop) -> int:
+    from atla_ms.eval.diagnostics import inner_loop
+    from atla_ms.learners.run import Run
+
+    return _emit(inner_loop([Run.open(d) for d in o.run_dirs]), o.out)
+
+
+@dataclass(frozen=True)
+class Calibration:
+    run_dirs: tyro.conf.Positional[tuple[Path, ...]]
+    """Trained runs."""
+    episodes: int = 2
+    """Exploration episodes per tool: the first adaptation round."""
+    training_tools: int = 9
+    """How many of the run's training tools (every k-th) to hold against the test split."""
+    out: Path | None = None
+
+
+def calibration(o: Calibration) -> int:
+    from atla_ms.eval.diagnostics import critic_calibration
+    from atla_ms.learners.run import Run
+    from atla_ms.tools import tool_names
+
+    if o.episodes < 1 or o.training_tools < 1:
+        raise UserError("--episodes and --training-tools must be 1 or more")
+    runs = [Run.open(d) for d in o.run_dirs]
+    train = list(runs[0].tools)
+    step = max(1, len(train) // o.training_tools)
+    groups = {"test": tool_names("test"), "training": train[::step][: o.training_tools]}
+    return _emit(critic_calibration(runs, groups, o.episodes), o.out)
+
+
 COMMANDS = {
     "tables": Command(Tables, tables, "one report folder (tables, questions, curves) from results.csv files"),
     "compare": Command(Compare, compare, "the same runs adapted with two protocols, paired by (tool, seed)"),
     "ablation": Command(Ablation, ablation, "a method against itself with an ablation, per test tool"),
     "training": Command(Training, training, "training curves of several runs in one CSV and plot"),
+    "inner-loop": Command(InnerLoop, inner_loop, "does meta-training's inner loop improve within a tool's visit?"),
+    "calibration": Command(
+        Calibration, calibration, "the critic's Q against the returns of a new tool's first episodes"
+    ),
     "training-per-tool": Command(
         TrainingPerTool, training_per_tool, "each method's return on each training tool, from its saved replay"
     ),
