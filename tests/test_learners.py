@@ -692,6 +692,13 @@ def test_adaptation_variants_warm_up_and_fresh_optimisers(tmp_path):
     )
     warm.add_and_update([episode(25, state_dim=state_dim, action_dim=run.action_dim)])
     assert not np.array_equal(before, warm.weights()[1]), "updates start once 50 transitions are in"
+    assert warm.updates - trained["updates"] == 3, "then only the round's own (25 transitions: 3 updates)"
+    catch_up = Learner(
+        run.learner_spec(), Mode.ADAPTING, trained, AdaptationOptions(warmup_transitions=50, warmup_catch_up=True)
+    )
+    for _ in range(2):
+        catch_up.add_and_update([episode(25, state_dim=state_dim, action_dim=run.action_dim)])
+    assert catch_up.updates - trained["updates"] == 6, "a warm-up that catches up keeps the update count"
 
     def flat(module) -> torch.Tensor:
         return torch.cat([p.detach().flatten().clone() for p in module.parameters()])
@@ -764,11 +771,25 @@ def test_adapting_with_prior_data_mixes_the_training_replay_into_every_batch(tmp
     real = learner_module.sample_mixed
     monkeypatch.setattr(learner_module, "sample_mixed", lambda *a: drawn.append(real(*a)) or drawn[-1])
     learner = Learner(run.learner_spec(), Mode.ADAPTING, trained, options, prior)
+    assert len(learner.buffer) == 0, "no prefill asked for"
     learner.add_and_update([episode(200, **dims, value=0.1)])
     assert drawn and all(int(b.from_meta.sum()) == 32 for b in drawn), "a quarter of 128 from the prior, each batch"
     for b in drawn:
         state = b.obs["state"]
         assert np.isclose(state[b.from_meta], 0.9).all() and np.isclose(state[~b.from_meta], 0.1).all()
+    # a prefill starts the new tool's buffer from the prior replay, as Alg. 1 starts each visit;
+    # a warm-up counts the new tool's transitions only
+    prior.add(episode(100, **dims, value=0.8))
+    prefilled = Learner(
+        run.learner_spec(),
+        Mode.ADAPTING,
+        trained,
+        AdaptationOptions(prefill_transitions=150, warmup_transitions=50),
+        prior,
+    )
+    assert 150 <= len(prefilled.buffer) <= 300 and prefilled.collected == 0
+    before = prefilled.weights()[1]
+    assert prefilled.add_and_update([episode(25, **dims)]) == {} and np.array_equal(before, prefilled.weights()[1])
 
 
 def test_a_run_keeps_its_training_tools_when_the_library_grows(tmp_path, monkeypatch):

@@ -39,6 +39,9 @@ class AdaptationOptions:
     warmup_transitions: int = 0
     """No update until the new tool's buffer holds this many transitions (the first rounds'
     updates otherwise fit the critic to 50 transitions)."""
+    warmup_catch_up: bool = False
+    """After the warm-up, make the updates it skipped as well (WSRL's warm-up keeps the update
+    count; without this a warm-up also adapts less)."""
     lr: float | None = field(default=None, metadata={"was": "adapt_lr"})
     """The base learning rate while adapting (None: the run's): smaller steps move the policy
     less towards a critic refit to the new tool's few transitions."""
@@ -56,13 +59,20 @@ class AdaptationOptions:
     """Which side learns: ``both`` (Alg. 2); ``actor``: the actor head alone, on the trained
     critic and encoder (the critic side frozen); ``critic``: the critic side alone, its
     targets following (the actor frozen, so the policy acts as trained)."""
+    freeze_encoder: bool = False
+    """Hold the encoder (state layer and language head) as trained: the critic loss trains it
+    and the actor reads its features, so a critic refit to the new tool's transitions would
+    move the actor's input under it even where the actor head does not learn."""
     prior_fraction: float = field(default=0.0, metadata={"prior": True})
     """Share of each batch drawn from the run's own training replay (its meta buffer, or a
     baseline's replay), as meta-training's inner loop draws 30% of each batch from the meta
     buffer; 0: the new tool's transitions only (Alg. 2)."""
+    prefill_transitions: int = field(default=0, metadata={"prior": True})
+    """Start the new tool's buffer with about this many transitions (whole episodes) from the
+    run's training replay, as each tool visit of meta-training starts (Alg. 1, line 3)."""
 
     def __post_init__(self):
-        for name in ("warmup_transitions", "critic_first_transitions"):
+        for name in ("warmup_transitions", "critic_first_transitions", "prefill_transitions"):
             if getattr(self, name) < 0:
                 raise ConfigError(f"adaptation option {name} must be 0 or more, not {getattr(self, name)}")
         if not (math.isfinite(self.critic_anchor) and self.critic_anchor >= 0):

@@ -89,15 +89,24 @@ class Learner:
                 self.sac.set_lr(adaptation.lr)
             if adaptation.critic_anchor:
                 self.sac.anchor_critic(adaptation.critic_anchor)
+            if adaptation.freeze_encoder:
+                self.sac.policy.encoder.requires_grad_(False)  # Adam skips parameters without a gradient
         self.adaptation = adaptation
         self.reptile = Reptile(self.sac, spec.reptile, seed=spec.seed) if mode is Mode.META else None
         self.buffer = {
             Mode.META: None,
             Mode.MULTITASK: ReplayBuffer(spec.multitask_capacity),
-            Mode.ADAPTING: ReplayBuffer(None),  # Alg. 2: the new tool's episodes only, no meta samples
+            Mode.ADAPTING: ReplayBuffer(None),  # Alg. 2: the new tool's episodes only (but a prefill)
         }[mode]
         self.prior = prior if mode is Mode.ADAPTING else None
         self.rng = np.random.default_rng(spec.seed)
+        self.collected = 0
+        """Transitions of the new tool collected so far (adapting)."""
+        self.owed_updates = 0
+        """Updates a warm-up that catches up has still to make."""
+        if mode is Mode.ADAPTING and adaptation.prefill_transitions:
+            for episode in prior.sample_episodes(adaptation.prefill_transitions, self.rng):
+                self.buffer.add(episode)  # Alg. 1's base buffer starts so, line 3
         self.version = 0
         """Bumped by every change of the weights; workers refetch when theirs is older."""
 
@@ -137,22 +146,39 @@ class Learner:
     # --- multi-task baselines and adaptation (Alg. 2) ------------------------------------------
 
     def add_and_update(self, episodes: list[Episode]) -> dict[str, float]:
-        """Add a collection round to the buffer and do the replay ratio's updates."""
+        """Add a collection round to the buffer and do the replay ratio's updates (adapting:
+        as the adaptation options say, :meth:`_adaptation_updates`)."""
         if self.mode is Mode.META:
             raise RuntimeError("add_and_update() is a multi-task or adapting step; this learner is in meta mode")
         for e in episodes:
             self.buffer.add(e)
-        if self.mode is Mode.ADAPTING and len(self.buffer) < self.adaptation.warmup_transitions:
-            return {}  # still warming up: the weights stay as they are
-        config, options = self.sac.config, self.adaptation
-        adapting = self.mode is Mode.ADAPTING
-        actor = not adapting or (options.learn != "critic" and len(self.buffer) >= options.critic_first_transitions)
-        critic = not adapting or options.learn != "actor"
-        prior_fraction = options.prior_fraction if adapting else 0.0
+        config = self.sac.config
+        updates = updates_for(sum(len(e) for e in episodes), config.replay_ratio, config.batch_size)
+        if self.mode is Mode.ADAPTING:
+            return self._adaptation_updates(sum(len(e) for e in episodes), updates)
         metrics: dict[str, float] = {}
-        for _ in range(updates_for(sum(len(e) for e in episodes), config.replay_ratio, config.batch_size)):
-            batch = sample_mixed(self.buffer, self.prior, config.batch_size, prior_fraction, self.rng)
+        for _ in range(updates):
+            metrics = self.sac.update(sample_mixed(self.buffer, None, config.batch_size, 0.0, self.rng))
+        self.version += 1
+        return metrics
+
+    def _adaptation_updates(self, new_transitions: int, updates: int) -> dict[str, float]:
+        """Alg. 2's updates for a round, changed as the options say. Counts of transitions are
+        the new tool's own (a prefill from the prior replay does not count)."""
+        options, config = self.adaptation, self.sac.config
+        self.collected += new_transitions
+        self.owed_updates += updates
+        if self.collected < options.warmup_transitions:
+            if not options.warmup_catch_up:
+                self.owed_updates = 0
+            return {}  # still warming up: the weights stay as they are
+        actor = options.learn != "critic" and self.collected >= options.critic_first_transitions
+        critic = options.learn != "actor"
+        metrics: dict[str, float] = {}
+        for _ in range(self.owed_updates):
+            batch = sample_mixed(self.buffer, self.prior, config.batch_size, options.prior_fraction, self.rng)
             metrics = self.sac.update(batch, actor=actor, critic=critic)
+        self.owed_updates = 0
         self.version += 1
         return metrics
 
