@@ -12,7 +12,7 @@ import gymnasium as gym
 
 import atla_ms.tasks  # noqa: F401  (registers the tasks)
 from atla_ms.tasks import TASKS
-from atla_ms.tasks.base import CONTROL_FREQ, SIM_FREQ
+from atla_ms.tasks.spec import CONTROL_FREQ, SIM_FREQ
 from benchmarks.common import Figure
 
 

@@ -38,8 +38,8 @@ from atla_ms.learners.buffer_store import BufferStore, write_episodes
 from atla_ms.learners.buffers import Episode, ReplayBuffer
 from atla_ms.learners.networks import ImageEncoder
 from atla_ms.tasks import TASKS
-from atla_ms.tasks.base import SIM_FREQ
 from atla_ms.tasks.episode import make_task_env
+from atla_ms.tasks.spec import SIM_FREQ
 from benchmarks.common import Figure
 
 STATE_TARGETS = {"push": 1.8, "lift": 1.5, "sweep": 1.5, "hammer": 1.5}

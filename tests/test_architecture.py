@@ -96,6 +96,14 @@ def test_the_module_level_import_graph_has_no_cycle():
             visit(module, [])
 
 
+def test_every_module_is_short_enough_to_read():
+    """One concept per module: none over 450 lines (the tool facts are data, under assets/)."""
+    long = {
+        str(p.relative_to(PACKAGE)): n for p in PACKAGE.rglob("*.py") if (n := len(p.read_text().splitlines())) > 450
+    }
+    assert not long, f"modules over 450 lines: {long}"
+
+
 def test_choices_are_in_step_with_what_implements_them():
     from atla_ms.eval.experiment import BUDGETS
     from atla_ms.learners.methods import METHODS

@@ -169,12 +169,13 @@ def test_a_description_ablation_applied_to_a_trained_run_changes_only_the_edited
     the one sentence, and every other tool keeps the descriptions it had (the edit comes
     after sampling). An edit of a training tool, or a method without language, is refused."""
     from atla_ms.errors import ConfigError
-    from atla_ms.learners.config import CORPUS_EDITS, CorpusEdit, TrainConfig
+    from atla_ms.learners.ablations import description_edits
+    from atla_ms.learners.config import CorpusEdit, TrainConfig
     from atla_ms.learners.run import Run
 
     config = TrainConfig(method="sac-la", tools=("hammer", "wrench"), descriptions_per_tool=3)
     run = Run.create(config, tmp_path / "run", progress=False)
-    edited = run.with_corpus_edits(CORPUS_EDITS["crowbar-single-sentence"])
+    edited = run.with_corpus_edits(description_edits("crowbar-single-sentence"))
     before, after = run.table, edited.table
     assert len(after.rows("crowbar")) == 1 and len(before.rows("crowbar")) == 3
     for tool in ("hammer", "wrench", "spoon", "trowel"):
@@ -182,13 +183,13 @@ def test_a_description_ablation_applied_to_a_trained_run_changes_only_the_edited
         assert np.allclose(before.vectors[before.rows(tool)], after.vectors[after.rows(tool)], atol=1e-5)
     crowbar = after.vectors[after.rows("crowbar")][0]
     assert not np.allclose(crowbar, before.vectors[before.rows("crowbar")][0], atol=1e-3)
-    trowel = run.with_corpus_edits(CORPUS_EDITS["trowel-no-handle"]).table
+    trowel = run.with_corpus_edits(description_edits("trowel-no-handle")).table
     assert not np.allclose(trowel.vectors[trowel.rows("trowel")], before.vectors[before.rows("trowel")], atol=1e-3)
     with pytest.raises(ConfigError, match="changes the descriptions of hammer, a tool this run trained on"):
         run.with_corpus_edits((CorpusEdit("replace", "hammer", "A hammer is heavy."),))
     plain = Run.create(TrainConfig(method="sac", tools=("hammer",)), tmp_path / "sac", progress=False)
     with pytest.raises(ConfigError, match="sac reads no descriptions"):
-        plain.with_corpus_edits(CORPUS_EDITS["trowel-no-handle"])
+        plain.with_corpus_edits(description_edits("trowel-no-handle"))
 
 
 def test_tool_without_descriptions_is_a_clear_error(corpus):

@@ -730,6 +730,22 @@ def test_adaptation_variants_warm_up_and_fresh_optimisers(tmp_path):
     for part, f, a in zip(("encoder", "critics"), free, anchored):
         assert 0 < a < f / 2, f"the anchor holds the {part} near the trained weights, not still"
 
+    def acts_apart(options) -> float:  # how far the deterministic actions moved on fixed states
+        learner = Learner(la.learner_spec(), Mode.ADAPTING, la_trained, options)
+        states, language = {"state": torch.rand(64, state_dim)}, learner.sac.language(np.zeros(64, np.int64))
+        features = learner.sac.policy.encoder(states, language)
+        before = learner.sac.policy.actor(features, deterministic=True)[0].detach()
+        for v in (0.5, 0.9, 0.1, 0.3):
+            learner.add_and_update([episode(50, state_dim=state_dim, action_dim=la.action_dim, value=v)])
+        features = learner.sac.policy.encoder(states, language)
+        return float((learner.sac.policy.actor(features, deterministic=True)[0] - before).pow(2).sum(-1).mean())
+
+    loose, held = (
+        acts_apart(AdaptationOptions(freeze_encoder=True)),
+        acts_apart(AdaptationOptions(freeze_encoder=True, actor_anchor=100.0)),
+    )
+    assert 0 <= held < loose / 2, "the actor anchor holds the policy's actions near the trained ones"
+
     fresh = Learner(run.learner_spec(), Mode.ADAPTING, trained, AdaptationOptions(fresh_optimizers=True))
     carried = Learner(run.learner_spec(), Mode.ADAPTING, trained)
     assert not fresh.sac.critic_opt.state_dict()["state"] and carried.sac.critic_opt.state_dict()["state"]

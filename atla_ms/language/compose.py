@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from itertools import combinations
 
-from atla_ms.language.authored import FACTS, FEATURES
+from atla_ms.language.authored import FEATURES, facts
 
 FRAMES: dict[str, tuple[str, ...]] = {
     "shape": (
@@ -68,10 +68,10 @@ PAIRS = tuple(combinations(range(5), 2))  # ten pairs of five facts
 
 def compose_paragraphs(tool: str) -> dict[str, list[str]]:
     """The ten paragraphs of each feature for a built-in tool."""
-    name, facts = FACTS[tool]
+    name, tool_facts = facts()[tool]
     out = {}
     for feature in FEATURES:
-        items = facts[feature]
+        items = tool_facts[feature]
         out[feature] = [
             FRAMES[feature][k].format(name=name, Name=name[0].upper() + name[1:], a=items[i], b=items[j])
             for k, (i, j) in enumerate(PAIRS)

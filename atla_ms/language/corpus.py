@@ -24,7 +24,7 @@ import numpy as np
 
 from atla_ms.atomic import write_text_atomic
 from atla_ms.errors import LanguageError
-from atla_ms.language.authored import FACTS, FEATURES
+from atla_ms.language.authored import FEATURES, facts
 from atla_ms.language.compose import compose_paragraphs
 from atla_ms.paths import user_path
 from atla_ms.tools.library import assets_dir
@@ -249,7 +249,7 @@ def build_builtin_corpus(directory: Path | None = None) -> list[Path]:
     directory = directory or builtin_corpus_dir()
     return [
         write_tool_text(
-            ToolText(tool, FACTS[tool][0], {f: tuple(p) for f, p in compose_paragraphs(tool).items()}), directory
+            ToolText(tool, facts()[tool][0], {f: tuple(p) for f, p in compose_paragraphs(tool).items()}), directory
         )
-        for tool in sorted(FACTS)
+        for tool in sorted(facts())
     ]

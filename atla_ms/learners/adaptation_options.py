@@ -55,6 +55,10 @@ class AdaptationOptions:
     trained weights, added to the critic loss: the critic refits to the new tool's few
     transitions only as far as their evidence outweighs the pull. Measured at ``medium``
     (W = 10, 100) it raises ATLA's final reward and leaves the dip after 5 rounds as deep."""
+    actor_anchor: float = 0.0
+    """Weight of a pull of the actor's deterministic action towards the trained policy's on
+    the same states, added to the actor loss: the policy moves only where the critic's gain
+    outweighs it (a trust region, as behaviour-regularised fine-tuning keeps one)."""
     learn: Learn = "both"
     """Which side learns: ``both`` (Alg. 2); ``actor``: the actor head alone, on the trained
     critic and encoder (the critic side frozen); ``critic``: the critic side alone, its
@@ -75,8 +79,10 @@ class AdaptationOptions:
         for name in ("warmup_transitions", "critic_first_transitions", "prefill_transitions"):
             if getattr(self, name) < 0:
                 raise ConfigError(f"adaptation option {name} must be 0 or more, not {getattr(self, name)}")
-        if not (math.isfinite(self.critic_anchor) and self.critic_anchor >= 0):
-            raise ConfigError(f"the critic anchor's weight must be 0 or more, not {self.critic_anchor}")
+        for name in ("critic_anchor", "actor_anchor"):
+            weight = getattr(self, name)
+            if not (math.isfinite(weight) and weight >= 0):
+                raise ConfigError(f"the {name.replace('_', ' ')}'s weight must be 0 or more, not {weight}")
         if self.lr is not None and not (math.isfinite(self.lr) and self.lr > 0):
             raise ConfigError(f"the adaptation learning rate must be > 0, not {self.lr}")
         if self.learn not in ("both", "actor", "critic"):

@@ -135,6 +135,7 @@ class SAC:
         self._target_params = [*self.target_encoder.parameters(), *self.target_critic.parameters()]
         self._online_params = [*self.policy.encoder.parameters(), *self.critic.parameters()]
         self._anchor: tuple[float, list[torch.Tensor]] | None = None
+        self._actor_anchor: tuple[float, torch.nn.Module] | None = None
         self.reset_optimizers()
         self.log_alpha = torch.tensor(math.log(config.alpha), device=device, requires_grad=config.auto_alpha)
         self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=config.lr) if config.auto_alpha else None
@@ -154,6 +155,12 @@ class SAC:
         """From now on the critic loss adds ``weight`` x the squared distance of the critic side
         (encoder, language head, critics) from its present weights (L2-SP, for adaptation)."""
         self._anchor = (weight, [p.detach().clone() for p in self._online_params])
+
+    def anchor_actor(self, weight: float) -> None:
+        """From now on the actor loss adds ``weight`` x the squared distance of the actor's
+        deterministic action from what the actor head as it is now would do on the same
+        features (a trust region around the trained policy, for adaptation)."""
+        self._actor_anchor = (weight, copy.deepcopy(self.policy.actor).requires_grad_(False))
 
     def set_lr(self, lr: float) -> None:
         """The actor's and critic's learning rate from now on (their moments kept)."""
@@ -268,6 +275,12 @@ class SAC:
         with _frozen(self._critic_params):  # the critic's own gradients here would be thrown away: skip them
             q1, q2 = self.critic(detached, action)
             actor_loss = (self.alpha * log_prob - torch.min(q1, q2)).mean()
+            if self._actor_anchor is not None:
+                weight, anchor = self._actor_anchor
+                with torch.no_grad():
+                    held, _ = anchor(detached, deterministic=True)
+                mine, _ = self.policy.actor(detached, deterministic=True)
+                actor_loss = actor_loss + weight * (mine - held).pow(2).sum(-1).mean()
             self._check(actor_loss, "actor loss")
             self.actor_opt.zero_grad(set_to_none=True)
             actor_loss.backward()
@@ -308,7 +321,7 @@ class SAC:
         """Copies ``state``: torch optimizers keep the tensors they are given, and later steps
         would change them in place (one state adapted to several tools must stay intact)."""
         state = copy.deepcopy(state)
-        self._anchor = None  # it held the weights being replaced
+        self._anchor = self._actor_anchor = None  # they held the weights being replaced
         self.policy.load_state_dict(state["policy"])
         self.critic.load_state_dict(state["critic"])
         self.target_encoder.load_state_dict(state["target_encoder"])

@@ -5,10 +5,11 @@ env = gym.make("atla_ms.tasks:ToolPush-v1", obs_mode="state", tools=["hammer", "
 obs, info = env.reset(seed=0, options={"tool": "hammer"})
 """
 
-from atla_ms.tasks.base import TaskSpec, ToolTaskEnv
+from atla_ms.tasks.base import ToolTaskEnv
 from atla_ms.tasks.hammer import HAMMER, ToolHammerEnv
 from atla_ms.tasks.lift import LIFT, ToolLiftEnv
 from atla_ms.tasks.push import PUSH, ToolPushEnv
+from atla_ms.tasks.spec import TaskSpec
 from atla_ms.tasks.sweep import SWEEP, ToolSweepEnv
 
 #: Short task name -> (environment id, spec).

@@ -19,17 +19,13 @@ round-robin from the ``tools`` list, see :meth:`ToolTaskEnv._assign_tools`.
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field, replace
-
 import numpy as np
 import sapien
 import torch
 from gymnasium import spaces
 from mani_skill.envs.sapien_env import BaseEnv
-from mani_skill.sensors.camera import CameraConfig
-from mani_skill.utils import common, sapien_utils
-from mani_skill.utils.geometry.rotation_conversions import axis_angle_to_quaternion, quaternion_raw_multiply
+from mani_skill.utils import common
+from mani_skill.utils.geometry.rotation_conversions import quaternion_raw_multiply
 from mani_skill.utils.scene_builder.table import TableSceneBuilder
 from mani_skill.utils.structs import Actor, Pose
 from mani_skill.utils.structs.types import GPUMemoryConfig, SimConfig
@@ -37,87 +33,14 @@ from mani_skill.utils.structs.types import GPUMemoryConfig, SimConfig
 from atla_ms.choices import RobotMeshes
 from atla_ms.choices import options as choices_of
 from atla_ms.tasks.agent import CONTROL_MODE, FINGERTIP_BELOW_TCP, LowPolyToolPanda, ToolPanda
+from atla_ms.tasks.cameras import camera_config, render_camera
+from atla_ms.tasks.spec import CONTROL_FREQ, ROBOT_BASE_X, TaskSpec, closeness, tool_footprint, yaw_quaternion
 from atla_ms.tools import Tool, ToolError, get_tool, tool_names
 from atla_ms.tools.loader import build_tool
 
-ROBOT_BASE_X = -0.615
-CONTROL_FREQ = 5
-SIM_FREQ = 100
 #: Options ``reset`` accepts: ManiSkill's own plus ``tool``.
 RESET_OPTIONS = frozenset({"tool", "env_idx", "reconfigure", "reset_to_env_states"})
 AXES = {"vx": 0, "vy": 1, "vz": 2, "yaw": 5}
-IMAGE_SIZE = 128
-"""Side of the square RGB observations, as in the paper (its conv stack's input)."""
-
-
-def world(x: float, y: float, z: float) -> list[float]:
-    """A position of the original environments (robot base at the origin) in ManiSkill's frame."""
-    return [x + ROBOT_BASE_X, y, z]
-
-
-@dataclass(frozen=True)
-class TaskSpec:
-    """The constants of one task (from the paper and the authors' original environments, see
-    docs/tasks.md), in the original frame."""
-
-    horizon: int
-    axes: tuple[str, ...]
-    """Action dimensions, in order: a subset of vx, vy, vz, yaw."""
-    low: tuple[float, ...]
-    high: tuple[float, ...]
-    """Velocity ranges (m/s, rad/s) the normalised action [-1, 1] maps onto."""
-    tool_mass: float
-    ee_start: dict[str, tuple[float, float]]
-    """Ranges of the end-effector start: x, y, z (m) and yaw (rad)."""
-    tool_spawn: dict[str, tuple[float, float]]
-    """Ranges of the tool's start: x, y (m) and yaw (rad)."""
-    reward_weights: dict[str, float]
-    """Weight of each ``max(0, 1 - d / d0)`` term of the reward, keyed by distance name."""
-    views: tuple[str, ...]
-    workspace: dict[str, tuple[float, float]]
-    """End-effector bounds; leaving them ends the episode (``fail``), as in the original."""
-    gripper: str = "auto"
-    """``closed``: held closed (push); ``auto``: the paper's height heuristic."""
-    close_below: float = 0.01
-    """The gripper closes once the fingertips are lower than this (m above the table)."""
-    open_above: float = 0.05
-    """... and re-opens above this when it holds nothing."""
-    max_tool_size: float = 0.42
-    success_fraction: float = 0.9
-    """Success once the main distance has closed by this fraction of its start value."""
-    sim_freq: int = SIM_FREQ
-    """PhysX steps per second. Pushing runs at 50 (its scripted-policy results unchanged within
-    noise, docs/tasks.md); the grasping tasks keep 100, where halving it changed theirs."""
-    extra: dict = field(default_factory=dict)
-
-    @property
-    def max_reward(self) -> float:
-        return float(sum(self.reward_weights.values()))
-
-    def in_world(self) -> TaskSpec:
-        """This spec with its x ranges (hand start, tool spawn, workspace) in ManiSkill's frame."""
-
-        def shifted(ranges: dict[str, tuple[float, float]]) -> dict[str, tuple[float, float]]:
-            return {
-                k: (lo + ROBOT_BASE_X, hi + ROBOT_BASE_X) if k == "x" else (lo, hi) for k, (lo, hi) in ranges.items()
-            }
-
-        return replace(
-            self,
-            ee_start=shifted(self.ee_start),
-            tool_spawn=shifted(self.tool_spawn),
-            workspace=shifted(self.workspace),
-        )
-
-
-def closeness(normalized_distance: torch.Tensor) -> torch.Tensor:
-    """A reward term of the paper: ``max(0, 1 - d / d0)``."""
-    return (1.0 - normalized_distance).clamp_min(0.0)
-
-
-def yaw_quaternion(yaw: torch.Tensor) -> torch.Tensor:
-    """Quaternions (wxyz) of rotations by ``yaw`` about world z."""
-    return axis_angle_to_quaternion(torch.stack([torch.zeros_like(yaw), torch.zeros_like(yaw), yaw], -1))
 
 
 class ToolTaskEnv(BaseEnv):
@@ -476,43 +399,14 @@ class ToolTaskEnv(BaseEnv):
 
     # --- cameras -----------------------------------------------------------------------------
 
-    def _camera(self, name: str) -> CameraConfig:
-        if name == "overhead":
-            pose = sapien_utils.look_at(eye=world(0.95, 0.0, 0.45), target=world(0.5, 0.0, 0.0))
-            return CameraConfig("overhead", pose, IMAGE_SIZE, IMAGE_SIZE, fov=math.radians(65), near=0.01, far=10)
-        if name == "wrist":
-            pose = sapien_utils.look_at(eye=[0.05, 0.0, 0.0], target=[0.0, 0.0, 0.2])
-            return CameraConfig(
-                "wrist",
-                pose,
-                IMAGE_SIZE,
-                IMAGE_SIZE,
-                fov=math.radians(80),
-                near=0.01,
-                far=10,
-                mount=self.agent.robot.links_map["panda_hand"],
-            )
-        if name == "side":
-            eye, target = self.task_spec.extra["side_view"]
-            return CameraConfig(
-                "side",
-                sapien_utils.look_at(eye=world(*eye), target=world(*target)),
-                IMAGE_SIZE,
-                IMAGE_SIZE,
-                fov=math.radians(65),
-                near=0.01,
-                far=10,
-            )
-        raise KeyError(name)
-
     @property
     def _default_sensor_configs(self):
-        return [self._camera(v) for v in self.task_spec.views]
+        hand = self.agent.robot.links_map["panda_hand"]
+        return [camera_config(view, self.task_spec, hand) for view in self.task_spec.views]
 
     @property
     def _default_human_render_camera_configs(self):
-        pose = sapien_utils.look_at(world(1.1, 0.7, 0.6), world(0.45, -0.05, 0.05))
-        return CameraConfig("render_camera", pose, 512, 512, fov=1.0, near=0.01, far=10)
+        return render_camera()
 
 
 def _unflatten_like(template: dict, flat: torch.Tensor, start: int = 0):
@@ -533,13 +427,3 @@ def _unflatten_like(template: dict, flat: torch.Tensor, start: int = 0):
     if end != flat.shape[-1]:
         raise ValueError(f"state vector has {flat.shape[-1]} entries; this environment's state has {end}")
     return result
-
-
-def tool_footprint(tool: Tool, points: int = 48) -> np.ndarray:
-    """The tool's convex footprint on the table (xy, relative to its CoM), ``points`` vertices."""
-    from scipy.spatial import ConvexHull
-
-    xy = np.vstack([part[:, :2] for part in tool.collision_parts])
-    hull = xy[ConvexHull(xy).vertices]
-    idx = np.linspace(0, len(hull), points, endpoint=False).astype(int)
-    return hull[idx].astype(np.float32)

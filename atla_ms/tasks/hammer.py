@@ -9,7 +9,8 @@ import torch
 from mani_skill.utils.registration import register_env
 from transforms3d.euler import euler2quat
 
-from atla_ms.tasks.base import TaskSpec, ToolTaskEnv, world
+from atla_ms.tasks.base import ToolTaskEnv
+from atla_ms.tasks.spec import TaskSpec, world
 
 # Geometry (original frame, metres). The hole runs along -y into the block's +y face.
 BLOCK_X, BLOCK_Y = (0.45, 0.55), (-0.22, -0.10)

@@ -7,7 +7,8 @@ import math
 import torch
 from mani_skill.utils.registration import register_env
 
-from atla_ms.tasks.base import TaskSpec, ToolTaskEnv
+from atla_ms.tasks.base import ToolTaskEnv
+from atla_ms.tasks.spec import TaskSpec
 
 TARGET_HEIGHT = 0.10
 

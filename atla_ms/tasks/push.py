@@ -10,7 +10,8 @@ from mani_skill.utils.registration import register_env
 from mani_skill.utils.structs import Pose
 from transforms3d.euler import euler2quat
 
-from atla_ms.tasks.base import TaskSpec, ToolTaskEnv, closeness, world
+from atla_ms.tasks.base import ToolTaskEnv
+from atla_ms.tasks.spec import TaskSpec, closeness, world
 
 TARGET_XY = (0.75, 0.15)
 HAND_START = (0.38, 0.0)

@@ -15,8 +15,9 @@ import numpy as np
 import trimesh
 
 from atla_ms.tasks.agent import FINGERTIP_BELOW_TCP
-from atla_ms.tasks.base import CONTROL_FREQ, ToolTaskEnv, tool_footprint
+from atla_ms.tasks.base import ToolTaskEnv
 from atla_ms.tasks.hammer import HEAD_THICKNESS, SHAFT_LENGTH
+from atla_ms.tasks.spec import CONTROL_FREQ, tool_footprint
 from atla_ms.tasks.sweep import CYLINDER_RADIUS, TARGET_Y
 from atla_ms.tools import Tool
 

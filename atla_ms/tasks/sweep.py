@@ -10,7 +10,8 @@ from mani_skill.utils.registration import register_env
 from mani_skill.utils.structs import Pose
 from transforms3d.euler import euler2quat
 
-from atla_ms.tasks.base import TaskSpec, ToolTaskEnv, world
+from atla_ms.tasks.base import ToolTaskEnv
+from atla_ms.tasks.spec import TaskSpec, world
 
 CYLINDER_RADIUS, CYLINDER_HEIGHT, CYLINDER_MASS = 0.03, 0.15, 5.0
 CYLINDER_START = (0.50, 0.0)

@@ -125,3 +125,9 @@ def difference(solid: trimesh.Trimesh, cutters: Sequence[trimesh.Trimesh]) -> tr
 def intersection(solid: trimesh.Trimesh, keep: trimesh.Trimesh) -> trimesh.Trimesh:
     """Keep only the part of ``solid`` inside ``keep`` (half of a shell, say)."""
     return trimesh.boolean.intersection([solid, keep], engine="manifold")
+
+
+def grip(length: float, radius: float, x0: float = 0.0, z: float | None = None, sections: int = 8) -> trimesh.Trimesh:
+    """A straight handle along +x from ``x0``; octagonal by default so that it does not roll."""
+    zc = radius if z is None else z
+    return cylinder((x0, 0, zc), (x0 + length, 0, zc), radius, sections)
