@@ -35,12 +35,15 @@
 #   push-medium-warmup  the push-medium runs adapted again with no update before 200
 #                  transitions (the Alg. 2 variant that helped ATLA at quick): does waiting
 #                  stop adaptation unlearning for every method? (35 min)
+#   push-medium-critic-first  push-medium's ATLA runs adapted again with the actor head waiting
+#                  for 200 transitions while the critic refits (12 min)
 #   push-medium-critic-anchor  push-medium's ATLA runs adapted again with the critic side
 #                  pulled towards its trained weights, W = 10 and W = 100 (12 min each, quiet)
 set -euo pipefail
 atla=${ATLA_MS:-.venv/bin/atla-ms}
 all=(push-medium sweep-medium lift-quick lift-medium hammer-quick push-ablations push-description-edits sac-la-random
-  sac-la-random-matched push-rgb-quick push-quick-state-50hz push-medium-warmup push-medium-critic-anchor)
+  sac-la-random-matched push-rgb-quick push-quick-state-50hz push-medium-warmup push-medium-critic-first
+  push-medium-critic-anchor)
 steps=("${@:-${all[@]}}")
 
 experiment() {  # name [atla-ms experiment options]
@@ -88,12 +91,16 @@ for step in "${steps[@]}"; do
       experiment push-quick-state-50hz --task push --budget quick --methods atla,at ;;
     push-medium-warmup)  # the experiment's protocol (K = 40 at 0, 5, 10) plus the warm-up
       "$atla" evaluate runs/experiments/push-medium/runs/*-seed? --iterations 10 --episodes 2 \
-        --eval-episodes 40 --eval-every 5 --warmup-transitions 200 --out runs/experiments/push-medium-warmup
+        --eval-episodes 40 --eval-every 5 --out runs/experiments/push-medium-warmup alg2 --warmup-transitions 200
       cp runs/experiments/push-medium-warmup/results.csv docs/results/push_medium_warmup_results.csv ;;
+    push-medium-critic-first)
+      "$atla" evaluate runs/experiments/push-medium/runs/atla-seed? --iterations 10 --episodes 2 \
+        --eval-episodes 40 --eval-every 5 --out runs/experiments/push-medium-critic-first alg2 --critic-first-transitions 200
+      cp runs/experiments/push-medium-critic-first/results.csv docs/results/push_medium_critic_first_results.csv ;;
     push-medium-critic-anchor)
       for weight in 10 100; do
         "$atla" evaluate runs/experiments/push-medium/runs/atla-seed? --iterations 10 --episodes 2 \
-          --eval-episodes 40 --eval-every 5 --critic-anchor "$weight" --out "runs/experiments/push-medium-critic-anchor-$weight"
+          --eval-episodes 40 --eval-every 5 --out "runs/experiments/push-medium-critic-anchor-$weight" alg2 --critic-anchor "$weight"
         cp "runs/experiments/push-medium-critic-anchor-$weight/results.csv" \
           "docs/results/push_medium_critic_anchor_${weight}_results.csv"
       done ;;

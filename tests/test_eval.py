@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import torch
 import trimesh
 
 from atla_ms.cli import main as cli
@@ -362,11 +363,25 @@ def test_adapt_to_a_users_own_mesh(tiny_experiment, tmp_path, monkeypatch):
     assert result.tool == "paddle" and len(result.curve.returns) == 2
     # Before and after are means of K deterministic episodes on common starts, not one episode.
     assert len(result.before_returns) == len(result.after_returns) == 3 and result.curve.eval_updates == [0, 1, 2]
-    assert result.before_return == pytest.approx(result.curve.eval_returns[0])
-    assert result.after_return == pytest.approx(result.curve.eval_returns[-1])
-    assert result.change_stderr >= 0
+    assert result.before_return[0] == pytest.approx(result.curve.eval_returns[0])
+    assert result.after_return[0] == pytest.approx(result.curve.eval_returns[-1])
+    low, high = result.change[1:]
+    assert low <= result.change[0] <= high
     for path in (result.checkpoint, result.plot, result.before, result.after):
         assert path.stat().st_size > 0
+    # Never worse for a user: the weights kept are the better on starts apart from the reported ones.
+    trained, adapted = (np.mean(x) for x in result.selection_returns)
+    assert result.kept == ("adapted" if adapted > trained else "trained")
+    from atla_ms.learners.adaptation import EvaluationPlan as Plan
+    from atla_ms.learners.checkpoint import load_checkpoint
+
+    assert Plan(3, 1, eval_set=1).starts("paddle") != Plan(3, 1).starts("paddle"), "selection starts are apart"
+    saved = load_checkpoint(result.checkpoint)
+    assert saved["kept"] == result.kept
+    kept_state = saved["sac"]
+    trained_state = load_checkpoint(out / "runs" / "at-seed0" / "checkpoints" / "best.pt")["learner"]["sac"]
+    same = all(torch.equal(kept_state["policy"][k], trained_state["policy"][k]) for k in trained_state["policy"])
+    assert same == (result.kept == "trained"), "the checkpoint holds the weights it says it kept"
 
 
 def test_bad_input_gives_one_clear_error(tmp_path, tiny_experiment, capsys):
@@ -395,7 +410,9 @@ def test_bad_input_gives_one_clear_error(tmp_path, tiny_experiment, capsys):
     )
     few = error("adapt", str(out / "runs" / "at-seed0"), "--mesh", str(tmp_path / "m.stl"), "--eval-episodes", "1")
     assert "give --eval-episodes 2 or more" in few
-    assert "prior_fraction is a share of each batch" in error("evaluate", str(tmp_path), "--prior-fraction", "1.5")
+    with pytest.raises(SystemExit) as parsed:  # checked while the options are parsed: tyro's message, exit 2
+        cli(["evaluate", str(tmp_path), "default", "--prior-fraction", "2"])
+    assert parsed.value.code == 2 and "prior_fraction is a share of each batch" in capsys.readouterr().err
     assert "unknown command 'evaluat'" in error("evaluat", str(tmp_path))
     with pytest.raises(EvaluationError):
         evaluate_run(tmp_path / "empty", AdaptationProtocol())
@@ -479,14 +496,19 @@ def test_adaptation_options_are_one_type_and_old_records_read_as_alg2(tmp_path):
     assert first_cut.comparable() == replace(first_cut, eval_every=3).comparable(), "no episodes: no schedule"
     with pytest.raises(ConfigError, match="fields this version does not know: colour"):
         AdaptationProtocol.from_record({**flat, "colour": "red"})
-    # every option reaches the command line, under its own name, with its docstring
-    from atla_ms.cli.evaluate import Evaluate
+    # every option reaches the command line under its own name, after a recipe word (the
+    # project's default, or the paper's Alg. 2) whose values it changes
+    from atla_ms.cli import parse, resolve
 
-    parsed = __import__("tyro").cli(
-        Evaluate, args=["run", "--learn", "actor", "--prior-fraction", "0.3", "--lr", "1e-4"]
-    )
-    assert parsed.protocol.options == replace(AdaptationOptions(), learn="actor", prior_fraction=0.3, lr=1e-4)
-    assert all(f.name for f in fields(AdaptationOptions))
+    def options(*argv):
+        prog, command, rest = resolve(["evaluate", "run", *argv])
+        return parse(command, rest, prog).protocol.options
+
+    assert options() == AdaptationOptions() and options("alg2") == AdaptationOptions.alg2()
+    flags = ["--learn", "actor", "--prior-fraction", "0.3", "--lr", "1e-4"]
+    assert options("default", *flags) == replace(AdaptationOptions(), learn="actor", prior_fraction=0.3, lr=1e-4)
+    assert options("alg2", *flags) == replace(AdaptationOptions.alg2(), learn="actor", prior_fraction=0.3, lr=1e-4)
+    assert {f.name for f in fields(AdaptationOptions)} >= {"prior_fraction", "freeze_encoder", "actor_anchor"}
 
 
 def test_experiment_estimates_its_wall_time_and_shows_progress_over_runs(tmp_path, capsys):

@@ -90,7 +90,13 @@ class UsageError(Exception):
 def parse(command: Command, argv: list[str], prog: str):
     import tyro
 
-    return tyro.cli(command.options, args=argv, prog=prog, description=command.description or command.help)
+    return tyro.cli(
+        command.options,
+        args=argv,
+        prog=prog,
+        description=command.description or command.help,
+        config=(tyro.conf.OmitSubcommandPrefixes,),
+    )
 
 
 def main(argv: list[str] | None = None) -> int:

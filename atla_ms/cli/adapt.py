@@ -9,7 +9,7 @@ from typing import Annotated
 import tyro
 
 from atla_ms.cli import Command
-from atla_ms.learners.adaptation_options import AdaptationOptions
+from atla_ms.learners.adaptation_options import AdaptationOptions, AdaptationRecipe
 
 
 @dataclass(frozen=True)
@@ -49,7 +49,8 @@ class Adapt:
     """Adaptation rounds."""
     eval_episodes: int = 40
     """Deterministic episodes that measure the return before and after adapting."""
-    options: Annotated[AdaptationOptions, tyro.conf.arg(name="")] = field(default_factory=AdaptationOptions)
+    options: Annotated[AdaptationRecipe, tyro.conf.arg(name="")] = field(default_factory=AdaptationOptions)
+    """How to adapt: a recipe word (default, alg2), then its options."""
 
 
 def adapt(o: Adapt) -> int:
@@ -70,16 +71,20 @@ def adapt(o: Adapt) -> int:
     print(f"adapted to {r.tool}: exploration returns per round " + ", ".join(f"{x:.2f}" for x in r.curve.returns))
     points = ", ".join(f"{u}: {x:.2f}" for u, x in zip(r.curve.eval_updates, r.curve.eval_returns))
     print(f"deterministic return (mean of {len(r.before_returns)} episodes, same starts) after N rounds: {points}")
+
+    def shown(interval) -> str:
+        return f"{interval[0]:.2f} [{interval[1]:.2f}, {interval[2]:.2f}]"
+
     print(
-        f"before {r.before_return:.2f}, after {r.after_return:.2f}: change "
-        f"{r.after_return - r.before_return:+.2f} +- {r.change_stderr:.2f} (standard error over the paired starts; "
-        "the paper's reward units)"
+        f"before {shown(r.before_return)}, after {shown(r.after_return)}; change {shown(r.change)} "
+        "(95% intervals over the paired starts; the paper's reward units)"
     )
-    if r.worse_after:
-        print(
-            "note: adaptation lowered the return on this tool; the trained policy (best.pt) did better "
-            "(docs/results/findings.md)"
-        )
+    trained, adapted = (sum(x) / len(x) for x in r.selection_returns)
+    print(
+        f"kept the {r.kept} weights: on {len(r.selection_returns[0])} other starts the adapted policy scored "
+        f"{adapted:.2f}, the trained one {trained:.2f}"
+        + ("" if r.kept == "adapted" else " (adapting did not help this tool; the checkpoint holds the trained policy)")
+    )
     print(
         f"{r.tool} stays in your tool library, test split ({r.tool_dir}): experiments and evaluations "
         "that take the test split by default include it; delete that folder to leave it out"

@@ -34,7 +34,7 @@ from atla_ms.eval.report import write_tables
 from atla_ms.eval.results_file import write_results_csv
 from atla_ms.eval.trial import Trial
 from atla_ms.learners.ablations import get_ablation
-from atla_ms.learners.adaptation_options import AdaptationOptions
+from atla_ms.learners.adaptation_options import AdaptationOptions, AdaptationRecipe
 from atla_ms.learners.config import TrainConfig
 from atla_ms.learners.methods import get_method
 from atla_ms.learners.reptile import ReptileConfig
@@ -104,7 +104,7 @@ class ExperimentConfig:
     obs: ObsMode = "state"
     eval_episodes: int | None = None
     """K deterministic evaluation episodes per evaluation point (default: the budget's)."""
-    adaptation: Annotated[AdaptationOptions, tyro.conf.arg(name="")] = field(default_factory=AdaptationOptions)
+    adaptation: Annotated[AdaptationRecipe, tyro.conf.arg(name="")] = field(default_factory=AdaptationOptions)
     """How every run adapts to the test tools."""
     concurrent_runs: int = 1
     """Runs trained and evaluated at the same time, as Ray Tune trials in placement groups of

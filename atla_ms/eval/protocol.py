@@ -17,7 +17,7 @@ from atla_ms.choices import DescriptionAblation
 from atla_ms.errors import ConfigError
 from atla_ms.learners.ablations import description_edits, get_ablation
 from atla_ms.learners.adaptation import EvaluationPlan
-from atla_ms.learners.adaptation_options import AdaptationOptions
+from atla_ms.learners.adaptation_options import AdaptationOptions, AdaptationRecipe
 from atla_ms.tools.library import tool_names
 
 
@@ -46,7 +46,7 @@ class AdaptationProtocol:
     """A description edit (paper Fig. 5) applied to the trained run's descriptions while it
     adapts; only the edited tool is adapted (the default tools then) and its rows read
     METHOD (ABLATION)."""
-    options: Annotated[AdaptationOptions, tyro.conf.arg(name="")] = field(default_factory=AdaptationOptions)
+    options: Annotated[AdaptationRecipe, tyro.conf.arg(name="")] = field(default_factory=AdaptationOptions)
     """How the learner adapts."""
 
     def __post_init__(self):

@@ -12,12 +12,19 @@ from atla_ms.errors import EvaluationError, LanguageError
 from atla_ms.eval.curves import Curve, curve_of, paper_units
 from atla_ms.eval.evaluation import open_trained_run
 from atla_ms.eval.plots import plot_curves
-from atla_ms.eval.video import adapt_here, record_policy
+from atla_ms.eval.video import adapt_here, record_policy, scores
 from atla_ms.language.corpus import add_free_descriptions, user_corpus_dir
 from atla_ms.learners.adaptation import EvaluationPlan, sac_from_state
 from atla_ms.learners.adaptation_options import AdaptationOptions
 from atla_ms.learners.checkpoint import save_checkpoint
 from atla_ms.tools.importer import import_mesh
+
+
+def _interval(values) -> tuple[float, float, float]:
+    """Mean of ``values`` with a 95% normal interval (over the paired starts)."""
+    values = np.asarray(values, float)
+    half = 1.96 * values.std(ddof=1) / np.sqrt(len(values)) if len(values) > 1 else 0.0
+    return float(values.mean()), float(values.mean() - half), float(values.mean() + half)
 
 
 @dataclass
@@ -32,28 +39,27 @@ class UserToolResult:
     """Returns of the evaluation plan's K deterministic episodes before any update, in the
     paper's units (as ``atla-ms evaluate`` reports them)."""
     after_returns: list[float]
-    """The same after the last update, from the same K starts (so the two are paired)."""
+    """The same after the last round, from the same K starts (so the two are paired)."""
+    selection_returns: tuple[list[float], list[float]]
+    """The trained and the adapted weights' returns on K other starts, which decide what is kept."""
+    kept: str
+    """``adapted`` where the adapted weights beat the trained ones on the selection starts, else ``trained``."""
     tool_dir: Path
     """Where the imported tool lives (the user's library, test split)."""
 
     @property
-    def before_return(self) -> float:
-        return float(np.mean(self.before_returns))
+    def before_return(self) -> tuple[float, float, float]:
+        """Mean and 95% interval over the reported starts."""
+        return _interval(self.before_returns)
 
     @property
-    def after_return(self) -> float:
-        return float(np.mean(self.after_returns))
+    def after_return(self) -> tuple[float, float, float]:
+        return _interval(self.after_returns)
 
     @property
-    def change_stderr(self) -> float:
-        """Standard error of the mean change, over the K paired starts."""
-        change = np.subtract(self.after_returns, self.before_returns)
-        return float(change.std(ddof=1) / np.sqrt(len(change)))
-
-    @property
-    def worse_after(self) -> bool:
-        """Whether adapting lowered the return by more than twice the change's standard error."""
-        return self.before_return - self.after_return > 2 * self.change_stderr
+    def change(self) -> tuple[float, float, float]:
+        """After minus before, paired by start, with its 95% interval."""
+        return _interval(np.subtract(self.after_returns, self.before_returns))
 
 
 def adapt_user_tool(
@@ -69,10 +75,11 @@ def adapt_user_tool(
     plan: EvaluationPlan = EvaluationPlan(),
     options: AdaptationOptions = AdaptationOptions(),
 ) -> UserToolResult:
-    """Import ``mesh`` as a tool with its descriptions, embed them, adapt the meta-trained
-    policy to it, and save the adapted checkpoint, its reward curve and before/after videos.
-    Before and after are judged by ``plan``'s K deterministic episodes on common starts: one
-    episode each (what the videos show) varies more with its start than adaptation moves it."""
+    """Import ``mesh`` as a tool with its descriptions, embed them, adapt the trained policy to
+    it, and save the better of the trained and the adapted weights, the reward curve and
+    before/after videos. Before and after are reported on ``plan``'s K deterministic episodes
+    on common starts; which weights are kept is decided on K other starts (``eval_set + 1``),
+    so that the choice does not flatter the figures it is reported with."""
     if plan.episodes < 2:
         raise EvaluationError(
             f"the evaluation needs 2 or more episodes to compare before and after, not {plan.episodes}: "
@@ -92,24 +99,33 @@ def adapt_user_tool(
     before, _ = record_policy(run, sac_from_state(run, trained), tool.name, out / "before.mp4", seed=seed)
     result = adapt_here(run, trained, tool.name, iterations, seed, plan, options)
     curve = curve_of(run, result)
+    scale = paper_units(run.config.task)
+    selection = EvaluationPlan(plan.episodes, plan.every, plan.eval_set + 1).starts(tool.name)
+    chosen = {
+        name: [scale * r for r in scores(run, weights, tool.name, selection)]
+        for name, weights in (("trained", trained), ("adapted", result.sac_state))
+    }
+    kept = "adapted" if np.mean(chosen["adapted"]) > np.mean(chosen["trained"]) else "trained"
+    state = result.sac_state if kept == "adapted" else trained
     checkpoint = save_checkpoint(
         out / "adapted.pt",
         {
             "identity": run.identity,
             "tool": tool.name,
-            "sac": result.sac_state,
+            "sac": state,
+            "kept": kept,
             "returns": result.returns,
             "eval": {
                 "updates": result.eval_updates,
                 "returns": curve.eval_returns,
                 "units": "paper",
                 "episodes": plan.episodes,
+                "selection": chosen,
             },
         },
     )
-    after, _ = record_policy(run, sac_from_state(run, result.sac_state), tool.name, out / "after.mp4", seed=seed)
+    after, _ = record_policy(run, sac_from_state(run, state), tool.name, out / "after.mp4", seed=seed)
     plot = plot_curves(out / "curve.png", [curve], f"adapting to {tool.name}")
-    scale = paper_units(run.config.task)
     first, last = result.eval_episode_returns[0], result.eval_episode_returns[-1]
     return UserToolResult(
         tool.name,
@@ -120,5 +136,7 @@ def adapt_user_tool(
         after,
         [x * scale for x in first],
         [x * scale for x in last],
+        (chosen["trained"], chosen["adapted"]),
+        kept,
         tool.directory,
     )

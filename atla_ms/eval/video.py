@@ -1,4 +1,5 @@
-"""Episode videos of a trained (or adapted) policy (``atla-ms video``)."""
+"""A trained (or adapted) policy in this process: its episode videos (``atla-ms video``),
+its deterministic scores on given starts, and one adaptation with its state kept."""
 
 from __future__ import annotations
 
@@ -7,7 +8,7 @@ from pathlib import Path
 from atla_ms.eval.evaluation import open_trained_run
 from atla_ms.learners.adaptation import EvaluationPlan, adapt, sac_from_state
 from atla_ms.learners.adaptation_options import AdaptationOptions
-from atla_ms.learners.rollout import make_collection_env, obs_arrays
+from atla_ms.learners.rollout import LocalCollector, make_collection_env, obs_arrays
 from atla_ms.learners.run import Run
 from atla_ms.learners.sac import SAC
 from atla_ms.tasks.demo import write_video
@@ -65,3 +66,14 @@ def video(
     if adapted:
         state = adapt_here(run, state, tool, iterations, seed).sac_state
     return record_policy(run, sac_from_state(run, state), tool, out, seed=seed)
+
+
+def scores(run: Run, state: dict, tool: str, starts: list[tuple[int, int]]) -> list[float]:
+    """The returns (the envs' normalised units) of ``state``'s deterministic episodes from ``starts``."""
+    sac = sac_from_state(run, state)
+    env = make_collection_env(run.config.task, run.config.obs, [tool], run.config.sim_freq)
+    try:
+        collector = LocalCollector(env, run.spec, sac.policy, sac.embeddings, run.table)
+        return [float(r) for r, _ in collector.evaluate(tool, starts)]
+    finally:
+        env.close()

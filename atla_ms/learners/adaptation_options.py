@@ -13,7 +13,9 @@ from __future__ import annotations
 
 import math
 from dataclasses import MISSING, dataclass, field, fields
-from typing import Literal
+from typing import Annotated, Literal, Union
+
+import tyro
 
 from atla_ms.errors import ConfigError
 
@@ -127,3 +129,18 @@ class AdaptationOptions:
             else:
                 values[f.name] = _paper_value(f)
         return cls(**values)
+
+
+AdaptationRecipe = Union[  # noqa: UP007  (tyro reads the members' subcommand annotations)
+    Annotated[
+        AdaptationOptions,
+        tyro.conf.subcommand("default", default=AdaptationOptions(), description="the project's default adaptation"),
+    ],
+    Annotated[
+        AdaptationOptions,
+        tyro.conf.subcommand("alg2", default=AdaptationOptions.alg2(), description="the paper's Alg. 2 as written"),
+    ],
+]
+"""How the command line offers the options: a recipe word (``default``, or ``alg2`` for the
+paper's Alg. 2 as written) whose fields the flags after it change:
+``atla-ms evaluate RUN alg2 --warmup-transitions 200``."""
