@@ -804,6 +804,13 @@ def test_adapting_with_prior_data_mixes_the_training_replay_into_every_batch(tmp
         prior,
     )
     assert 150 <= len(prefilled.buffer) <= 300 and prefilled.collected == 0
+    refit = Learner(run.learner_spec(), Mode.ADAPTING, trained, AdaptationOptions(critic_refit_updates=5), prior)
+    untouched = Learner(run.learner_spec(), Mode.ADAPTING, trained)
+    assert refit.updates == untouched.updates + 5, "the critic's refit on the prior replay comes first"
+    assert torch.equal(
+        torch.cat([p.flatten() for p in refit.sac.policy.actor.parameters()]),
+        torch.cat([p.flatten() for p in untouched.sac.policy.actor.parameters()]),
+    ), "the actor waits while the critic refits"
     before = prefilled.weights()[1]
     assert prefilled.add_and_update([episode(25, **dims)]) == {} and np.array_equal(before, prefilled.weights()[1])
 

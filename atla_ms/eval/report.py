@@ -18,6 +18,9 @@ from atla_ms.eval.questions import questions_table
 from atla_ms.eval.results_file import read_results_csv, write_results_csv
 from atla_ms.eval.tables import aggregate_table, improvement_table, markdown_table, paper_table
 
+NOTES = "notes.md"
+"""A report folder's hand-written commentary, which ``report.md`` shows under its title."""
+
 
 def incomplete(curves: list[Curve]) -> list[str]:
     """What keeps ``curves`` from being a complete result, one line per gap: a report row
@@ -101,7 +104,10 @@ def write_tables(
 def write_page(path: Path, curves: list[Curve], paths: dict[str, Path], title: str, gaps=(), preamble=()) -> Path:
     """``report.md``: the tables and pictures of a report folder in one page."""
     mean = markdown_table(curves, "mean")
+    notes = path.parent / NOTES
     lines = [f"# {title or 'Adaptation to new tools'}", "", *preamble]
+    if notes.is_file():  # the folder's commentary, written by hand beside what this writes
+        lines += [notes.read_text().strip(), ""]
     if gaps:
         lines += ["**Incomplete:** " + "; ".join(gaps), ""]
     lines += [

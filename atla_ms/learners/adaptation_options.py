@@ -73,12 +73,17 @@ class AdaptationOptions:
     """Share of each batch drawn from the run's own training replay (its meta buffer, or a
     baseline's replay), as meta-training's inner loop draws 30% of each batch from the meta
     buffer; 0: the new tool's transitions only (Alg. 2)."""
+    critic_refit_updates: int = field(default=0, metadata={"prior": True})
+    """Critic-only updates on the run's training replay before the first round, the targets
+    following: a meta-learner's parameters are an average (Reptile), so its critic is not the
+    critic of its actor, whose gradient then points the actor the wrong way; this evaluates
+    the actor first."""
     prefill_transitions: int = field(default=0, metadata={"prior": True})
     """Start the new tool's buffer with about this many transitions (whole episodes) from the
     run's training replay, as each tool visit of meta-training starts (Alg. 1, line 3)."""
 
     def __post_init__(self):
-        for name in ("warmup_transitions", "critic_first_transitions", "prefill_transitions"):
+        for name in ("warmup_transitions", "critic_first_transitions", "prefill_transitions", "critic_refit_updates"):
             if getattr(self, name) < 0:
                 raise ConfigError(f"adaptation option {name} must be 0 or more, not {getattr(self, name)}")
         for name in ("critic_anchor", "actor_anchor"):

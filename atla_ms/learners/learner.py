@@ -109,6 +109,9 @@ class Learner:
         if mode is Mode.ADAPTING and adaptation.prefill_transitions:
             for episode in prior.sample_episodes(adaptation.prefill_transitions, self.rng):
                 self.buffer.add(episode)  # Alg. 1's base buffer starts so, line 3
+        for _ in range(adaptation.critic_refit_updates if mode is Mode.ADAPTING else 0):
+            batch = sample_mixed(prior, None, spec.sac.batch_size, 0.0, self.rng)
+            self.sac.update(batch, actor=False)  # the critic evaluates the actor as it is; targets follow
         self.version = 0
         """Bumped by every change of the weights; workers refetch when theirs is older."""
 
