@@ -187,7 +187,7 @@ def overlap(workers: int, iterations: int) -> list[Figure]:
 
 def adaptation(workers: int, tools: list[str], iterations: int) -> list[Figure]:
     """Adaptation jobs per second: on ``workers`` Ray workers (one job each at a time) vs in-process."""
-    from atla_ms.learners.adaptation import adapt
+    from atla_ms.learners.local_adaptation import adapt
     from atla_ms.runtime import RayAdaptation, RuntimeConfig, ray_session
 
     cfg = TrainConfig(

@@ -3,10 +3,12 @@
 # they are worth running: each is an `atla-ms experiment`, resumable (a trained run is read
 # back, an interrupted one continues from its last checkpoint), so this script may be
 # stopped with Ctrl-C and started again in a later session. When one finishes, its results
-# CSV and questions table are copied under docs/results/ (the tables in docs/results.md are
-# remade from those with `atla-ms report FILE.csv --task TASK`).
+# CSV goes to docs/results/NAME/results.csv and `atla-ms report tables` writes that folder's
+# page (report.md, tables, curves); a hand-written notes.md there is kept and shown on it.
+# Every step before the adaptation default adapted with the paper's Alg. 2 (recipe alg2).
 #
 #   bash scripts/experiments.sh [STEP...]   # default: all steps, in order
+#   bash scripts/experiments.sh pages       # remake every page under docs/results/ from its CSV
 #
 # Steps (wall time on 2 cores, measured or, where marked ~, estimated):
 #   push-medium    push, medium budget: atla, at, sac-la, sac, at-tinyla, at-xl x 3 seeds (2.2 h)
@@ -46,66 +48,115 @@ all=(push-medium sweep-medium lift-quick lift-medium hammer-quick push-ablations
   push-medium-critic-anchor)
 steps=("${@:-${all[@]}}")
 
-experiment() {  # name [atla-ms experiment options]
-  local name=$1
-  shift
-  local out="runs/experiments/$name"
-  "$atla" experiment --out "$out" "$@"
-  cp "$out/results.csv" "docs/results/${name//-/_}_results.csv"
-  if [[ -f $out/questions.md ]]; then
-    cp "$out/questions.md" "docs/results/${name//-/_}_questions.md"
+publish() {  # folder under docs/results, task or "-", title, [the run's report folder to copy from]
+  local folder="docs/results/$1" task=$2 title=$3
+  if [[ -n ${4:-} ]]; then
+    mkdir -p "$folder"
+    cp "$4/results.csv" "$folder/results.csv"
   fi
+  local task_option=()
+  [[ $task != - ]] && task_option=(--task "$task")
+  "$atla" report tables "$folder/results.csv" --out "$folder" --title "$title" --allow-incomplete \
+    ${task_option[@]+"${task_option[@]}"} > /dev/null
 }
+
+experiment() {  # name task title [atla-ms experiment options]
+  local name=$1 task=$2 title=$3
+  shift 3
+  local out="runs/experiments/$name"
+  "$atla" experiment --out "$out" --task "$task" "$@"
+  publish "${name//-/_}" "$task" "$title" "$out"
+}
+
+#: Every page under docs/results/: folder, task ("-": no paper rows), title.
+pages=(
+  "push_medium push Push at medium: six methods"
+  "sweep_medium sweep Sweep at medium: the paper's four methods"
+  "lift_quick lift Lift at quick"
+  "hammer_quick hammer Hammer at quick"
+  "push_rgb_quick push Push with rgb observations at quick"
+  "push_quick_state_50hz push Push at quick, state, on push-rgb-quick's settings"
+  "push_quick push Push at quick (100 Hz physics)"
+  "push_quick_eval push Push at quick: the evaluation protocol's first runs"
+  "push_quick_all push Push at quick: the first cut's protocol"
+  "push_quick_draw1 push Push at quick: another draw of evaluation starts"
+  "sweep_quick sweep Sweep at quick: the first cut's protocol"
+  "pilot_medium - The medium budget's pilot"
+  "push_medium_atla_rerun push Push at medium: ATLA trained again"
+  "push_medium_no_meta_buffer - Push at medium: ATLA without the meta buffer"
+  "push_medium_random_language_matched - Push at medium: ATLA with matched random language"
+  "push_medium_sac_la_random_language - Push at medium: SAC-LA with random language"
+  "push_medium_sac_la_random_language_matched - Push at medium: SAC-LA with matched random language"
+  "push_medium_adapted_crowbar_single_sentence - Push at medium: the crowbar edit while adapting"
+  "push_medium_adapted_trowel_no_handle - Push at medium: the trowel edit while adapting"
+  "push_medium_warmup push Push at medium, Alg. 2 with a 200-transition warm-up"
+  "push_medium_critic_first push Push at medium, Alg. 2 with the critic first"
+  "push_medium_critic_anchor_10 push Push at medium, Alg. 2 with a critic anchor, W = 10"
+  "push_medium_critic_anchor_100 push Push at medium, Alg. 2 with a critic anchor, W = 100"
+)
 
 for step in "${steps[@]}"; do
   case $step in
     push-medium)
-      experiment push-medium --task push --budget medium --methods atla,at,sac-la,sac,at-tinyla,at-xl ;;
+      experiment push-medium push "Push at medium: six methods" --budget medium \
+        --methods atla,at,sac-la,sac,at-tinyla,at-xl alg2 ;;
     sweep-medium)
-      experiment sweep-medium --task sweep --budget medium ;;
+      experiment sweep-medium sweep "Sweep at medium: the paper's four methods" --budget medium alg2 ;;
     lift-quick)
-      experiment lift-quick --task lift --budget quick ;;
+      experiment lift-quick lift "Lift at quick" --budget quick alg2 ;;
     lift-medium)
-      experiment lift-medium --task lift --budget medium ;;
+      experiment lift-medium lift "Lift at medium" --budget medium alg2 ;;
     hammer-quick)
-      experiment hammer-quick --task hammer --budget quick ;;
+      experiment hammer-quick hammer "Hammer at quick" --budget quick alg2 ;;
     push-ablations)
       for ablation in random-language-matched no-meta-buffer; do
-        experiment "push-medium-$ablation" --task push --budget medium --methods atla --ablation "$ablation"
+        experiment "push-medium-$ablation" - "Push at medium: ATLA with the ablation $ablation" --budget medium \
+          --methods atla --ablation "$ablation" alg2
       done ;;
     push-description-edits)  # the experiment's protocol, on the edited tool only
       for edit in crowbar-single-sentence trowel-no-handle; do
         "$atla" evaluate runs/experiments/push-medium/runs/atla-seed? --tools "${edit%%-*}" --iterations 10 \
           --episodes 2 --eval-episodes 40 --eval-every 5 --description-ablation "$edit" \
-          --out "runs/experiments/push-medium-adapted-$edit"
-        cp "runs/experiments/push-medium-adapted-$edit/results.csv" "docs/results/push_medium_adapted_${edit//-/_}_results.csv"
+          --out "runs/experiments/push-medium-adapted-$edit" alg2
+        publish "push_medium_adapted_${edit//-/_}" - "Push at medium: the $edit edit while adapting" \
+          "runs/experiments/push-medium-adapted-$edit"
       done ;;
     sac-la-random)
-      experiment push-medium-sac-la-random-language --task push --budget medium --methods sac-la --ablation random-language ;;
+      experiment push-medium-sac-la-random-language push "Push at medium: SAC-LA with random language" \
+        --budget medium --methods sac-la --ablation random-language alg2 ;;
     sac-la-random-matched)
-      experiment push-medium-sac-la-random-language-matched --task push --budget medium --methods sac-la \
-        --ablation random-language-matched ;;
+      experiment push-medium-sac-la-random-language-matched push "Push at medium: SAC-LA with matched random language" \
+        --budget medium --methods sac-la --ablation random-language-matched alg2 ;;
     push-rgb-quick)
-      experiment push-rgb-quick --task push --budget quick --obs rgb ;;
+      experiment push-rgb-quick push "Push with rgb observations at quick" --budget quick --obs rgb alg2 ;;
     push-quick-state-50hz)
-      experiment push-quick-state-50hz --task push --budget quick --methods atla,at ;;
+      experiment push-quick-state-50hz push "Push at quick, state, on push-rgb-quick's settings" --budget quick \
+        --methods atla,at alg2 ;;
     push-medium-warmup)  # the experiment's protocol (K = 40 at 0, 5, 10) plus the warm-up
       "$atla" evaluate runs/experiments/push-medium/runs/*-seed? --iterations 10 --episodes 2 \
         --eval-episodes 40 --eval-every 5 --out runs/experiments/push-medium-warmup alg2 --warmup-transitions 200
-      cp runs/experiments/push-medium-warmup/results.csv docs/results/push_medium_warmup_results.csv ;;
+      publish push_medium_warmup push "Push at medium, Alg. 2 with a 200-transition warm-up" \
+        runs/experiments/push-medium-warmup ;;
     push-medium-critic-first)
       "$atla" evaluate runs/experiments/push-medium/runs/atla-seed? --iterations 10 --episodes 2 \
         --eval-episodes 40 --eval-every 5 --out runs/experiments/push-medium-critic-first alg2 --critic-first-transitions 200
-      cp runs/experiments/push-medium-critic-first/results.csv docs/results/push_medium_critic_first_results.csv ;;
+      publish push_medium_critic_first push "Push at medium, Alg. 2 with the critic first" \
+        runs/experiments/push-medium-critic-first ;;
     push-medium-critic-anchor)
       for weight in 10 100; do
         "$atla" evaluate runs/experiments/push-medium/runs/atla-seed? --iterations 10 --episodes 2 \
           --eval-episodes 40 --eval-every 5 --out "runs/experiments/push-medium-critic-anchor-$weight" alg2 --critic-anchor "$weight"
-        cp "runs/experiments/push-medium-critic-anchor-$weight/results.csv" \
-          "docs/results/push_medium_critic_anchor_${weight}_results.csv"
+        publish "push_medium_critic_anchor_$weight" push "Push at medium, Alg. 2 with a critic anchor, W = $weight" \
+          "runs/experiments/push-medium-critic-anchor-$weight"
+      done ;;
+    pages)
+      for page in "${pages[@]}"; do
+        read -r folder task title <<< "$page"
+        echo "[pages] $folder"
+        publish "$folder" "$task" "$title"
       done ;;
     *)
-      echo "unknown step '$step': choose from ${all[*]}" >&2
+      echo "unknown step '$step': choose from ${all[*]} pages" >&2
       exit 2 ;;
   esac
 done

@@ -804,8 +804,11 @@ def test_adapting_with_prior_data_mixes_the_training_replay_into_every_batch(tmp
         prior,
     )
     assert 150 <= len(prefilled.buffer) <= 300 and prefilled.collected == 0
-    refit = Learner(run.learner_spec(), Mode.ADAPTING, trained, AdaptationOptions(critic_refit_updates=5), prior)
-    untouched = Learner(run.learner_spec(), Mode.ADAPTING, trained)
+    refit_options = AdaptationOptions(critic_refit_updates=5, learn="critic")
+    refit = Learner(run.learner_spec(), Mode.ADAPTING, trained, refit_options, prior)
+    untouched = Learner(run.learner_spec(), Mode.ADAPTING, trained, AdaptationOptions(learn="critic"))
+    for learner in (refit, untouched):
+        learner.add_and_update([episode(25, **dims)])
     assert refit.updates == untouched.updates + 5, "the critic's refit on the prior replay comes first"
     assert torch.equal(
         torch.cat([p.flatten() for p in refit.sac.policy.actor.parameters()]),

@@ -301,7 +301,8 @@ def test_adaptation_on_one_worker_matches_the_in_process_adaptation(ray_local, t
     """Two jobs in a row on one worker, each with its own learner actor: the same episodes and
     the same adapted networks as in-process. The second job's learner starts again at
     version 0, so a worker that went by version numbers alone would act with the first job's weights."""
-    from atla_ms.learners.adaptation import EvaluationPlan, adapt
+    from atla_ms.learners.adaptation import EvaluationPlan
+    from atla_ms.learners.local_adaptation import adapt
     from atla_ms.learners.rollout import make_collection_env
     from atla_ms.runtime import RayAdaptation
 

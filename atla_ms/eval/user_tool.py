@@ -14,9 +14,10 @@ from atla_ms.eval.evaluation import open_trained_run
 from atla_ms.eval.plots import plot_curves
 from atla_ms.eval.video import adapt_here, record_policy, scores
 from atla_ms.language.corpus import add_free_descriptions, user_corpus_dir
-from atla_ms.learners.adaptation import EvaluationPlan, sac_from_state
+from atla_ms.learners.adaptation import EvaluationPlan
 from atla_ms.learners.adaptation_options import AdaptationOptions
 from atla_ms.learners.checkpoint import save_checkpoint
+from atla_ms.learners.local_adaptation import sac_from_state
 from atla_ms.tools.importer import import_mesh
 
 

@@ -6,8 +6,9 @@ from __future__ import annotations
 from pathlib import Path
 
 from atla_ms.eval.evaluation import open_trained_run
-from atla_ms.learners.adaptation import EvaluationPlan, adapt, sac_from_state
+from atla_ms.learners.adaptation import EvaluationPlan
 from atla_ms.learners.adaptation_options import AdaptationOptions
+from atla_ms.learners.local_adaptation import adapt, sac_from_state
 from atla_ms.learners.rollout import LocalCollector, make_collection_env, obs_arrays
 from atla_ms.learners.run import Run
 from atla_ms.learners.sac import SAC

@@ -1,27 +1,21 @@
 """Test-time adaptation (paper Alg. 2): from a trained SAC, B_nu rounds of collect + update on
 one unseen tool, with its descriptions, a fresh base buffer and no meta samples.
 
-One loop, :func:`run_adaptation`, serves both drivers: here it gets an in-process
-:class:`~atla_ms.learners.learner.Learner` in ADAPTING mode and a collector; on Ray it gets a
-learner actor and rollout workers with the same methods (:mod:`atla_ms.runtime.ray_adaptation`). So both
-paths update the same way, and with one worker they collect the same episodes.
+One loop, :func:`run_adaptation`, serves both drivers: in this process
+(:mod:`atla_ms.learners.local_adaptation`) it gets a :class:`~atla_ms.learners.learner.Learner`
+in ADAPTING mode and a collector; on Ray (:mod:`atla_ms.runtime.ray_adaptation`) a learner
+actor and rollout workers with the same methods. So both paths update the same way, and with
+one worker they collect the same episodes.
 """
 
 from __future__ import annotations
 
 import zlib
-from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
-import torch
 
-from atla_ms.learners.adaptation_options import AdaptationOptions
-from atla_ms.learners.buffers import ReplayBuffer
-from atla_ms.learners.learner import Learner, Mode
-from atla_ms.learners.rollout import LocalCollector, draw_seed
-from atla_ms.learners.run import Run
-from atla_ms.learners.sac import SAC, SACConfig
+from atla_ms.learners.rollout import draw_seed
 
 
 class RewardCurve:
@@ -166,66 +160,3 @@ def run_adaptation(
     if keep_state:
         result.sac_state = learner.state()["sac"]
     return result
-
-
-@contextmanager
-def torch_threads(n: int):
-    """torch's intra-op threads set to ``n`` for a piece of work, and restored afterwards
-    (in-process adaptation computes as the run's learner did, without changing its caller)."""
-    previous = torch.get_num_threads()
-    torch.set_num_threads(n)
-    try:
-        yield
-    finally:
-        torch.set_num_threads(previous)
-
-
-def sac_from_state(run: Run, sac_state: dict) -> SAC:
-    """A SAC of ``run``'s shapes holding ``sac_state`` (to act, record or save)."""
-    sac = SAC(run.spec, run.action_dim, run.embeddings, SACConfig(**sac_state["config"]))
-    sac.load_state_dict(sac_state)
-    return sac
-
-
-def adapt(
-    run: Run,
-    sac_state: dict,
-    tool: str,
-    env,
-    iterations: int = 10,
-    episodes: int | None = None,
-    seed: int = 0,
-    keep_state: bool = False,
-    plan: EvaluationPlan | None = None,
-    options: AdaptationOptions = AdaptationOptions(),
-    prior: ReplayBuffer | None = None,
-) -> AdaptationResult:
-    """Alg. 2 in this process on ``env`` (a collection env of the run's task): a fresh
-    adapting learner from ``sac_state``, which stays untouched; ``prior``: the run's training
-    replay, for the options that read it."""
-    with torch_threads(run.config.torch_threads):
-        learner = Learner(run.learner_spec(seed), Mode.ADAPTING, sac_state, options, prior)
-        collector = LocalCollector(env, run.spec, learner.sac.policy, learner.sac.embeddings, run.table)
-        episodes = episodes or run.config.episodes_per_collect
-        return run_adaptation(learner, collector, tool, iterations, episodes, seed, keep_state, plan)
-
-
-def adapt_each(
-    run: Run,
-    sac_state: dict,
-    env,
-    jobs: list[tuple[str, int]],
-    iterations: int,
-    episodes: int | None,
-    plan: EvaluationPlan | None,
-    options: AdaptationOptions,
-    prior: ReplayBuffer | None = None,
-    on_done=None,
-) -> list[AdaptationResult]:
-    """Alg. 2 for each (tool, seed) job, one after another in this process, on ``env``."""
-    results = []
-    for tool, seed in jobs:
-        results.append(adapt(run, sac_state, tool, env, iterations, episodes, seed, False, plan, options, prior))
-        if on_done is not None:
-            on_done(results[-1])
-    return results

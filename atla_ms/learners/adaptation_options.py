@@ -74,7 +74,7 @@ class AdaptationOptions:
     baseline's replay), as meta-training's inner loop draws 30% of each batch from the meta
     buffer; 0: the new tool's transitions only (Alg. 2)."""
     critic_refit_updates: int = field(default=0, metadata={"prior": True})
-    """Critic-only updates on the run's training replay before the first round, the targets
+    """Critic-only updates on the run's training replay before the first round's updates, the targets
     following: a meta-learner's parameters are an average (Reptile), so its critic is not the
     critic of its actor, whose gradient then points the actor the wrong way; this evaluates
     the actor first."""

@@ -109,9 +109,6 @@ class Learner:
         if mode is Mode.ADAPTING and adaptation.prefill_transitions:
             for episode in prior.sample_episodes(adaptation.prefill_transitions, self.rng):
                 self.buffer.add(episode)  # Alg. 1's base buffer starts so, line 3
-        for _ in range(adaptation.critic_refit_updates if mode is Mode.ADAPTING else 0):
-            batch = sample_mixed(prior, None, spec.sac.batch_size, 0.0, self.rng)
-            self.sac.update(batch, actor=False)  # the critic evaluates the actor as it is; targets follow
         self.version = 0
         """Bumped by every change of the weights; workers refetch when theirs is older."""
 
@@ -171,6 +168,9 @@ class Learner:
         """Alg. 2's updates for a round, changed as the options say. Counts of transitions are
         the new tool's own (a prefill from the prior replay does not count)."""
         options, config = self.adaptation, self.sac.config
+        for _ in range(options.critic_refit_updates if not self.collected else 0):
+            batch = sample_mixed(self.prior, None, config.batch_size, 0.0, self.rng)
+            self.sac.update(batch, actor=False)  # the critic evaluates the actor as it is; targets follow
         self.collected += new_transitions
         self.owed_updates += updates
         if self.collected < options.warmup_transitions:

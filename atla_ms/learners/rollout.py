@@ -159,7 +159,7 @@ def evaluate_policy(
 
 class LocalCollector:
     """Collects in this process with a learner's live policy. :meth:`close` closes its env
-    (the trainer's case); :func:`~atla_ms.learners.adaptation.adapt` leaves the caller's env
+    (the trainer's case); :func:`~atla_ms.learners.local_adaptation.adapt` leaves the caller's env
     to the caller."""
 
     def __init__(self, env, spec: ObsSpec, policy: Policy, embeddings: torch.Tensor | None, table):

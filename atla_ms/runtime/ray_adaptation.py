@@ -21,10 +21,11 @@ from concurrent.futures import CancelledError, ThreadPoolExecutor
 
 import ray
 
-from atla_ms.learners.adaptation import AdaptationResult, EvaluationPlan, adapt_each, run_adaptation
+from atla_ms.learners.adaptation import AdaptationResult, EvaluationPlan, run_adaptation
 from atla_ms.learners.adaptation_options import AdaptationOptions
 from atla_ms.learners.buffers import ReplayBuffer
 from atla_ms.learners.learner import Mode
+from atla_ms.learners.local_adaptation import adapt_each
 from atla_ms.learners.rollout import make_collection_env
 from atla_ms.learners.run import Run
 from atla_ms.runtime.collector import RayCollector
