@@ -699,6 +699,9 @@ def test_adaptation_variants_warm_up_and_fresh_optimisers(tmp_path):
     for _ in range(2):
         catch_up.add_and_update([episode(25, state_dim=state_dim, action_dim=run.action_dim)])
     assert catch_up.updates - trained["updates"] == 6, "a warm-up that catches up keeps the update count"
+    reuse = Learner(run.learner_spec(), Mode.ADAPTING, trained, AdaptationOptions(replay_ratio=64.0))
+    reuse.add_and_update([episode(25, state_dim=state_dim, action_dim=run.action_dim)])
+    assert reuse.updates - trained["updates"] == 12, "64 x 25 / 128 updates for a round of 25 transitions"
 
     def flat(module) -> torch.Tensor:
         return torch.cat([p.detach().flatten().clone() for p in module.parameters()])

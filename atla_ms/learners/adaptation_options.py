@@ -47,6 +47,9 @@ class AdaptationOptions:
     lr: float | None = field(default=None, metadata={"was": "adapt_lr"})
     """The base learning rate while adapting (None: the run's): smaller steps move the policy
     less towards a critic refit to the new tool's few transitions."""
+    replay_ratio: float | None = None
+    """Sample reuse while adapting (None: the run's, 16: 0.125 updates per transition at batch
+    128): more updates learn more from the new tool's few episodes, and overfit them sooner."""
     critic_first_transitions: int = 0
     """The actor head (and the entropy coefficient) stays as trained until the new tool's
     buffer holds this many transitions; the critic, the encoder and language head it trains,
@@ -92,6 +95,8 @@ class AdaptationOptions:
                 raise ConfigError(f"the {name.replace('_', ' ')}'s weight must be 0 or more, not {weight}")
         if self.lr is not None and not (math.isfinite(self.lr) and self.lr > 0):
             raise ConfigError(f"the adaptation learning rate must be > 0, not {self.lr}")
+        if self.replay_ratio is not None and not (math.isfinite(self.replay_ratio) and self.replay_ratio > 0):
+            raise ConfigError(f"the adaptation replay ratio must be > 0, not {self.replay_ratio}")
         if self.learn not in ("both", "actor", "critic"):
             raise ConfigError(f"unknown adaptation option learn={self.learn!r}: choose both, actor or critic")
         if not 0.0 <= self.prior_fraction < 1.0:

@@ -155,7 +155,8 @@ class Learner:
         for e in episodes:
             self.buffer.add(e)
         config = self.sac.config
-        updates = updates_for(sum(len(e) for e in episodes), config.replay_ratio, config.batch_size)
+        ratio = (self.adaptation.replay_ratio if self.mode is Mode.ADAPTING else None) or config.replay_ratio
+        updates = updates_for(sum(len(e) for e in episodes), ratio, config.batch_size)
         if self.mode is Mode.ADAPTING:
             return self._adaptation_updates(sum(len(e) for e in episodes), updates)
         metrics: dict[str, float] = {}
