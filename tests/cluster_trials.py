@@ -19,7 +19,8 @@ import ray
 from ray.cluster_utils import Cluster
 
 from atla_ms.eval.experiment import ExperimentConfig, run_experiment
-from atla_ms.eval.trial import timing, trained_iterations
+from atla_ms.eval.records import timing
+from atla_ms.eval.trial import trained_iterations
 
 
 def remove_a_training_node(cluster: Cluster, nodes: list, runs: Path, removed: list) -> None:

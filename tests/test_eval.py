@@ -33,6 +33,17 @@ TOOLS = ("hammer", "wrench")
 
 
 @pytest.fixture(scope="module")
+def small_run(tmp_path_factory) -> Path:
+    """One trained run, the least an evaluation needs: SAC on one tool, the tiny budget."""
+    out = tmp_path_factory.mktemp("small")
+    exp = ExperimentConfig(
+        methods=("sac",), seeds=1, budget="tiny", tools=("hammer",), test_tools=("crowbar",), rollout_workers=0
+    )
+    run_experiment(exp, out, progress=False)
+    return out / "runs" / "sac-seed0"
+
+
+@pytest.fixture(scope="module")
 def tiny_experiment(tmp_path_factory):
     out = tmp_path_factory.mktemp("experiment")
     exp = ExperimentConfig(methods=("at", "sac"), seeds=2, budget="tiny", tools=TOOLS, rollout_workers=0)
@@ -40,6 +51,7 @@ def tiny_experiment(tmp_path_factory):
     return exp, out, paths
 
 
+@pytest.mark.slow
 def test_protocol_gives_numbers_for_all_nine_test_tools(tiny_experiment):
     _, out, paths = tiny_experiment
     protocol = AdaptationProtocol(iterations=2, episodes_per_iteration=1, eval_episodes=1, eval_every=2)
@@ -59,6 +71,7 @@ def test_protocol_gives_numbers_for_all_nine_test_tools(tiny_experiment):
     assert [e.step for e in events.Scalars("eval/crowbar/return")] == [0, 1, 2], "the experiment's points, by updates"
 
 
+@pytest.mark.slow
 def test_table_is_methods_by_test_tools(tiny_experiment):
     _, _, paths = tiny_experiment
     lines = Path(paths["table"]).read_text().strip().splitlines()
@@ -76,6 +89,7 @@ def test_table_is_methods_by_test_tools(tiny_experiment):
     assert "budget `tiny`" in report and "wall time" in report and "curves.png" in report
 
 
+@pytest.mark.slow
 def test_report_combines_results_and_refuses_a_result_given_twice(tiny_experiment, tmp_path, capsys):
     _, out, paths = tiny_experiment
     assert cli(["report", "tables", str(out), "--out", str(tmp_path / "combined"), "--task", "push"]) == 0
@@ -119,12 +133,29 @@ def test_report_combines_results_and_refuses_a_result_given_twice(tiny_experimen
         read_results([tmp_path / "missing.csv"])
 
 
-def test_a_report_refuses_a_cut_or_foreign_results_file_and_incomplete_results(tiny_experiment, tmp_path, capsys):
+def synthetic_results(path: Path, methods=("at", "sac"), seeds=2, rounds=2) -> Path:
+    """A results.csv of made-up curves on the 9 test tools, written as an experiment writes one."""
+    from atla_ms.eval.curves import Curve
+    from atla_ms.eval.results_file import write_results_csv
+
+    rng = np.random.default_rng(0)
+    curves = [
+        Curve(
+            m, s, 0, t, list(rng.uniform(5, 10, rounds)), [0.0] * rounds, list(range(rounds + 1)),
+            list(rng.uniform(5, 10, rounds + 1)), [0.0] * (rounds + 1),
+        )
+        for m in methods
+        for s in range(seeds)
+        for t in tool_names("test")
+    ]  # fmt: skip
+    return write_results_csv(path, curves)
+
+
+def test_a_report_refuses_a_cut_or_foreign_results_file_and_incomplete_results(tmp_path, capsys):
     """A results.csv cut off mid-row, one without the columns, or results that lack a tool or
     an evaluation point are refused in one line that names the problem (or, with
     --allow-incomplete, reported with the gaps written at the top)."""
-    _, out, paths = tiny_experiment
-    whole = Path(paths["results"]).read_bytes()
+    whole = synthetic_results(tmp_path / "results.csv").read_bytes()
     cut = tmp_path / "cut.csv"
     cut.write_bytes(whole[:300])
     assert cli(["report", "tables", str(cut), "--out", str(tmp_path / "r")]) == 2
@@ -146,6 +177,26 @@ def test_a_report_refuses_a_cut_or_foreign_results_file_and_incomplete_results(t
     assert (tmp_path / "r" / "report.md").read_text().splitlines()[2].startswith("**Incomplete:** ")
 
 
+def test_a_results_file_of_the_old_layout_reads_with_its_labels_split():
+    """Before the ablations column, ``method`` held the report row's label."""
+    import io
+
+    from atla_ms.eval.results_file import read_results_csv
+
+    old = (
+        "method,train_seed,eval_seed,tool,iteration,return,success,eval_return,eval_success\n"
+        "atla (no-meta-buffer),0,0,crowbar,1,5.0,0.0,6.0,0.0\n"
+        "atla (no-meta-buffer),0,0,crowbar,2,,,7.0,0.0\n"
+        "sac,1,0,crowbar,1,4.0,0.0,3.0,0.0\n"
+    )
+    path = Path(__import__("tempfile").mkdtemp()) / "old.csv"
+    path.write_text(io.StringIO(old).getvalue())
+    ablated, plain = read_results_csv(path)
+    assert (ablated.method, ablated.ablations, ablated.eval_returns) == ("atla", ("no-meta-buffer",), [6.0, 7.0])
+    assert (plain.method, plain.ablations, plain.label) == ("sac", (), "sac")
+
+
+@pytest.mark.slow
 def test_restarted_experiment_skips_finished_runs_and_gives_the_same_report(tiny_experiment, capsys):
     exp, out, paths = tiny_experiment
     before = Path(paths["results"]).read_text()
@@ -155,6 +206,7 @@ def test_restarted_experiment_skips_finished_runs_and_gives_the_same_report(tiny
     assert Path(again["results"]).read_text() == before
 
 
+@pytest.mark.slow
 def test_evaluating_with_another_protocol_leaves_the_experiments_record_as_it_was(tiny_experiment, tmp_path):
     """`atla-ms evaluate` keeps its curves beside its report: the runs' eval.json (which the
     experiment reads back) and timing stay, and runs of the same name get a folder each."""
@@ -187,6 +239,7 @@ def test_evaluating_with_another_protocol_leaves_the_experiments_record_as_it_wa
         evaluate_runs([runs[0]], variant, tmp_path / "a-file", rollout_workers=0, progress=False)
 
 
+@pytest.mark.slow
 def test_evaluate_reads_back_what_it_adapted_until_the_checkpoint_changes(tiny_experiment, tmp_path, capsys):
     """An interrupted `atla-ms evaluate` picks up where it was: a run adapted into the same
     --out with the same protocol from the same best.pt is read back, not adapted anew."""
@@ -212,6 +265,7 @@ def test_evaluate_reads_back_what_it_adapted_until_the_checkpoint_changes(tiny_e
     assert printed.count(": adapting") == 3
 
 
+@pytest.mark.slow
 def test_a_description_ablation_adapts_the_trained_run_with_the_edited_text(tiny_experiment, tmp_path):
     """`atla-ms evaluate --description-ablation`: the same weights adapted with the crowbar's
     single sentence, labelled as the ablation (so reports pair it with the method's rows); a
@@ -333,28 +387,26 @@ def test_main_job_runs_end_to_end_with_a_test_budget(tmp_path):
     assert (tmp_path / "qs" / "curves.png").is_file() and (tmp_path / "qs" / "report.md").is_file()
 
 
-def test_video_before_and_after_adaptation(tiny_experiment, tmp_path):
+def test_video_before_and_after_adaptation(small_run, tmp_path):
     from atla_ms.eval.video import video
 
-    _, out, _ = tiny_experiment
-    before, _ = video(out / "runs" / "at-seed0", "crowbar", tmp_path / "before.mp4")
-    after, _ = video(out / "runs" / "at-seed0", "crowbar", tmp_path / "after.mp4", adapted=True, iterations=1)
+    before, _ = video(small_run, "crowbar", tmp_path / "before.mp4")
+    after, _ = video(small_run, "crowbar", tmp_path / "after.mp4", adapted=True, iterations=1)
     assert before.stat().st_size > 10_000 and after.stat().st_size > 10_000
 
 
-def test_adapt_to_a_users_own_mesh(tiny_experiment, tmp_path, monkeypatch):
+def test_adapt_to_a_users_own_mesh(small_run, tmp_path, monkeypatch):
     from atla_ms.eval.user_tool import adapt_user_tool
 
     monkeypatch.setenv("ATLA_MS_TOOLS_DIR", str(tmp_path / "tools"))
     monkeypatch.setenv("ATLA_MS_CORPUS_DIR", str(tmp_path / "corpus"))
-    _, out, _ = tiny_experiment
     mesh = tmp_path / "paddle.stl"
     blade = trimesh.creation.box(extents=[0.08, 0.06, 0.01])
     blade.apply_translation([0.1, 0, 0])
     handle = trimesh.creation.box(extents=[0.14, 0.02, 0.02])
     trimesh.boolean.union([blade, handle], engine="manifold").export(mesh)
     result = adapt_user_tool(
-        out / "runs" / "at-seed0",
+        small_run,
         mesh,
         ["A paddle has a flat blade on a short handle.", "It is used to push things."],
         iterations=2,
@@ -379,13 +431,14 @@ def test_adapt_to_a_users_own_mesh(tiny_experiment, tmp_path, monkeypatch):
     saved = load_checkpoint(result.checkpoint)
     assert saved["kept"] == result.kept
     kept_state = saved["sac"]
-    trained_state = load_checkpoint(out / "runs" / "at-seed0" / "checkpoints" / "best.pt")["learner"]["sac"]
+    trained_state = load_checkpoint(small_run / "checkpoints" / "best.pt")["learner"]["sac"]
     same = all(torch.equal(kept_state["policy"][k], trained_state["policy"][k]) for k in trained_state["policy"])
     assert same == (result.kept == "trained"), "the checkpoint holds the weights it says it kept"
 
 
-def test_bad_input_gives_one_clear_error(tmp_path, tiny_experiment, capsys):
-    _, out, _ = tiny_experiment
+def test_bad_input_gives_one_clear_error(tmp_path, capsys):
+    """Each is caught before any run is read or any work done, so no trained run is needed."""
+    out = tmp_path / "experiment"  # none of its runs exists
 
     def error(*args) -> str:
         """The one line a bad command prints (its exit status checked)."""
@@ -418,6 +471,7 @@ def test_bad_input_gives_one_clear_error(tmp_path, tiny_experiment, capsys):
         evaluate_run(tmp_path / "empty", AdaptationProtocol())
 
 
+@pytest.mark.slow
 def test_evaluation_reads_only_the_config_and_the_best_checkpoint(tmp_path, tiny_experiment):
     """last.pt and the replay buffer are junk here: evaluating must not touch them."""
     import shutil
@@ -432,6 +486,7 @@ def test_evaluation_reads_only_the_config_and_the_best_checkpoint(tmp_path, tiny
     assert curve.tool == "crowbar" and len(curve.returns) == 1
 
 
+@pytest.mark.slow
 def test_a_damaged_run_directory_gives_one_clear_error(tmp_path, tiny_experiment, capsys):
     import shutil
 
@@ -446,6 +501,7 @@ def test_a_damaged_run_directory_gives_one_clear_error(tmp_path, tiny_experiment
         evaluate_run(run_dir, AdaptationProtocol(iterations=1, tools=("crowbar",)), progress=False)
 
 
+@pytest.mark.slow
 def test_evaluation_episodes_are_apart_from_adaptation_and_shared_by_every_method(tiny_experiment):
     """Deterministic evaluation at updates 0, 1, 2 (tiny budget: K = 2, every update), from
     starts that depend on the tool alone; the exploration transitions are all that is learned."""

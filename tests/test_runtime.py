@@ -62,6 +62,7 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
+@pytest.mark.slow
 def test_ray_job_submit_end_to_end(tmp_path):
     """First in this module, before the shared local instance starts (seen here: with that
     instance alive in the test process the head's job agent did not come up). A head of its own
@@ -174,6 +175,7 @@ def test_the_learner_actor_serves_the_learners_own_methods(ray_local, tmp_path):
         ray.kill(learner.actor, no_restart=True)
 
 
+@pytest.mark.slow
 def test_distributed_run_matches_the_in_process_driver(ray_local, tmp_path):
     local = new_trainer(config(), tmp_path / "local")
     local.train()
@@ -198,6 +200,7 @@ def test_distributed_run_matches_the_in_process_driver(ray_local, tmp_path):
     assert remote.transitions == local.transitions == 2 * 2 * 2 * 25
 
 
+@pytest.mark.slow
 def test_two_workers_complete_a_run_with_exact_counts(ray_local, tmp_path):
     runtime = RayRuntime(RuntimeConfig(rollout_workers=2))
     trainer = new_trainer(config("sac-la"), tmp_path / "run", runtime)
@@ -209,6 +212,7 @@ def test_two_workers_complete_a_run_with_exact_counts(ray_local, tmp_path):
     trainer.close()
 
 
+@pytest.mark.slow
 def test_workers_never_act_with_stale_weights_and_fetch_only_when_stale(ray_local, tmp_path):
     import ray
 
@@ -232,6 +236,7 @@ def test_workers_never_act_with_stale_weights_and_fetch_only_when_stale(ray_loca
         trainer.close()
 
 
+@pytest.mark.slow
 def test_overlapped_collection_uses_weights_one_round_stale_and_matches_in_process(ray_local, tmp_path):
     """Multi-task baselines with overlap: round r+1 is in flight while the learner updates on
     round r, so it carries the weights from before that update. Two rounds per iteration and
@@ -255,6 +260,7 @@ def test_overlapped_collection_uses_weights_one_round_stale_and_matches_in_proce
     assert any(not np.array_equal(a[k], c[k]) for k in a if k.endswith("actions")), "stale weights act differently"
 
 
+@pytest.mark.slow
 def test_killing_a_rollout_worker_mid_run_loses_and_duplicates_nothing(ray_local, tmp_path):
     import ray
 
@@ -329,6 +335,7 @@ def test_adaptation_on_one_worker_matches_the_in_process_adaptation(ray_local, t
                 assert torch.equal(tensor, b.sac_state[key][name]), f"{key}.{name} differs"
 
 
+@pytest.mark.slow
 def test_adaptation_jobs_run_concurrently_on_two_workers(ray_local, tmp_path):
     import ray
 
@@ -353,6 +360,7 @@ def test_adaptation_jobs_run_concurrently_on_two_workers(ray_local, tmp_path):
     assert all(r.transitions == 2 * 1 * 25 and len(r.returns) == 2 for r in results)
 
 
+@pytest.mark.slow
 def test_adaptation_survives_a_killed_rollout_worker(ray_local, tmp_path, monkeypatch):
     """With language: the restarted worker gets the embedding table again from the re-issued
     request. The kill lands on the third request while it is in flight."""
@@ -385,6 +393,7 @@ def test_adaptation_survives_a_killed_rollout_worker(ray_local, tmp_path, monkey
     assert len(result.returns) == 8 and result.transitions == 8 * 2 * 25, "every iteration's episodes, once"
 
 
+@pytest.mark.slow
 def test_a_worker_that_cannot_start_fails_the_collection_with_its_reason(ray_local, tmp_path):
     import pytest
     import ray
@@ -419,6 +428,7 @@ def _cli(*args: str, env=None, **kw) -> subprocess.Popen:
     )
 
 
+@pytest.mark.slow
 def test_killed_driver_resumes_from_its_last_checkpoint(tmp_path):
     run_dir = tmp_path / "run"
     args = [
@@ -480,6 +490,7 @@ trainer.close(); ray.shutdown(); cluster.shutdown()
 """
 
 
+@pytest.mark.slow
 def test_multi_node_placement_by_custom_resources(tmp_path):
     result = subprocess.run(
         [sys.executable, "-c", MULTINODE, str(tmp_path / "run")], capture_output=True, text=True, timeout=300
@@ -489,6 +500,7 @@ def test_multi_node_placement_by_custom_resources(tmp_path):
     assert report == {"transitions": 50, "workers_on_head": False, "learner_on_head": True, "worker_nodes": 1}
 
 
+@pytest.mark.slow
 def test_ctrl_c_during_adaptation_stops_it_without_running_the_queued_jobs(ray_local, tmp_path):
     """The interrupt lands when the first job reports: the job in flight is not waited for and
     the queued ones never start (a thread pool's exit would run them all first)."""
@@ -522,6 +534,7 @@ def test_ctrl_c_during_adaptation_stops_it_without_running_the_queued_jobs(ray_l
     assert done == [("crowbar", 0)]
 
 
+@pytest.mark.slow
 def test_a_failed_adaptation_job_stops_the_queued_ones(ray_local, tmp_path):
     from atla_ms.runtime import RayAdaptation
 

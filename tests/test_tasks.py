@@ -102,6 +102,7 @@ def test_tool_switch_reconfigures_only_when_needed(state_env):
     assert not info["reconfigure"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("task", list(TASKS))
 def test_every_tool_loads_and_stays_on_the_table(task):
     env = make(task, tools=tool_names())
@@ -177,6 +178,7 @@ def test_rgb_observations_have_the_papers_views(task):
         env.close()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("task", list(TASKS))
 def test_low_poly_robot_draws_the_same_scene(task):
     """The cameras see the decimated Panda as they see the full one (docs/tasks.md)."""
@@ -298,6 +300,7 @@ def test_gym_make_in_a_fresh_interpreter():
     assert result.stdout.strip().splitlines()[-1] == "hammer (4,)"
 
 
+@pytest.mark.slow
 def test_scripted_push_and_lift_solve_the_tools_they_handle():
     """The scripted policies prove the tasks solvable; see docs/tasks.md for per-tool figures."""
     from atla_ms.tasks.demo import demo_episode

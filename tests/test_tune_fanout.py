@@ -13,8 +13,10 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from atla_ms.eval.experiment import ExperimentConfig, run_experiment
-from atla_ms.eval.trial import timing
+from atla_ms.eval.records import timing
 
 SCRIPT = Path(__file__).with_name("cluster_trials.py")
 
@@ -30,6 +32,7 @@ def _result_keys(path: Path) -> list[tuple]:
         return [(r["method"], r["train_seed"], r["eval_seed"], r["tool"], r["iteration"]) for r in csv.DictReader(f)]
 
 
+@pytest.mark.slow
 def test_two_trials_run_at_the_same_time_on_different_nodes(tmp_path):
     _cluster_experiment("concurrent", tmp_path)
     attempts = [timing(tmp_path / "runs" / name)["attempts"] for name in ("at-seed0", "sac-seed0")]
@@ -41,6 +44,7 @@ def test_two_trials_run_at_the_same_time_on_different_nodes(tmp_path):
     assert {k[0] for k in keys} == {"at", "sac"} and len(keys) == len(set(keys))
 
 
+@pytest.mark.slow
 def test_a_trial_whose_node_dies_resumes_from_its_checkpoint(tmp_path):
     stdout = _cluster_experiment("node-loss", tmp_path)
     removed = next(line.split() for line in stdout.splitlines() if line.startswith("REMOVED"))
@@ -57,6 +61,7 @@ def test_a_trial_whose_node_dies_resumes_from_its_checkpoint(tmp_path):
     assert {k[0] for k in keys} == {"at", "sac"} and len(keys) == len(set(keys)), "complete and duplicate-free"
 
 
+@pytest.mark.slow
 def test_concurrent_runs_locally_give_the_sequential_results(ray_local, tmp_path, monkeypatch):
     from atla_ms.eval.experiment import experiment_trials
     from atla_ms.eval.fanout import _stream_results
@@ -92,6 +97,7 @@ def _submitted(tmp_path: Path, *args: str) -> subprocess.CompletedProcess:
     return subprocess.run(["bash", str(ROOT / "cluster" / "submit.sh"), *args], env=env, capture_output=True, text=True)
 
 
+@pytest.mark.slow
 def test_submit_script_sends_a_whole_experiment_as_one_ray_job(tmp_path):
     result = _submitted(tmp_path, "experiment", "--task", "push", "--concurrent-runs", "12", "--out", "/data/x")
     assert result.returncode == 0, result.stderr
