@@ -41,11 +41,14 @@
 #                  for 200 transitions while the critic refits (12 min)
 #   push-medium-critic-anchor  push-medium's ATLA runs adapted again with the critic side
 #                  pulled towards its trained weights, W = 10 and W = 100 (12 min each, quiet)
+#   push-medium-paper-rounds  push-medium's four paper methods adapted again with the default
+#                  adaptation and the paper's rounds, 20 episodes x 10 (~1.7 h)
+#   sweep-medium-paper-rounds  the same for sweep-medium's ATLA and AT runs (~1 h)
 set -euo pipefail
 atla=${ATLA_MS:-.venv/bin/atla-ms}
 all=(push-medium sweep-medium lift-quick lift-medium hammer-quick push-ablations push-description-edits sac-la-random
   sac-la-random-matched push-rgb-quick push-quick-state-50hz push-medium-warmup push-medium-critic-first
-  push-medium-critic-anchor)
+  push-medium-critic-anchor push-medium-paper-rounds sweep-medium-paper-rounds)
 steps=("${@:-${all[@]}}")
 
 publish() {  # folder under docs/results, task or "-", title, [the run's report folder to copy from]
@@ -93,25 +96,26 @@ pages=(
   "push_medium_critic_first push Push at medium, Alg. 2 with the critic first"
   "push_medium_critic_anchor_10 push Push at medium, Alg. 2 with a critic anchor, W = 10"
   "push_medium_critic_anchor_100 push Push at medium, Alg. 2 with a critic anchor, W = 100"
+  "push_medium_paper_rounds push Push at medium, adapted with the paper's 20-episode rounds"
 )
 
 for step in "${steps[@]}"; do
   case $step in
     push-medium)
       experiment push-medium push "Push at medium: six methods" --budget medium \
-        --methods atla,at,sac-la,sac,at-tinyla,at-xl alg2 ;;
+        --methods atla,at,sac-la,sac,at-tinyla,at-xl --adapt-episodes 2 alg2 ;;
     sweep-medium)
-      experiment sweep-medium sweep "Sweep at medium: the paper's four methods" --budget medium alg2 ;;
+      experiment sweep-medium sweep "Sweep at medium: the paper's four methods" --budget medium --adapt-episodes 2 alg2 ;;
     lift-quick)
       experiment lift-quick lift "Lift at quick" --budget quick alg2 ;;
     lift-medium)
-      experiment lift-medium lift "Lift at medium" --budget medium alg2 ;;
+      experiment lift-medium lift "Lift at medium" --budget medium --adapt-episodes 2 alg2 ;;
     hammer-quick)
       experiment hammer-quick hammer "Hammer at quick" --budget quick alg2 ;;
     push-ablations)
       for ablation in random-language-matched no-meta-buffer; do
         experiment "push-medium-$ablation" - "Push at medium: ATLA with the ablation $ablation" --budget medium \
-          --methods atla --ablation "$ablation" alg2
+          --methods atla --ablation "$ablation" --adapt-episodes 2 alg2
       done ;;
     push-description-edits)  # the experiment's protocol, on the edited tool only
       for edit in crowbar-single-sentence trowel-no-handle; do
@@ -123,15 +127,25 @@ for step in "${steps[@]}"; do
       done ;;
     sac-la-random)
       experiment push-medium-sac-la-random-language push "Push at medium: SAC-LA with random language" \
-        --budget medium --methods sac-la --ablation random-language alg2 ;;
+        --budget medium --methods sac-la --ablation random-language --adapt-episodes 2 alg2 ;;
     sac-la-random-matched)
       experiment push-medium-sac-la-random-language-matched push "Push at medium: SAC-LA with matched random language" \
-        --budget medium --methods sac-la --ablation random-language-matched alg2 ;;
+        --budget medium --methods sac-la --ablation random-language-matched --adapt-episodes 2 alg2 ;;
     push-rgb-quick)
       experiment push-rgb-quick push "Push with rgb observations at quick" --budget quick --obs rgb alg2 ;;
     push-quick-state-50hz)
       experiment push-quick-state-50hz push "Push at quick, state, on push-rgb-quick's settings" --budget quick \
         --methods atla,at alg2 ;;
+    push-medium-paper-rounds)  # the default adaptation with the paper's rounds: 20 episodes, 10 rounds
+      "$atla" evaluate runs/experiments/push-medium/runs/{atla,at,sac-la,sac}-seed? --iterations 10 --episodes 20 \
+        --eval-episodes 40 --eval-every 5 --out runs/experiments/push-medium/paper-budget default
+      publish push_medium_paper_rounds push "Push at medium, adapted with the paper's 20-episode rounds" \
+        runs/experiments/push-medium/paper-budget ;;
+    sweep-medium-paper-rounds)
+      "$atla" evaluate runs/experiments/sweep-medium/runs/{atla,at}-seed? --iterations 10 --episodes 20 \
+        --eval-episodes 40 --eval-every 5 --out runs/experiments/sweep-medium/paper-budget default
+      publish sweep_medium_paper_rounds sweep "Sweep at medium, adapted with the paper's 20-episode rounds" \
+        runs/experiments/sweep-medium/paper-budget ;;
     push-medium-warmup)  # the experiment's protocol (K = 40 at 0, 5, 10) plus the warm-up
       "$atla" evaluate runs/experiments/push-medium/runs/*-seed? --iterations 10 --episodes 2 \
         --eval-episodes 40 --eval-every 5 --out runs/experiments/push-medium-warmup alg2 --warmup-transitions 200

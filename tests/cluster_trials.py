@@ -1,11 +1,11 @@
 """Run by tests/test_tune_fanout.py in a process of its own (a simulated cluster must not meet the
 test session's local Ray instance): an experiment of two trials on a ``ray.cluster_utils``
 cluster of two 2-CPU nodes, each trial needing both CPUs of a node (its driver and one
-rollout actor). With ``node-loss`` the node of the first trial that has checkpointed is
-removed mid-training; the retry then runs on the node the other trial frees. (A replacement
-node cannot be added from the watcher thread: a Ray node installs signal handlers.)
+rollout actor). The node of the first trial that has checkpointed is removed mid-training;
+the retry then runs on the node the other trial frees. (A replacement node cannot be added
+from the watcher thread: a Ray node installs signal handlers.)
 
-    python tests/cluster_trials.py concurrent|node-loss OUT_DIR
+    python tests/cluster_trials.py OUT_DIR
 """
 
 from __future__ import annotations
@@ -37,14 +37,13 @@ def remove_a_training_node(cluster: Cluster, nodes: list, runs: Path, removed: l
         time.sleep(0.2)
 
 
-def main(mode: str, out: Path) -> None:
+def main(out: Path) -> None:
     cluster = Cluster(
         initialize_head=True,
         head_node_args=dict(num_cpus=0, object_store_memory=100 * 2**20, include_dashboard=False),
     )
     nodes = [cluster.add_node(num_cpus=2, object_store_memory=100 * 2**20) for _ in range(2)]
     ray.init(address=cluster.address, log_to_driver=False)
-    iterations = 8 if mode == "node-loss" else 2
     exp = ExperimentConfig(
         methods=("at", "sac"),
         seeds=1,
@@ -53,22 +52,19 @@ def main(mode: str, out: Path) -> None:
         test_tools=("crowbar",),
         rollout_workers=1,
         concurrent_runs=2,
-        extra=dict(iterations=iterations),
+        extra=dict(iterations=8),
     )
     removed: list = []
-    watcher = None
-    if mode == "node-loss":
-        watcher = threading.Thread(target=remove_a_training_node, args=(cluster, nodes, out / "runs", removed))
-        watcher.start()
+    watcher = threading.Thread(target=remove_a_training_node, args=(cluster, nodes, out / "runs", removed))
+    watcher.start()
     run_experiment(exp, out, progress=False)
-    if watcher is not None:
-        watcher.join()
-        run, node, at = removed[0]
-        print(f"REMOVED {run} {node} {at}")
+    watcher.join()
+    run, node, at = removed[0]
+    print(f"REMOVED {run} {node} {at}")
     ray.shutdown()
     cluster.shutdown()
     print("DONE")
 
 
 if __name__ == "__main__":
-    main(sys.argv[1], Path(sys.argv[2]))
+    main(Path(sys.argv[1]))

@@ -20,7 +20,7 @@ import trimesh
 from atla_ms.cli import main as cli
 from atla_ms.errors import ConfigError, EvaluationError
 from atla_ms.eval.evaluation import evaluate_run
-from atla_ms.eval.experiment import ExperimentConfig, run_experiment
+from atla_ms.eval.experiment import ExperimentConfig, experiment_protocol, run_experiment
 from atla_ms.eval.protocol import AdaptationProtocol
 from atla_ms.eval.records import evaluate_runs, read_record
 from atla_ms.eval.report import read_results, write_tables
@@ -194,6 +194,21 @@ def test_a_results_file_of_the_old_layout_reads_with_its_labels_split():
     ablated, plain = read_results_csv(path)
     assert (ablated.method, ablated.ablations, ablated.eval_returns) == ("atla", ("no-meta-buffer",), [6.0, 7.0])
     assert (plain.method, plain.ablations, plain.label) == ("sac", (), "sac")
+
+
+def test_a_published_page_is_what_its_results_file_makes(tmp_path):
+    """docs/results/ pages are made, not edited: remaking one from its CSV (as experiments.sh's
+    ``pages`` step does) gives the committed tables and page word for word."""
+    folder = Path(__file__).parents[1] / "docs/results/push_medium_atla_rerun"
+    title = "Push at medium: ATLA trained again"
+    assert title in (Path(__file__).parents[1] / "scripts/experiments.sh").read_text()
+    if (folder / "notes.md").exists():  # the page opens with its folder's notes
+        (tmp_path / "notes.md").write_text((folder / "notes.md").read_text())
+    cli(["report", "tables", str(folder / "results.csv"), "--out", str(tmp_path), "--title", title,
+         "--task", "push", "--allow-incomplete"])  # fmt: skip
+    for name in ("table.md", "table_final.md", "table_first.md", "report.md"):
+        assert (tmp_path / name).read_text() == (folder / name).read_text(), f"{folder.name}/{name} is stale"
+    assert (tmp_path / "results.csv").read_text() == (folder / "results.csv").read_text()
 
 
 @pytest.mark.slow
@@ -519,6 +534,14 @@ def test_evaluation_episodes_are_apart_from_adaptation_and_shared_by_every_metho
     (again,) = evaluate_run(out / "runs" / "sac-seed0", protocol, progress=False)
     assert curve.eval_returns == again.eval_returns, "deterministic episodes from fixed starts"
     assert curve.first == curve.eval_returns[0] and curve.explore_best == max(curve.returns)
+
+
+def test_budgets_from_medium_up_adapt_with_the_papers_rounds():
+    assert experiment_protocol(ExperimentConfig(budget="medium")).episodes_per_iteration == 20
+    assert experiment_protocol(ExperimentConfig(budget="quick")).episodes_per_iteration == 2
+    assert experiment_protocol(ExperimentConfig(budget="medium", adapt_episodes=2)).episodes_per_iteration == 2
+    with pytest.raises(ConfigError, match="adapt episodes must be 1 or more"):
+        ExperimentConfig(adapt_episodes=0)
 
 
 def test_a_single_seed_table_says_n_1(tmp_path):

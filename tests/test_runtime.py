@@ -459,7 +459,7 @@ def test_killed_driver_resumes_from_its_last_checkpoint(tmp_path):
         time.sleep(0.2)
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
-    resumed = _cli("train", "--resume", str(run_dir))
+    resumed = _cli("train", "--resume", str(run_dir), "--rollout-workers", "0")  # in-process, as it ran
     out, _ = resumed.communicate(timeout=300)
     assert resumed.returncode == 0, out
     assert "done: 6 iterations" in out

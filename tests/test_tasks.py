@@ -293,7 +293,8 @@ def test_unknown_robot_meshes_is_refused():
 def test_gym_make_in_a_fresh_interpreter():
     code = (
         "import gymnasium as gym; env = gym.make('atla_ms.tasks:ToolHammer-v1', tools=['hammer']); "
-        "obs, info = env.reset(seed=0); print(info['tool'], tuple(env.action_space.shape))"
+        "obs, info = env.reset(seed=0); "
+        "print(env.unwrapped.tool_name(info['tool_index']), tuple(env.action_space.shape))"
     )
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stderr

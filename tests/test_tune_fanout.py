@@ -21,8 +21,8 @@ from atla_ms.eval.records import timing
 SCRIPT = Path(__file__).with_name("cluster_trials.py")
 
 
-def _cluster_experiment(mode: str, out: Path) -> str:
-    result = subprocess.run([sys.executable, str(SCRIPT), mode, str(out)], capture_output=True, text=True, timeout=500)
+def _cluster_experiment(out: Path) -> str:
+    result = subprocess.run([sys.executable, str(SCRIPT), str(out)], capture_output=True, text=True, timeout=500)
     assert result.returncode == 0 and "DONE" in result.stdout, result.stdout[-3000:] + result.stderr[-3000:]
     return result.stdout
 
@@ -33,20 +33,12 @@ def _result_keys(path: Path) -> list[tuple]:
 
 
 @pytest.mark.slow
-def test_two_trials_run_at_the_same_time_on_different_nodes(tmp_path):
-    _cluster_experiment("concurrent", tmp_path)
-    attempts = [timing(tmp_path / "runs" / name)["attempts"] for name in ("at-seed0", "sac-seed0")]
-    assert [len(a) for a in attempts] == [1, 1]
-    (a,), (b,) = attempts
-    assert a["node"] != b["node"], "each trial's placement group packs one node"
-    assert a["start"] < b["end"] and b["start"] < a["end"], "the two trials overlapped in time"
-    keys = _result_keys(tmp_path / "results.csv")
-    assert {k[0] for k in keys} == {"at", "sac"} and len(keys) == len(set(keys))
-
-
-@pytest.mark.slow
-def test_a_trial_whose_node_dies_resumes_from_its_checkpoint(tmp_path):
-    stdout = _cluster_experiment("node-loss", tmp_path)
+def test_two_trials_share_a_cluster_and_one_whose_node_dies_resumes_from_its_checkpoint(tmp_path):
+    stdout = _cluster_experiment(tmp_path)
+    first = [timing(tmp_path / "runs" / name)["attempts"][0] for name in ("at-seed0", "sac-seed0")]
+    assert first[0]["node"] != first[1]["node"], "each trial's placement group packs one node"
+    ends = [a["end"] if a["end"] is not None else float("inf") for a in first]  # the removed node's attempt never ended
+    assert first[0]["start"] < ends[1] and first[1]["start"] < ends[0], "the two trials overlapped in time"
     removed = next(line.split() for line in stdout.splitlines() if line.startswith("REMOVED"))
     name, node, at_iteration = removed[1], removed[2], int(removed[3])
     record = timing(tmp_path / "runs" / name)

@@ -54,8 +54,9 @@ from atla_ms.runtime.ray_runtime import RuntimeConfig, ray_session
 #: after the first collection, 50% after the fifth), and its running average spans one visit
 #: of a tool (B x episodes; ``paper`` follows the same rule, 100). ``quick`` and ``small``
 #: keep the first cut's 1000 and 10 (their published results used them): there 3% to 14% of
-#: a batch is the tool's own. Adaptation keeps 2 episodes per round at every budget but
-#: ``paper`` (20), as the pilot measured it.
+#: a batch is the tool's own. Adaptation rounds are the paper's, 20 episodes, from ``medium``
+#: up: at 2 episodes a round no adaptation variant learned (docs/results/findings.md);
+#: ``quick`` and ``small`` keep 2 (their published results used them).
 BUDGETS = {
     "tiny": dict(
         iterations=2, episodes_per_collect=1, base_iterations=2, adapt_iterations=2, adapt_episodes=1,
@@ -70,7 +71,7 @@ BUDGETS = {
         eval_episodes=40, eval_every=5, base_init_transitions=1000, running_average=10,
     ),
     "medium": dict(
-        iterations=67, episodes_per_collect=10, base_iterations=5, adapt_iterations=10, adapt_episodes=2,
+        iterations=67, episodes_per_collect=10, base_iterations=5, adapt_iterations=10, adapt_episodes=20,
         eval_episodes=40, eval_every=5, base_init_transitions=500, running_average=50,
     ),
     "paper": dict(
@@ -104,6 +105,9 @@ class ExperimentConfig:
     obs: ObsMode = "state"
     eval_episodes: int | None = None
     """K deterministic evaluation episodes per evaluation point (default: the budget's)."""
+    adapt_episodes: int | None = None
+    """Exploration episodes per adaptation round (default: the budget's; 20, the paper's, from
+    medium up)."""
     adaptation: Annotated[AdaptationRecipe, tyro.conf.arg(name="")] = field(default_factory=AdaptationOptions)
     """How every run adapts to the test tools."""
     concurrent_runs: int = 1
@@ -131,8 +135,8 @@ class ExperimentConfig:
                     f"ablation {self.ablation} changes {ablation.changes}, which these methods do not use: "
                     f"{', '.join(unaffected)}; drop them from --methods"
                 )
-        for name in ("seeds", "eval_seeds", "concurrent_runs"):
-            if getattr(self, name) < 1:
+        for name in ("seeds", "eval_seeds", "concurrent_runs", "adapt_episodes"):
+            if getattr(self, name) is not None and getattr(self, name) < 1:
                 raise ConfigError(f"{name.replace('_', ' ')} must be 1 or more, not {getattr(self, name)}")
         if self.rollout_workers < 0:
             raise ConfigError(f"rollout workers must be 0 (in-process) or more, not {self.rollout_workers}")
@@ -188,7 +192,7 @@ def experiment_protocol(exp: ExperimentConfig) -> AdaptationProtocol:
     b = BUDGETS[exp.budget]
     return AdaptationProtocol(
         iterations=b["adapt_iterations"],
-        episodes_per_iteration=b["adapt_episodes"],
+        episodes_per_iteration=b["adapt_episodes"] if exp.adapt_episodes is None else exp.adapt_episodes,
         tools=exp.test_tools,
         eval_seeds=tuple(range(exp.eval_seeds)),
         eval_episodes=b["eval_episodes"] if exp.eval_episodes is None else exp.eval_episodes,
