@@ -63,12 +63,12 @@ publish() {  # folder under docs/results, task or "-", title, [the run's report 
     ${task_option[@]+"${task_option[@]}"} > /dev/null
 }
 
-experiment() {  # name task title [atla-ms experiment options]
-  local name=$1 task=$2 title=$3
-  shift 3
+experiment() {  # name task page-task ("-": no paper rows) title [atla-ms experiment options]
+  local name=$1 task=$2 page_task=$3 title=$4
+  shift 4
   local out="runs/experiments/$name"
   "$atla" experiment --out "$out" --task "$task" "$@"
-  publish "${name//-/_}" "$task" "$title" "$out"
+  publish "${name//-/_}" "$page_task" "$title" "$out"
 }
 
 #: Every page under docs/results/: folder, task ("-": no paper rows), title.
@@ -102,21 +102,21 @@ pages=(
 for step in "${steps[@]}"; do
   case $step in
     push-medium)
-      experiment push-medium push "Push at medium: six methods" --budget medium \
+      experiment push-medium push push "Push at medium: six methods" --budget medium \
         --methods atla,at,sac-la,sac,at-tinyla,at-xl --adapt-episodes 2 alg2 ;;
     sweep-medium)
-      experiment sweep-medium sweep "Sweep at medium: the paper's four methods" --budget medium --adapt-episodes 2 alg2 ;;
+      experiment sweep-medium sweep sweep "Sweep at medium: the paper's four methods" --budget medium --adapt-episodes 2 alg2 ;;
     lift-quick)
-      experiment lift-quick lift "Lift at quick" --budget quick alg2 ;;
+      experiment lift-quick lift lift "Lift at quick" --budget quick alg2 ;;
     lift-medium)
-      experiment lift-medium lift "Lift at medium" --budget medium --adapt-episodes 2 alg2 ;;
+      experiment lift-medium lift lift "Lift at medium" --budget medium --adapt-episodes 2 alg2 ;;
     hammer-quick)
-      experiment hammer-quick hammer "Hammer at quick" --budget quick alg2 ;;
+      experiment hammer-quick hammer hammer "Hammer at quick" --budget quick alg2 ;;
     push-ablations)
-      for ablation in random-language-matched no-meta-buffer; do
-        experiment "push-medium-$ablation" - "Push at medium: ATLA with the ablation $ablation" --budget medium \
-          --methods atla --ablation "$ablation" --adapt-episodes 2 alg2
-      done ;;
+      experiment push-medium-random-language-matched push - "Push at medium: ATLA with matched random language" \
+        --budget medium --methods atla --ablation random-language-matched --adapt-episodes 2 alg2
+      experiment push-medium-no-meta-buffer push - "Push at medium: ATLA without the meta buffer" \
+        --budget medium --methods atla --ablation no-meta-buffer --adapt-episodes 2 alg2 ;;
     push-description-edits)  # the experiment's protocol, on the edited tool only
       for edit in crowbar-single-sentence trowel-no-handle; do
         "$atla" evaluate runs/experiments/push-medium/runs/atla-seed? --tools "${edit%%-*}" --iterations 10 \
@@ -126,15 +126,15 @@ for step in "${steps[@]}"; do
           "runs/experiments/push-medium-adapted-$edit"
       done ;;
     sac-la-random)
-      experiment push-medium-sac-la-random-language push "Push at medium: SAC-LA with random language" \
+      experiment push-medium-sac-la-random-language push - "Push at medium: SAC-LA with random language" \
         --budget medium --methods sac-la --ablation random-language --adapt-episodes 2 alg2 ;;
     sac-la-random-matched)
-      experiment push-medium-sac-la-random-language-matched push "Push at medium: SAC-LA with matched random language" \
+      experiment push-medium-sac-la-random-language-matched push - "Push at medium: SAC-LA with matched random language" \
         --budget medium --methods sac-la --ablation random-language-matched --adapt-episodes 2 alg2 ;;
     push-rgb-quick)
-      experiment push-rgb-quick push "Push with rgb observations at quick" --budget quick --obs rgb alg2 ;;
+      experiment push-rgb-quick push push "Push with rgb observations at quick" --budget quick --obs rgb alg2 ;;
     push-quick-state-50hz)
-      experiment push-quick-state-50hz push "Push at quick, state, on push-rgb-quick's settings" --budget quick \
+      experiment push-quick-state-50hz push push "Push at quick, state, on push-rgb-quick's settings" --budget quick \
         --methods atla,at alg2 ;;
     push-medium-paper-rounds)  # the default adaptation with the paper's rounds: 20 episodes, 10 rounds
       "$atla" evaluate runs/experiments/push-medium/runs/{atla,at,sac-la,sac}-seed? --iterations 10 --episodes 20 \

@@ -451,6 +451,26 @@ def test_adapt_to_a_users_own_mesh(small_run, tmp_path, monkeypatch):
     assert same == (result.kept == "trained"), "the checkpoint holds the weights it says it kept"
 
 
+def test_options_that_read_a_replay_the_run_did_not_save_are_refused_before_any_work(small_run, tmp_path, monkeypatch):
+    import shutil
+
+    from atla_ms.eval.user_tool import adapt_user_tool
+
+    run_dir = tmp_path / "run"
+    shutil.copytree(small_run, run_dir)
+    shutil.rmtree(run_dir / "checkpoints" / "buffer")
+    monkeypatch.setenv("ATLA_MS_TOOLS_DIR", str(tmp_path / "tools"))
+    prior = replace(AdaptationOptions(), prior_fraction=0.5)
+    protocol = AdaptationProtocol(iterations=1, episodes_per_iteration=1, eval_episodes=0, options=prior)
+    with pytest.raises(EvaluationError, match=r"saved no training replay.*\(prior_fraction\): drop them"):
+        evaluate_run(run_dir, protocol, progress=False)
+    mesh = tmp_path / "bar.stl"
+    trimesh.creation.box(extents=[0.2, 0.02, 0.02]).export(mesh)
+    with pytest.raises(EvaluationError, match="saved no training replay"):
+        adapt_user_tool(run_dir, mesh, ["A bar."], iterations=1, options=prior)
+    assert not (tmp_path / "tools").exists() or not any((tmp_path / "tools").iterdir()), "nothing imported"
+
+
 def test_bad_input_gives_one_clear_error(tmp_path, capsys):
     """Each is caught before any run is read or any work done, so no trained run is needed."""
     out = tmp_path / "experiment"  # none of its runs exists

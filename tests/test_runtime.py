@@ -64,9 +64,8 @@ def _free_port() -> int:
 
 @pytest.mark.slow
 def test_ray_job_submit_end_to_end(tmp_path):
-    """First in this module, before the shared local instance starts (seen here: with that
-    instance alive in the test process the head's job agent did not come up). A head of its own
-    (own temp dir and process group, so that stopping it touches no other Ray instance), a job
+    """A head of its own (own ports, temp dir and process group, so that it meets no other Ray
+    instance, the session's shared one included, and stopping it touches none), a job
     submitted through the real CLI, SUCCEEDED, the run on disk."""
     ray_bin = str(Path(sys.executable).with_name("ray"))
     port, dashboard, agent = _free_port(), _free_port(), _free_port()

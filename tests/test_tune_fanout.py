@@ -1,9 +1,7 @@
 """Experiments fanned out over a simulated Ray cluster (``ray.cluster_utils.Cluster``, two
 nodes of 2 CPUs, each trial needing 2), and the same experiment locally with Tune giving the
 sequential driver's results. The cluster runs in a process of its own
-(tests/cluster_trials.py). The file sorts after test_runtime.py on purpose: its local test
-starts the session's shared Ray instance, with which test_runtime's job-submission head never
-brings up its job agent."""
+(tests/cluster_trials.py)."""
 
 from __future__ import annotations
 

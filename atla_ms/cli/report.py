@@ -163,6 +163,8 @@ def inner_loop(o: InnerLoop) -> int:
     from atla_ms.eval.diagnostics import inner_loop
     from atla_ms.learners.run import Run
 
+    if not o.run_dirs:
+        raise UserError("give one or more trained run folders: atla-ms report inner-loop RUN_DIR [RUN_DIR ...]")
     return _emit(inner_loop([Run.open(d) for d in o.run_dirs]), o.out)
 
 
@@ -182,6 +184,8 @@ def calibration(o: Calibration) -> int:
     from atla_ms.learners.run import Run
     from atla_ms.tools import tool_names
 
+    if not o.run_dirs:
+        raise UserError("give one or more trained run folders: atla-ms report calibration RUN_DIR [RUN_DIR ...]")
     if o.episodes < 1 or o.training_tools < 1:
         raise UserError("--episodes and --training-tools must be 1 or more")
     runs = [Run.open(d) for d in o.run_dirs]

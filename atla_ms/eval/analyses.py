@@ -3,7 +3,8 @@
 
 - :func:`compare_protocols`: the same runs adapted with two protocols, paired by (tool, seed);
 - :func:`ablation_per_tool`: a method against itself with an ablation, per test tool;
-- :func:`training_curves`: several runs' training curves in one CSV and plot;
+- :func:`training_rows`, :func:`write_training_csv`, :func:`plot_training_rows`: several runs'
+  training curves in one CSV and plot;
 - :func:`training_returns_per_tool`: each method's return on each training tool, from the
   replay its runs saved, against the tool's size.
 
@@ -36,8 +37,9 @@ def _signed(scores: Scores) -> str:
 
 
 def _by_run(curves: list[Curve]) -> dict[str, dict[tuple[str, int], Curve]]:
-    """method -> (tool, training seed) -> curve (the first adaptation seed). Keyed by the plain
-    method: an Alg. 2 variant of the same runs is compared with them."""
+    """label -> (tool, training seed) -> curve (the first adaptation seed). Keyed by the report
+    row's label (the method and its ablations), which an adaptation variant of the same runs
+    shares: it is compared with them."""
     out: dict[str, dict[tuple[str, int], Curve]] = {}
     for c in curves:
         if c.eval_seed == 0 and c.eval_returns:

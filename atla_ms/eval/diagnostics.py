@@ -69,14 +69,13 @@ def visits(run: Run) -> list[Visit]:
 
 
 def inner_loop(runs: list[Run]) -> str:
-    """Per run and pooled: the first and last collection's mean return over the visits, their
+    """Per run and per method over its runs: the first and last collection's mean return over the visits, their
     paired difference (95% interval over visits, visits resampled within tools) and how many
     visits end above their start."""
     rows = [
         "| run | visits | first collection | last collection | last - first (paired) | visits that end higher |",
         "|---|---|---|---|---|---|",
     ]
-    pooled: dict[tuple[str, int], float] = {}
     by_row: dict[str, dict[tuple[str, int], float]] = {}
     for run in runs:
         found = visits(run)
@@ -89,7 +88,6 @@ def inner_loop(runs: list[Run]) -> str:
         )
         name = label(run.config.method, trained_ablations(run.config))
         by_row.setdefault(name, {}).update({(f"{run.config.seed}:{k[0]}", k[1]): d for k, d in diffs.items()})
-        pooled.update({(f"{run.run_dir}:{k[0]}", k[1]): d for k, d in diffs.items()})
     for name, diffs in by_row.items():
         higher = sum(d > 0 for d in diffs.values())
         rows.append(f"| **{name}, all runs** | {len(diffs)} | | | {_interval(diffs)} | {higher}/{len(diffs)} |")

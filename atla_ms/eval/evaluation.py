@@ -9,6 +9,7 @@ at a time), or in this process with ``rollout_workers=0``.
 
 from __future__ import annotations
 
+from dataclasses import fields
 from pathlib import Path
 
 from tqdm import tqdm
@@ -17,6 +18,7 @@ from atla_ms.errors import CheckpointError, ConfigError, EvaluationError
 from atla_ms.eval.curves import Curve, curve_of
 from atla_ms.eval.protocol import AdaptationProtocol
 from atla_ms.learners.adaptation import AdaptationResult
+from atla_ms.learners.adaptation_options import AdaptationOptions
 from atla_ms.learners.run import Run
 from atla_ms.runtime.ray_adaptation import adapt_jobs
 from atla_ms.tools import get_tool
@@ -43,6 +45,21 @@ def open_trained_run(run_dir: str | Path, protocol: AdaptationProtocol | None = 
         raise EvaluationError(f"{run_dir}: {exc}") from None
 
 
+def prior_replay(run: Run, options: AdaptationOptions):
+    """The run's training replay where ``options`` read it (None where they do not); a run that
+    saved none is refused, naming the options that need it, before any adaptation."""
+    if not options.needs_prior:
+        return None
+    prior = run.saved_replay()
+    if not len(prior):
+        needing = [f.name for f in fields(options) if f.metadata.get("prior") and getattr(options, f.name)]
+        raise EvaluationError(
+            f"{run.run_dir} saved no training replay (trained with save_buffers off, or without a meta buffer), "
+            f"which these adaptation options read ({', '.join(needing)}): drop them for this run"
+        )
+    return prior
+
+
 def evaluate_run(
     run_dir: str | Path, protocol: AdaptationProtocol, progress: bool = True, rollout_workers: int = 0
 ) -> list[Curve]:
@@ -54,13 +71,7 @@ def evaluate_run(
     for name in tools:
         get_tool(name)  # an unknown tool fails here, before any work
     run = open_trained_run(run_dir, protocol)
-    options = protocol.options
-    prior = run.saved_replay() if options.needs_prior else None
-    if prior is not None and not len(prior):
-        raise EvaluationError(
-            f"{run_dir} saved no training replay (trained with save_buffers off, or without a meta buffer), "
-            f"which these adaptation options read ({', '.join(options.changed)}): drop them for this run"
-        )
+    prior = prior_replay(run, protocol.options)
     jobs = [(t, s) for t in tools for s in protocol.eval_seeds]
     with tqdm(total=len(jobs), desc=f"adapting {run.run_dir.name}", unit="tool", disable=not progress) as bar:
 
@@ -70,7 +81,7 @@ def evaluate_run(
 
         p = protocol
         results = adapt_jobs(
-            run, run.trained_sac_state(), jobs, p.iterations, p.episodes_per_iteration, p.plan, options, prior,
+            run, run.trained_sac_state(), jobs, p.iterations, p.episodes_per_iteration, p.plan, p.options, prior,
             rollout_workers, done,
         )  # fmt: skip
     return [curve_of(run, r, protocol.ablations) for r in results]

@@ -31,7 +31,8 @@ class AdaptationProtocol:
     iterations: int = 10
     """B_nu: adaptation rounds (collect + update) per tool."""
     episodes_per_iteration: Annotated[int | None, tyro.conf.arg(name="episodes")] = None
-    """Exploration episodes per round (default: the run's episodes per collection)."""
+    """Exploration episodes per round (default: the run's episodes per collection; the paper's
+    rounds, which experiments from the medium budget up use, are 20)."""
     tools: CommaSeparated[str] | None = None
     """Comma-separated tools to adapt to (default: the test split)."""
     eval_seeds: tuple[int, ...] = (0,)

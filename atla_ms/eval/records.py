@@ -20,7 +20,7 @@ import numpy as np
 from torch.utils.tensorboard import SummaryWriter
 
 from atla_ms.atomic import write_text_atomic
-from atla_ms.errors import ConfigError, EvaluationError, UserFacingError
+from atla_ms.errors import EvaluationError, UserFacingError
 from atla_ms.eval.curves import Curve
 from atla_ms.eval.evaluation import evaluate_run
 from atla_ms.eval.protocol import AdaptationProtocol
@@ -76,13 +76,16 @@ def read_record(
         data = json.loads(path.read_text())
         recorded = AdaptationProtocol.from_record(data["protocol"])
         config = Run.read_config(Path(run_dir))
-    except (json.JSONDecodeError, KeyError, TypeError, ConfigError, UserFacingError):
+    except (json.JSONDecodeError, KeyError, TypeError, UserFacingError):
         return None
     if data.get("units") != "paper" or data.get("adapted_from") != source:
         return None
     if recorded.comparable() != protocol.comparable():
         return None
-    curves = [Curve.from_dict(c) for c in data["curves"]]
+    try:
+        curves = [Curve.from_dict(c) for c in data["curves"]]
+    except (KeyError, TypeError, ValueError):  # a damaged record: adapt again
+        return None
     ablations = tuple(dict.fromkeys([*trained_ablations(config), *protocol.ablations]))
     for c in curves:  # as curve_of names them now: an older record may lack the run's ablations
         c.ablations = ablations

@@ -10,7 +10,7 @@ import numpy as np
 
 from atla_ms.errors import EvaluationError, LanguageError
 from atla_ms.eval.curves import Curve, curve_of, paper_units
-from atla_ms.eval.evaluation import open_trained_run
+from atla_ms.eval.evaluation import open_trained_run, prior_replay
 from atla_ms.eval.plots import plot_curves
 from atla_ms.eval.video import adapt_here, record_policy, scores
 from atla_ms.language.corpus import add_free_descriptions, user_corpus_dir
@@ -91,6 +91,7 @@ def adapt_user_tool(
         raise LanguageError("give at least one non-empty --describe: a sentence or two about the tool's shape and use")
     name = name or Path(mesh).stem.lower().replace(" ", "-").replace("_", "-")
     run = open_trained_run(run_dir)  # fails on a bad run before anything is imported
+    prior_replay(run, options)  # as do options that read a training replay the run did not save
     tool = import_mesh(mesh, name, scale=scale, mass=mass, split="test").tool
     add_free_descriptions(tool.name, texts, user_corpus_dir())
     run = run.with_tools([tool.name])

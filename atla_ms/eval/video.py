@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from atla_ms.eval.evaluation import open_trained_run
+from atla_ms.eval.evaluation import open_trained_run, prior_replay
 from atla_ms.learners.adaptation import EvaluationPlan
 from atla_ms.learners.adaptation_options import AdaptationOptions
 from atla_ms.learners.local_adaptation import adapt, sac_from_state
@@ -50,9 +50,9 @@ def adapt_here(
     options: AdaptationOptions = AdaptationOptions(),
 ):
     """One adaptation in this process, its adapted state kept (what a video or a user's tool needs)."""
+    prior = prior_replay(run, options)
     env = make_collection_env(run.config.task, run.config.obs, [tool], run.config.sim_freq)
     try:
-        prior = run.saved_replay() if options.needs_prior else None
         return adapt(run, state, tool, env, iterations, None, seed, True, plan, options, prior)
     finally:
         env.close()
