@@ -151,6 +151,18 @@ def synthetic_results(path: Path, methods=("at", "sac"), seeds=2, rounds=2) -> P
     return write_results_csv(path, curves)
 
 
+def test_the_adaptation_table_pairs_final_and_start_by_tool_and_seed(tmp_path):
+    from atla_ms.eval.tables import adaptation_table
+
+    curves = read_results([synthetic_results(tmp_path / "results.csv", methods=("sac",))])
+    gains = [c.final - c.first for c in curves]
+    row = adaptation_table(curves).splitlines()[2]
+    assert row.startswith(f"| sac | {np.mean(gains):+.2f} [")
+    assert row.endswith(f"| {sum(g > 0 for g in gains)}/{len(gains)} |")
+    low, high = (float(x) for x in re.search(r"\[([-+.\d]+), ([-+.\d]+)\]", row).groups())
+    assert low <= np.mean(gains) <= high
+
+
 def test_a_report_refuses_a_cut_or_foreign_results_file_and_incomplete_results(tmp_path, capsys):
     """A results.csv cut off mid-row, one without the columns, or results that lack a tool or
     an evaluation point are refused in one line that names the problem (or, with

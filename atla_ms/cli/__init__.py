@@ -1,8 +1,9 @@
 """The ``atla-ms`` command. Every command is a typed dataclass of options, each with its
 docstring, parsed by tyro, and a handler (:class:`Command`); each command group is one module
 of this package. The first words pick the command from :data:`ENTRIES` without importing any
-group, so ``atla-ms --help`` and a mistyped command answer at once; the group's module (and
-the project's heavy parts, inside the handlers) load only for the command that runs.
+group, so ``atla-ms --help`` and a mistyped command answer at once; the group's module loads only
+for the command that runs (with its options' types, which for train, evaluate and
+experiment bring torch and Ray in).
 
 Expected errors (bad input) print one ``error:`` line and exit with status 2; anything else
 is a bug and keeps its traceback.

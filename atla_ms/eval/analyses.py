@@ -25,15 +25,10 @@ import numpy as np
 from atla_ms.atomic import atomic_file, write_text_atomic
 from atla_ms.errors import EvaluationError
 from atla_ms.eval.curves import Curve
-from atla_ms.eval.statistics import Scores, mean_interval
+from atla_ms.eval.statistics import Scores, signed_mean
 from atla_ms.learners.ablations import label, trained_ablations
 from atla_ms.learners.adaptation import METRICS_SHORT
 from atla_ms.learners.run import Run
-
-
-def _signed(scores: Scores) -> str:
-    i = mean_interval(scores)
-    return f"{i.estimate:+.2f} [{i.low:+.2f}, {i.high:+.2f}]"
 
 
 def _by_run(curves: list[Curve]) -> dict[str, dict[tuple[str, int], Curve]]:
@@ -74,8 +69,8 @@ def compare_protocols(base: list[Curve], variant: list[Curve]) -> str:
         rows.append(
             f"| {method} | {n} | {mean(b, 'first'):.2f} / {mean(v, 'first'):.2f} | {mean(b, 'final'):.2f} "
             f"| {mean(v, 'final'):.2f} | {below(b)}/{n} | {below(v)}/{n} "
-            f"| {_signed({k: y.final - x.final for k, x, y in zip(pairs, b, v)})} "
-            f"| {_signed({k: y.mean - x.mean for k, x, y in zip(pairs, b, v)})} |"
+            f"| {signed_mean({k: y.final - x.final for k, x, y in zip(pairs, b, v)})} "
+            f"| {signed_mean({k: y.mean - x.mean for k, x, y in zip(pairs, b, v)})} |"
         )
     if len(rows) == 2:
         raise EvaluationError("the two results share no method, tool and seed with evaluation curves: nothing to pair")
@@ -117,7 +112,7 @@ def ablation_per_tool(base: list[Curve], ablation: list[Curve], method: str = "a
     below = sum(other[k] < plain[k] for k in pairs)
     rows.append(
         f"| all {len({t for t, _ in pairs})} tools | {b:.2f} | {v:.2f} | {change(b, v)} | {below}/{len(pairs)} "
-        f"| paired difference {_signed({k: other[k] - plain[k] for k in pairs})} |"
+        f"| paired difference {signed_mean({k: other[k] - plain[k] for k in pairs})} |"
     )
     return "\n".join(rows) + "\n"
 

@@ -19,7 +19,7 @@ import torch
 
 from atla_ms.errors import EvaluationError
 from atla_ms.eval.curves import paper_units
-from atla_ms.eval.statistics import mean_interval
+from atla_ms.eval.statistics import signed_mean
 from atla_ms.learners.ablations import label, trained_ablations
 from atla_ms.learners.adaptation_options import AdaptationOptions
 from atla_ms.learners.buffers import Episode
@@ -27,11 +27,6 @@ from atla_ms.learners.learner import Learner, Mode
 from atla_ms.learners.rollout import LocalCollector, draw_seed, make_collection_env
 from atla_ms.learners.run import Run
 from atla_ms.learners.sac import obs_to_torch
-
-
-def _interval(values: dict) -> str:
-    i = mean_interval(values)
-    return f"{i.estimate:+.2f} [{i.low:+.2f}, {i.high:+.2f}]"
 
 
 @dataclass(frozen=True)
@@ -83,14 +78,14 @@ def inner_loop(runs: list[Run]) -> str:
         first, last = np.mean([v.returns[0] for v in found]), np.mean([v.returns[-1] for v in found])
         higher = sum(d > 0 for d in diffs.values())
         rows.append(
-            f"| {run.run_dir.name} | {len(found)} | {first:.2f} | {last:.2f} | {_interval(diffs)} "
+            f"| {run.run_dir.name} | {len(found)} | {first:.2f} | {last:.2f} | {signed_mean(diffs)} "
             f"| {higher}/{len(found)} |"
         )
         name = label(run.config.method, trained_ablations(run.config))
         by_row.setdefault(name, {}).update({(f"{run.config.seed}:{k[0]}", k[1]): d for k, d in diffs.items()})
     for name, diffs in by_row.items():
         higher = sum(d > 0 for d in diffs.values())
-        rows.append(f"| **{name}, all runs** | {len(diffs)} | | | {_interval(diffs)} | {higher}/{len(diffs)} |")
+        rows.append(f"| **{name}, all runs** | {len(diffs)} | | | {signed_mean(diffs)} | {higher}/{len(diffs)} |")
     return "\n".join(rows) + "\n"
 
 

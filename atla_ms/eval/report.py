@@ -16,7 +16,7 @@ from atla_ms.eval.curves import Curve, labels
 from atla_ms.eval.plots import plot_curves, plot_intervals
 from atla_ms.eval.questions import questions_table
 from atla_ms.eval.results_file import read_results_csv, write_results_csv
-from atla_ms.eval.tables import aggregate_table, improvement_table, markdown_table, paper_table
+from atla_ms.eval.tables import adaptation_table, aggregate_table, improvement_table, markdown_table, paper_table
 
 NOTES = "notes.md"
 """A report folder's hand-written commentary, which ``report.md`` shows under its title."""
@@ -66,10 +66,10 @@ def check_complete(curves: list[Curve], where: str, allow_incomplete: bool = Fal
 
 
 def write_aggregates(out: Path, curves: list[Curve], paper: dict | None = None) -> dict[str, Path]:
-    """``aggregates.md`` (aggregate and improvement tables), ``intervals.png`` and, where two
+    """``aggregates.md`` (aggregate, adaptation and improvement tables), ``intervals.png`` and, where two
     methods that one of the paper's questions compares are present, ``questions.md`` (the
     answers; ``paper``: its Table A3 rows of the task, for the direction each claim takes)."""
-    text = aggregate_table(curves) + "\n" + improvement_table(curves)
+    text = aggregate_table(curves) + "\n" + adaptation_table(curves) + "\n" + improvement_table(curves)
     paths = {
         "aggregates": write_text_atomic(out / "aggregates.md", text),
         "intervals": plot_intervals(out / "intervals.png", curves),

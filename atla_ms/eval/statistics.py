@@ -79,6 +79,12 @@ def mean_interval(scores: Scores, seed: int = 0) -> Interval:
     return stratified_bootstrap(scores, lambda v: float(np.mean(v)), seed)
 
 
+def signed_mean(differences: Scores, seed: int = 0) -> str:
+    """A paired difference's mean with its 95% interval, signs shown: ``+0.30 [-0.25, +0.84]``."""
+    i = mean_interval(differences, seed)
+    return f"{i.estimate:+.2f} [{i.low:+.2f}, {i.high:+.2f}]"
+
+
 def iqm_interval(scores: Scores, seed: int = 0) -> Interval:
     return stratified_bootstrap(scores, iqm, seed)
 

@@ -10,7 +10,7 @@ import csv
 import numpy as np
 
 from atla_ms.eval.curves import Curve, labels, scores, summarize
-from atla_ms.eval.statistics import iqm_interval, mean_interval, probability_of_improvement
+from atla_ms.eval.statistics import iqm_interval, mean_interval, probability_of_improvement, signed_mean
 from atla_ms.tools.library import assets_dir
 
 
@@ -93,6 +93,25 @@ def aggregate_table(curves: list[Curve], metrics: tuple[str, ...] = ("best", "fi
             s = scores(curves, method, metric)
             cells += [str(mean_interval(s)), str(iqm_interval(s))]
         lines.append(f"| {method} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def adaptation_table(curves: list[Curve]) -> str:
+    """Does adapting improve on the start? Per method, paired by (test tool, training seed): the
+    final reward and the curve's mean minus the zero-shot reward, with stratified-bootstrap 95%
+    intervals, and how many pairs end above their start."""
+    lines = [
+        "| Method | final - zero-shot [95% CI] | curve mean - zero-shot [95% CI] | end above zero-shot |",
+        "|---|---|---|---|",
+    ]
+    for method in labels(curves):
+        first, final, mean = (scores(curves, method, metric) for metric in ("first", "final", "mean"))
+        gain = {k: final[k] - first[k] for k in first}
+        higher = sum(v > 0 for v in gain.values())
+        lines.append(
+            f"| {method} | {signed_mean(gain)} | {signed_mean({k: mean[k] - first[k] for k in first})} "
+            f"| {higher}/{len(gain)} |"
+        )
     return "\n".join(lines) + "\n"
 
 

@@ -6,7 +6,8 @@ variant is one field here and the code that reads it in :class:`~atla_ms.learner
 
 A field whose default is not the paper's carries its Alg. 2 value in its metadata
 (:func:`paper`); a record written before a field existed adapted as Alg. 2 does, so it reads
-with that value. Light on purpose (no torch): the command line imports it to parse.
+with that value. No field differs today: at the paper's rounds no variant measured beat
+Alg. 2 (docs/results/findings.md), so ``default`` and ``alg2`` are one recipe until one does.
 """
 
 from __future__ import annotations
@@ -144,7 +145,9 @@ class AdaptationOptions:
 AdaptationRecipe = Union[  # noqa: UP007  (tyro reads the members' subcommand annotations)
     Annotated[
         AdaptationOptions,
-        tyro.conf.subcommand("default", default=AdaptationOptions(), description="the project's default adaptation"),
+        tyro.conf.subcommand(
+            "default", default=AdaptationOptions(), description="the project's default adaptation (today Alg. 2's)"
+        ),
     ],
     Annotated[
         AdaptationOptions,
