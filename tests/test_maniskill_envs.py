@@ -32,12 +32,14 @@ TOOLS = ["hammer"]
 """One tool keeps each env's scene small; the tasks load any tool alike."""
 
 #: ManiSkill's test observation modes and the others its docs name, each on at least one task.
+#: state, pointcloud, rgb+depth+segmentation and depth+state on every task.
 WRAPPED_OBS_MODES = [
-    *((env_id, mode) for env_id in ENV_IDS for mode in ("state_dict", "state")),
-    (PUSH, "rgbd"), (PUSH, "pointcloud"), (LIFT, "rgbd"), (SWEEP, "pointcloud"), (HAMMER, "rgbd"),
+    *((env_id, mode) for env_id in ENV_IDS
+      for mode in ("state_dict", "state", "pointcloud", "rgb+depth+segmentation", "depth+state")),
+    (PUSH, "rgbd"), (LIFT, "rgbd"), (HAMMER, "rgbd"),
     (PUSH, "none"), (PUSH, "rgb"), (PUSH, "depth"), (PUSH, "segmentation"), (PUSH, "rgb+depth"),
-    (PUSH, "rgb+depth+segmentation"), (PUSH, "rgb+segmentation"), (PUSH, "depth+segmentation"),
-    (PUSH, "state_dict+rgb"), (PUSH, "state+rgb+segmentation"), (PUSH, "depth+state"), (PUSH, "rgb+state"),
+    (PUSH, "rgb+segmentation"), (PUSH, "depth+segmentation"),
+    (PUSH, "state_dict+rgb"), (PUSH, "state+rgb+segmentation"), (PUSH, "rgb+state"),
     (PUSH, "position"), (PUSH, "normal"), (PUSH, "albedo"), (PUSH, "sensor_data"),
 ]  # fmt: skip
 UNWRAPPED_OBS_MODES = [
