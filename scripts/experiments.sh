@@ -43,12 +43,13 @@
 #                  pulled towards its trained weights, W = 10 and W = 100 (12 min each, quiet)
 #   push-medium-paper-rounds  push-medium's four paper methods adapted again with the default
 #                  adaptation and the paper's rounds, 20 episodes x 10 (~1.7 h)
+#   push-medium-two-episode-rounds  the same runs adapted with Alg. 2's 2-episode rounds (~25 min)
 #   sweep-medium-paper-rounds  the same for sweep-medium's ATLA and AT runs (~1 h)
 set -euo pipefail
 atla=${ATLA_MS:-.venv/bin/atla-ms}
 all=(push-medium sweep-medium lift-quick lift-medium hammer-quick push-ablations push-description-edits sac-la-random
   sac-la-random-matched push-rgb-quick push-quick-state-50hz push-medium-warmup push-medium-critic-first
-  push-medium-critic-anchor push-medium-paper-rounds sweep-medium-paper-rounds)
+  push-medium-critic-anchor push-medium-paper-rounds push-medium-two-episode-rounds sweep-medium-paper-rounds)
 steps=("${@:-${all[@]}}")
 
 publish() {  # folder under docs/results, task or "-", title, [the run's report folder to copy from]
@@ -97,6 +98,7 @@ pages=(
   "push_medium_critic_anchor_10 push Push at medium, Alg. 2 with a critic anchor, W = 10"
   "push_medium_critic_anchor_100 push Push at medium, Alg. 2 with a critic anchor, W = 100"
   "push_medium_paper_rounds push Push at medium, adapted with the paper's 20-episode rounds"
+  "push_medium_two_episode_rounds push Push at medium, the same runs adapted with 2-episode rounds"
 )
 
 for step in "${steps[@]}"; do
@@ -141,6 +143,11 @@ for step in "${steps[@]}"; do
         --eval-episodes 40 --eval-every 5 --out runs/experiments/push-medium/paper-budget default
       publish push_medium_paper_rounds push "Push at medium, adapted with the paper's 20-episode rounds" \
         runs/experiments/push-medium/paper-budget ;;
+    push-medium-two-episode-rounds)  # the same runs with Alg. 2's 2-episode rounds, beside the step above
+      "$atla" evaluate runs/experiments/push-medium/runs/{atla,at,sac-la,sac}-seed? --iterations 10 --episodes 2 \
+        --eval-episodes 40 --eval-every 5 --out runs/experiments/push-medium/two-episode-rounds alg2
+      publish push_medium_two_episode_rounds push "Push at medium, the same runs adapted with 2-episode rounds" \
+        runs/experiments/push-medium/two-episode-rounds ;;
     sweep-medium-paper-rounds)
       "$atla" evaluate runs/experiments/sweep-medium/runs/{atla,at}-seed? --iterations 10 --episodes 20 \
         --eval-episodes 40 --eval-every 5 --out runs/experiments/sweep-medium/paper-budget default

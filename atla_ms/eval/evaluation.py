@@ -24,10 +24,9 @@ from atla_ms.runtime.ray_adaptation import adapt_jobs
 from atla_ms.tools import get_tool
 
 
-def open_trained_run(run_dir: str | Path, protocol: AdaptationProtocol | None = None) -> Run:
+def open_trained_run(run_dir: str | Path) -> Run:
     """A run to evaluate: its ``config.json`` and the presence of ``best.pt``, nothing else
-    (neither ``last.pt`` nor the replay buffers are read), with the protocol's description
-    edits applied to its table."""
+    (neither ``last.pt`` nor the replay buffers are read)."""
     run_dir = Path(run_dir)
     try:
         run = Run.open(run_dir)
@@ -37,12 +36,17 @@ def open_trained_run(run_dir: str | Path, protocol: AdaptationProtocol | None = 
         raise EvaluationError(
             f"{run_dir} has no checkpoints/best.pt: train it first ('atla-ms train --run-dir {run_dir}')"
         )
-    if protocol is None or protocol.description_ablation is None:
+    return run
+
+
+def with_description_edits(run: Run, protocol: AdaptationProtocol) -> Run:
+    """``run`` with the protocol's description edits (paper Fig. 5) applied to its table."""
+    if protocol.description_ablation is None:
         return run
     try:
         return run.with_corpus_edits(protocol.edits)
     except ConfigError as exc:
-        raise EvaluationError(f"{run_dir}: {exc}") from None
+        raise EvaluationError(f"{run.run_dir}: {exc}") from None
 
 
 def prior_replay(run: Run, options: AdaptationOptions):
@@ -70,8 +74,9 @@ def evaluate_run(
     tools = protocol.test_tools
     for name in tools:
         get_tool(name)  # an unknown tool fails here, before any work
-    run = open_trained_run(run_dir, protocol)
+    run = open_trained_run(run_dir)
     prior = prior_replay(run, protocol.options)
+    run = with_description_edits(run, protocol)
     jobs = [(t, s) for t in tools for s in protocol.eval_seeds]
     with tqdm(total=len(jobs), desc=f"adapting {run.run_dir.name}", unit="tool", disable=not progress) as bar:
 
