@@ -12,7 +12,7 @@ MethodName = Literal["atla", "at-tinyla", "at", "at-xl", "sac-la", "sac"]
 ObsMode = Literal["state", "rgb"]
 RobotMeshes = Literal["low", "full"]
 LanguageMode = Literal["text", "random", "random-matched"]
-Budget = Literal["tiny", "quick", "small", "medium", "paper"]
+Budget = Literal["tiny", "quick", "small", "medium", "large", "paper"]
 Ablation = Literal[
     "no-meta-buffer", "crowbar-single-sentence", "trowel-no-handle", "random-language", "random-language-matched"
 ]

@@ -570,10 +570,25 @@ def test_evaluation_episodes_are_apart_from_adaptation_and_shared_by_every_metho
 
 def test_budgets_from_medium_up_adapt_with_the_papers_rounds():
     assert experiment_protocol(ExperimentConfig(budget="medium")).episodes_per_iteration == 20
+    assert experiment_protocol(ExperimentConfig(budget="large")).episodes_per_iteration == 20
     assert experiment_protocol(ExperimentConfig(budget="quick")).episodes_per_iteration == 2
     assert experiment_protocol(ExperimentConfig(budget="medium", adapt_episodes=2)).episodes_per_iteration == 2
     with pytest.raises(ConfigError, match="adapt episodes must be 1 or more"):
         ExperimentConfig(adapt_episodes=0)
+
+
+def test_budgets_from_medium_up_differ_in_data_alone():
+    """medium, large and paper: the same adaptation and evaluation; large is 1/10 of the paper's
+    transitions on medium's split, about 3x medium's data."""
+    from atla_ms.eval.experiment import BUDGETS
+
+    def episodes(budget):
+        b = BUDGETS[budget]
+        return b["iterations"] * b["episodes_per_collect"] * b["base_iterations"]
+
+    assert episodes("large") * 10 == episodes("paper") == 100_000 and episodes("medium") == 3_350
+    same = {k: v for k, v in BUDGETS["medium"].items() if k != "iterations"}
+    assert {k: v for k, v in BUDGETS["large"].items() if k != "iterations"} == same
 
 
 def test_a_single_seed_table_says_n_1(tmp_path):

@@ -310,6 +310,7 @@ def test_scripted_push_and_lift_solve_the_tools_they_handle():
     assert np.mean([r.final_normalized_reward for r in push]) >= 0.6
     lift = [demo_episode("lift", name) for name in ("knife", "wrench", "screwdriver")]
     assert np.mean([r.final_normalized_reward for r in lift]) >= 0.8
+    assert all(r.success for r in lift), "lift's success is reachable within its 25 steps"
 
 
 # --- bad input ---------------------------------------------------------------------------------

@@ -52,7 +52,10 @@ from atla_ms.runtime.ray_runtime import RuntimeConfig, ray_session
 #: scales the base buffer's start with the episodes per collection (1000 x episodes / 20),
 #: so that the inner loop's share of own-tool samples is the paper's (about 23% of a batch
 #: after the first collection, 50% after the fifth), and its running average spans one visit
-#: of a tool (B x episodes; ``paper`` follows the same rule, 100). ``quick`` and ``small``
+#: of a tool (B x episodes; ``paper`` follows the same rule, 100). ``large`` is 1/10 of the
+#: paper's transitions (10,000 episodes: 250k transitions on push and lift, 400k on sweep and
+#: hammer) with ``medium``'s split, only three times the meta iterations (200), so that the
+#: budgets differ in data alone. ``quick`` and ``small``
 #: keep the first cut's 1000 and 10 (their published results used them): there 3% to 14% of
 #: a batch is the tool's own. Adaptation rounds are the paper's, 20 episodes, from ``medium``
 #: up: at 2 episodes a round no adaptation variant learned (docs/results/findings.md);
@@ -72,6 +75,10 @@ BUDGETS = {
     ),
     "medium": dict(
         iterations=67, episodes_per_collect=10, base_iterations=5, adapt_iterations=10, adapt_episodes=20,
+        eval_episodes=40, eval_every=5, base_init_transitions=500, running_average=50,
+    ),
+    "large": dict(
+        iterations=200, episodes_per_collect=10, base_iterations=5, adapt_iterations=10, adapt_episodes=20,
         eval_episodes=40, eval_every=5, base_init_transitions=500, running_average=50,
     ),
     "paper": dict(

@@ -91,7 +91,7 @@ def adapt_user_tool(
         raise LanguageError("give at least one non-empty --describe: a sentence or two about the tool's shape and use")
     name = name or Path(mesh).stem.lower().replace(" ", "-").replace("_", "-")
     run = open_trained_run(run_dir)  # fails on a bad run before anything is imported
-    prior_replay(run, options)  # as do options that read a training replay the run did not save
+    prior = prior_replay(run, options)  # as do options that read a training replay the run did not save
     tool = import_mesh(mesh, name, scale=scale, mass=mass, split="test").tool
     add_free_descriptions(tool.name, texts, user_corpus_dir())
     run = run.with_tools([tool.name])
@@ -99,7 +99,7 @@ def adapt_user_tool(
     out.mkdir(parents=True, exist_ok=True)
     trained = run.trained_sac_state()
     before, _ = record_policy(run, sac_from_state(run, trained), tool.name, out / "before.mp4", seed=seed)
-    result = adapt_here(run, trained, tool.name, iterations, seed, plan, options)
+    result = adapt_here(run, trained, tool.name, iterations, seed, plan, options, prior)
     curve = curve_of(run, result)
     scale = paper_units(run.config.task)
     selection = EvaluationPlan(plan.episodes, plan.every, plan.eval_set + 1).starts(tool.name)

@@ -48,9 +48,13 @@ def adapt_here(
     seed: int,
     plan: EvaluationPlan | None = None,
     options: AdaptationOptions = AdaptationOptions(),
+    prior=None,
 ):
-    """One adaptation in this process, its adapted state kept (what a video or a user's tool needs)."""
-    prior = prior_replay(run, options)
+    """One adaptation in this process, its adapted state kept (what a video or a user's tool needs).
+    ``prior`` is the run's training replay where ``options`` read it (``prior_replay``), loaded
+    by the caller, who checks it before doing any other work."""
+    if prior is None:
+        prior = prior_replay(run, options)
     env = make_collection_env(run.config.task, run.config.obs, [tool], run.config.sim_freq)
     try:
         return adapt(run, state, tool, env, iterations, None, seed, True, plan, options, prior)

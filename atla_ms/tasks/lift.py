@@ -44,8 +44,9 @@ class ToolLiftEnv(ToolTaskEnv):
       [-pi, pi]
 
     **Success Conditions:**
-    - the tool's centre of mass has risen 90% of the way to the 10 cm target (success does
-      not end the episode); the hand leaving |y| <= 0.5 m or z <= 0.6 m does (fail)
+    - the tool's centre of mass is within 10% of its start distance from the 10 cm target
+      height (about +-0.9 cm: lifted too high fails too); success does not end the episode,
+      the hand leaving |y| <= 0.5 m or z <= 0.6 m does (fail)
     """
 
     task_spec = LIFT

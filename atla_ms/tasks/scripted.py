@@ -17,6 +17,7 @@ import trimesh
 from atla_ms.tasks.agent import FINGERTIP_BELOW_TCP
 from atla_ms.tasks.base import ToolTaskEnv
 from atla_ms.tasks.hammer import HEAD_THICKNESS, SHAFT_LENGTH
+from atla_ms.tasks.lift import TARGET_HEIGHT as LIFT_TARGET_HEIGHT
 from atla_ms.tasks.spec import CONTROL_FREQ, tool_footprint
 from atla_ms.tasks.sweep import CYLINDER_RADIUS, TARGET_Y
 from atla_ms.tools import Tool
@@ -208,9 +209,10 @@ class GraspingPolicy(ScriptedPolicy):
 
 class LiftPolicy(GraspingPolicy):
     def after_grasp(self) -> np.ndarray:
+        # Aim at the target height itself: success is a band of about +-0.9 cm around it, so
+        # the 1 cm of headroom this policy once aimed for failed every lift.
         com, _ = self.tool_pose()
-        rise = 0.10 - com[2] + 0.01
-        return self.command({"vz": rise * CONTROL_FREQ})
+        return self.command({"vz": (LIFT_TARGET_HEIGHT - com[2]) * CONTROL_FREQ})
 
 
 class SweepPolicy(GraspingPolicy):
