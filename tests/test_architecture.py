@@ -114,6 +114,16 @@ def test_choices_are_in_step_with_what_implements_them():
     assert options(Budget) == tuple(BUDGETS)
 
 
+def test_the_top_level_help_says_what_each_command_says_of_itself():
+    """ENTRIES repeats each command's help so that ``atla-ms --help`` imports no group; the two
+    must not drift apart."""
+    from atla_ms.cli import ENTRIES, _commands
+
+    for name, (module, command, text) in ENTRIES.items():
+        if command is not None:
+            assert _commands(module)[command].help == text, name
+
+
 @pytest.mark.skipif(shutil.which("ruff", path=str(Path(sys.executable).parent)) is None, reason="ruff not installed")
 def test_ruff_finds_nothing():
     ruff = shutil.which("ruff", path=str(Path(sys.executable).parent))

@@ -100,7 +100,5 @@ def quickstart(o: Quickstart) -> int:
 COMMANDS = {
     "evaluate": Command(Evaluate, evaluate, "adapt trained runs to the test tools: results.csv, tables, curves"),
     "experiment": Command(Experiment, experiment, "train and evaluate methods x seeds into one report (resumable)"),
-    "quickstart": Command(
-        Quickstart, quickstart, "the main job: short ATLA meta-training on pushing + adaptation to the test tools"
-    ),
+    "quickstart": Command(Quickstart, quickstart, "the main job: short ATLA meta-training on pushing + adaptation"),
 }
