@@ -14,8 +14,13 @@
 #   push-medium    push, medium budget: atla, at, sac-la, sac, at-tinyla, at-xl x 3 seeds (2.2 h)
 #   sweep-medium   sweep, medium budget: the 4 methods x 3 seeds (2.1 h)
 #   lift-quick     lift, quick budget: the 4 methods x 3 seeds (26 min)
-#   lift-medium    lift, medium budget: the 4 methods x 3 seeds (~4.3 h: about 15 min of training
-#                  and 6 min of evaluation per run, lift's grasping physics being slower than push's)
+#   lift-medium    lift, medium budget: the 4 methods x 3 seeds, adapted with the default and the
+#                  paper's rounds (~5 h: about 15 min of training and ~10 min of evaluation per run,
+#                  lift's grasping physics being slower than push's)
+#   push-large     push, large budget (1/10 of the paper's transitions): the 4 methods x 3 seeds,
+#                  the default adaptation with the paper's rounds (~8 h: ~30 min of training and
+#                  ~8 min of evaluation per run)
+#   push-paper     push, the paper's budget: ATLA and SAC, one seed each (~10 h: ~5 h a run)
 #   hammer-quick   hammer, quick budget: the 4 methods x 3 seeds (44 min)
 #   push-ablations push, medium budget: ATLA trained with each of 2 ablations x 3 seeds: the
 #                  matched random language, no meta buffer (23 min and 55 min)
@@ -47,7 +52,7 @@
 #   sweep-medium-paper-rounds  the same for sweep-medium's ATLA and AT runs (~1 h)
 set -euo pipefail
 atla=${ATLA_MS:-.venv/bin/atla-ms}
-all=(push-medium sweep-medium lift-quick lift-medium hammer-quick push-ablations push-description-edits sac-la-random
+all=(push-medium sweep-medium lift-quick lift-medium push-large push-paper hammer-quick push-ablations push-description-edits sac-la-random
   sac-la-random-matched push-rgb-quick push-quick-state-50hz push-medium-warmup push-medium-critic-first
   push-medium-critic-anchor push-medium-paper-rounds push-medium-two-episode-rounds sweep-medium-paper-rounds)
 steps=("${@:-${all[@]}}")
@@ -111,7 +116,12 @@ for step in "${steps[@]}"; do
     lift-quick)
       experiment lift-quick lift lift "Lift at quick" --budget quick alg2 ;;
     lift-medium)
-      experiment lift-medium lift lift "Lift at medium" --budget medium --adapt-episodes 2 alg2 ;;
+      experiment lift-medium lift lift "Lift at medium" --budget medium default ;;
+    push-large)
+      experiment push-large push push "Push at large: the paper's four methods" --budget large default ;;
+    push-paper)
+      experiment push-paper push push "Push at the paper's budget: ATLA and SAC" --budget paper --methods atla,sac \
+        --seeds 1 default ;;
     hammer-quick)
       experiment hammer-quick hammer hammer "Hammer at quick" --budget quick alg2 ;;
     push-ablations)
