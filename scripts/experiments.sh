@@ -49,12 +49,17 @@
 #   push-medium-paper-rounds  push-medium's four paper methods adapted again with the default
 #                  adaptation and the paper's rounds, 20 episodes x 10 (~1.7 h)
 #   push-medium-two-episode-rounds  the same runs adapted with Alg. 2's 2-episode rounds (~25 min)
-#   sweep-medium-paper-rounds  the same for sweep-medium's ATLA and AT runs (~1 h)
+#   push-medium-two-episode-100-rounds  push-medium's ATLA runs adapted with the paper's data
+#                  (5,000 transitions a tool) in 100 rounds of 2 episodes: round size against total
+#                  data, beside the two steps above (27 min)
+#   sweep-medium-paper-rounds  the same as push-medium-paper-rounds for sweep-medium's ATLA and
+#                  AT runs (~1.5 h)
 set -euo pipefail
 atla=${ATLA_MS:-.venv/bin/atla-ms}
 all=(push-medium sweep-medium lift-quick lift-medium push-large push-paper hammer-quick push-ablations push-description-edits sac-la-random
   sac-la-random-matched push-rgb-quick push-quick-state-50hz push-medium-warmup push-medium-critic-first
-  push-medium-critic-anchor push-medium-paper-rounds push-medium-two-episode-rounds sweep-medium-paper-rounds)
+  push-medium-critic-anchor push-medium-paper-rounds push-medium-two-episode-rounds push-medium-two-episode-100-rounds
+  sweep-medium-paper-rounds)
 steps=("${@:-${all[@]}}")
 
 publish() {  # folder under docs/results, task or "-", title, [the run's report folder to copy from]
@@ -104,6 +109,7 @@ pages=(
   "push_medium_critic_anchor_100 push Push at medium, Alg. 2 with a critic anchor, W = 100"
   "push_medium_paper_rounds push Push at medium, adapted with the paper's 20-episode rounds"
   "push_medium_two_episode_rounds push Push at medium, the same runs adapted with 2-episode rounds"
+  "push_medium_two_episode_100_rounds push Push at medium, ATLA adapted with the paper's data in 2-episode rounds"
 )
 
 for step in "${steps[@]}"; do
@@ -158,6 +164,12 @@ for step in "${steps[@]}"; do
         --eval-episodes 40 --eval-every 5 --out runs/experiments/push-medium/two-episode-rounds alg2
       publish push_medium_two_episode_rounds push "Push at medium, the same runs adapted with 2-episode rounds" \
         runs/experiments/push-medium/two-episode-rounds ;;
+    push-medium-two-episode-100-rounds)  # as many transitions as the paper's rounds, in rounds of 2 episodes
+      "$atla" evaluate runs/experiments/push-medium/runs/atla-seed? --iterations 100 --episodes 2 \
+        --eval-episodes 40 --eval-every 50 --out runs/experiments/push-medium/two-episode-100-rounds default
+      publish push_medium_two_episode_100_rounds push \
+        "Push at medium, ATLA adapted with the paper's data in 2-episode rounds" \
+        runs/experiments/push-medium/two-episode-100-rounds ;;
     sweep-medium-paper-rounds)
       "$atla" evaluate runs/experiments/sweep-medium/runs/{atla,at}-seed? --iterations 10 --episodes 20 \
         --eval-episodes 40 --eval-every 5 --out runs/experiments/sweep-medium/paper-budget default

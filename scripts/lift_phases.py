@@ -31,10 +31,12 @@ def phases(episode) -> dict[str, float]:
     closed = np.flatnonzero(state[:, GRIPPER] > 0.5)
     tool_z = state[:, TOOL_Z]
     start, end = tool_z[0], tool_z[-1]
+    rose = len(closed) > 0 and state[closed[0] :, TCP_Z].max() - state[closed[0], TCP_Z] > 0.02
     return {
         "lowest fingertip (cm)": 100 * float(fingertip.min()),
         "gripper closed": float(len(closed) > 0),
         "closed at step": float(closed[0]) if len(closed) else np.nan,
+        "hand rose 2 cm after": float(rose),
         "tool raised 2 cm": float(tool_z.max() - start > 0.02),
         "success at the end": float(abs(TARGET_HEIGHT - end) <= SUCCESS_BAND * abs(TARGET_HEIGHT - start)),
     }
