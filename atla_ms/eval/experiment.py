@@ -55,11 +55,11 @@ from atla_ms.runtime.ray_runtime import RuntimeConfig, ray_session
 #: of a tool (B x episodes; ``paper`` follows the same rule, 100). ``large`` is 1/10 of the
 #: paper's transitions (10,000 episodes: 250k transitions on push and lift, 400k on sweep and
 #: hammer) with ``medium``'s split, only three times the meta iterations (200), so that the
-#: budgets differ in data alone. ``quick`` and ``small``
-#: keep the first cut's 1000 and 10 (their published results used them): there 3% to 14% of
-#: a batch is the tool's own. Adaptation rounds are the paper's, 20 episodes, from ``medium``
-#: up: at 2 episodes a round no adaptation variant learned (docs/results/findings.md);
-#: ``quick`` and ``small`` keep 2 (their published results used them).
+#: budgets differ in data alone. ``quick`` and ``small`` keep the first cut's 1000 and 10
+#: (their published results used them): there 3% to 14% of a batch is the tool's own.
+#: Adaptation rounds are the paper's, 20 episodes, from ``medium`` up: in 2-episode rounds no
+#: adaptation variant learned, even with the paper's data in 100 of them
+#: (docs/results/findings.md); ``quick`` and ``small`` keep 2 (their published results used them).
 BUDGETS = {
     "tiny": dict(
         iterations=2, episodes_per_collect=1, base_iterations=2, adapt_iterations=2, adapt_episodes=1,
