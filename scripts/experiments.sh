@@ -52,6 +52,12 @@
 #   push-medium-two-episode-100-rounds  push-medium's ATLA runs adapted with the paper's data
 #                  (5,000 transitions a tool) in 100 rounds of 2 episodes: round size against total
 #                  data, beside the two steps above (27 min)
+#   push-medium-first-round-dip  push-medium's runs, two rounds of 20 episodes with the actor
+#                  frozen (every method), the encoder frozen and a third of the learning rate
+#                  (ATLA, SAC-LA): is the drop after round 1 the updates or round 2's starts?
+#                  (findings section 6; CSVs in docs/results/push_medium_first_round_dip; 35 min)
+#   push-medium-paper-rounds-lr  push-medium's ATLA runs adapted with the paper's rounds at a
+#                  learning rate of 1e-4 (27 min)
 #   sweep-medium-paper-rounds  the same as push-medium-paper-rounds for sweep-medium's ATLA and
 #                  AT runs (~1.5 h)
 set -euo pipefail
@@ -59,7 +65,7 @@ atla=${ATLA_MS:-.venv/bin/atla-ms}
 all=(push-medium sweep-medium lift-quick lift-medium push-large push-paper hammer-quick push-ablations push-description-edits sac-la-random
   sac-la-random-matched push-rgb-quick push-quick-state-50hz push-medium-warmup push-medium-critic-first
   push-medium-critic-anchor push-medium-paper-rounds push-medium-two-episode-rounds push-medium-two-episode-100-rounds
-  sweep-medium-paper-rounds)
+  push-medium-first-round-dip push-medium-paper-rounds-lr sweep-medium-paper-rounds)
 steps=("${@:-${all[@]}}")
 
 publish() {  # folder under docs/results, task or "-", title, [the run's report folder to copy from]
@@ -110,6 +116,7 @@ pages=(
   "push_medium_paper_rounds push Push at medium, adapted with the paper's 20-episode rounds"
   "push_medium_two_episode_rounds push Push at medium, the same runs adapted with 2-episode rounds"
   "push_medium_two_episode_100_rounds push Push at medium, ATLA adapted with the paper's data in 2-episode rounds"
+  "push_medium_paper_rounds_lr push Push at medium, ATLA adapted with the paper's rounds at learning rate 1e-4"
 )
 
 for step in "${steps[@]}"; do
@@ -170,6 +177,24 @@ for step in "${steps[@]}"; do
       publish push_medium_two_episode_100_rounds push \
         "Push at medium, ATLA adapted with the paper's data in 2-episode rounds" \
         runs/experiments/push-medium/two-episode-100-rounds ;;
+    push-medium-first-round-dip)  # exploration returns of rounds 1 and 2 only (no evaluation episodes)
+      two_rounds=(--iterations 2 --episodes 20 --eval-episodes 0)
+      dip=docs/results/push_medium_first_round_dip
+      mkdir -p "$dip"
+      "$atla" evaluate runs/experiments/push-medium/runs/{atla,at,sac-la,sac}-seed? "${two_rounds[@]}" \
+        --out runs/experiments/push-medium/frozen-actor-two-rounds default --learn critic
+      "$atla" evaluate runs/experiments/push-medium/runs/{atla,sac-la}-seed? "${two_rounds[@]}" \
+        --out runs/experiments/push-medium/freeze-encoder-two-rounds default --freeze-encoder
+      "$atla" evaluate runs/experiments/push-medium/runs/{atla,sac-la}-seed? "${two_rounds[@]}" \
+        --out runs/experiments/push-medium/lr1e-4-two-rounds default --lr 1e-4
+      for variant in frozen-actor freeze-encoder lr1e-4; do
+        cp "runs/experiments/push-medium/$variant-two-rounds/results.csv" "$dip/$variant.csv"
+      done ;;
+    push-medium-paper-rounds-lr)
+      "$atla" evaluate runs/experiments/push-medium/runs/atla-seed? --iterations 10 --episodes 20 \
+        --eval-episodes 40 --eval-every 5 --out runs/experiments/push-medium/paper-rounds-lr1e-4 default --lr 1e-4
+      publish push_medium_paper_rounds_lr push "Push at medium, ATLA adapted with the paper's rounds at learning rate 1e-4" \
+        runs/experiments/push-medium/paper-rounds-lr1e-4 ;;
     sweep-medium-paper-rounds)
       "$atla" evaluate runs/experiments/sweep-medium/runs/{atla,at}-seed? --iterations 10 --episodes 20 \
         --eval-episodes 40 --eval-every 5 --out runs/experiments/sweep-medium/paper-budget default
