@@ -40,6 +40,12 @@ from atla_ms.learners.methods import get_method
 from atla_ms.learners.reptile import ReptileConfig
 from atla_ms.runtime.ray_runtime import RuntimeConfig, ray_session
 
+# medium's split, which large shares (the budgets below say why)
+_MEDIUM = dict(
+    iterations=67, episodes_per_collect=10, base_iterations=5, adapt_iterations=10, adapt_episodes=20,
+    eval_episodes=40, eval_every=5, base_init_transitions=500, running_average=50,
+)  # fmt: skip
+
 #: Budgets: meta iterations, episodes per collection, base iterations B, adaptation iterations
 #: B_nu, exploration episodes per adaptation iteration, deterministic evaluation episodes K
 #: per evaluation point and how many updates apart the points are, the meta transitions a
@@ -73,14 +79,8 @@ BUDGETS = {
         iterations=100, episodes_per_collect=2, base_iterations=5, adapt_iterations=10, adapt_episodes=2,
         eval_episodes=40, eval_every=5, base_init_transitions=1000, running_average=10,
     ),
-    "medium": dict(
-        iterations=67, episodes_per_collect=10, base_iterations=5, adapt_iterations=10, adapt_episodes=20,
-        eval_episodes=40, eval_every=5, base_init_transitions=500, running_average=50,
-    ),
-    "large": dict(
-        iterations=200, episodes_per_collect=10, base_iterations=5, adapt_iterations=10, adapt_episodes=20,
-        eval_episodes=40, eval_every=5, base_init_transitions=500, running_average=50,
-    ),
+    "medium": _MEDIUM,
+    "large": {**_MEDIUM, "iterations": 200},
     "paper": dict(
         iterations=1000, episodes_per_collect=20, base_iterations=5, adapt_iterations=10, adapt_episodes=20,
         eval_episodes=40, eval_every=5, base_init_transitions=1000, running_average=100,
