@@ -14,8 +14,8 @@
 #   push-medium    push, medium budget: atla, at, sac-la, sac, at-tinyla, at-xl x 3 seeds (2.2 h)
 #   sweep-medium   sweep, medium budget: the 4 methods x 3 seeds (2.1 h)
 #   lift-quick     lift, quick budget: the 4 methods x 3 seeds (26 min)
-#   lift-medium    lift, medium budget: the 4 methods x 3 seeds, adapted with the default and the
-#                  paper's rounds (~5 h: about 15 min of training and ~10 min of evaluation per run,
+#   lift-medium    lift, medium budget: the 4 methods x 3 seeds, the default adaptation (the
+#                  paper's rounds) (~5 h: about 15 min of training and ~10 min of evaluation per run,
 #                  lift's grasping physics being slower than push's)
 #   push-large     push, large budget (1/10 of the paper's transitions): the 4 methods x 3 seeds,
 #                  the default adaptation with the paper's rounds (~8 h: ~30 min of training and

@@ -14,13 +14,13 @@ import numpy as np
 
 from atla_ms.learners.run import Run
 from atla_ms.tasks.agent import FINGERTIP_BELOW_TCP
-from atla_ms.tasks.lift import TARGET_HEIGHT
+from atla_ms.tasks.lift import LIFT, TARGET_HEIGHT
 
 # The lift state vector: qpos 9, qvel 9, controller target pose 7, then the extras in order:
 # tcp_pose 7, gripper_closed 1, tool_pose 7 (ManiSkill flattens the observation dict so).
 TCP_Z, GRIPPER, TOOL_Z = 27, 32, 35
 STATE_SIZE = 40
-SUCCESS_BAND = 0.1  # 1 - the spec's success fraction
+SUCCESS_BAND = 1 - LIFT.success_fraction  # of the start distance, either side of the target
 
 
 def phases(episode) -> dict[str, float]:
@@ -48,6 +48,10 @@ def main(paths: list[str]) -> None:
     keys = None
     for path in paths:
         run = Run.open(path)
+        if run.config.task != "lift" or run.config.obs != "state":
+            raise SystemExit(
+                f"{path} is a {run.config.task} run with {run.config.obs} observations: give lift runs, state"
+            )
         episodes = list(run.saved_replay().episodes)
         if not episodes:
             raise SystemExit(f"{path} saved no replay (trained with save_buffers off)")

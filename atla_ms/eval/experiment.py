@@ -61,11 +61,13 @@ _MEDIUM = dict(
 #: of a tool (B x episodes; ``paper`` follows the same rule, 100). ``large`` is 1/10 of the
 #: paper's transitions (10,000 episodes: 250k transitions on push and lift, 400k on sweep and
 #: hammer) with ``medium``'s split, only three times the meta iterations (200), so that the
-#: budgets differ in data alone. ``quick`` and ``small`` keep the first cut's 1000 and 10
-#: (their published results used them): there 3% to 14% of a batch is the tool's own.
-#: Adaptation rounds are the paper's, 20 episodes, from ``medium`` up: in 2-episode rounds no
-#: adaptation variant learned, even with the paper's data in 100 of them
-#: (docs/results/findings.md); ``quick`` and ``small`` keep 2 (their published results used them).
+#: two differ in data alone, up to the buffers: the baselines' replay (100k transitions)
+#: holds all of a ``medium`` run's data but 40% of a ``large`` push run's. ``quick`` and
+#: ``small`` keep the first cut's 1000 and 10 (their published results used them): there 3%
+#: to 14% of a batch is the tool's own. Adaptation rounds are the paper's, 20 episodes, from
+#: ``medium`` up: in 2-episode rounds no adaptation variant learned, and the default did not
+#: gain even with the paper's data in 100 of them (docs/results/findings.md); ``quick`` and
+#: ``small`` keep 2 (their published results used them).
 BUDGETS = {
     "tiny": dict(
         iterations=2, episodes_per_collect=1, base_iterations=2, adapt_iterations=2, adapt_episodes=1,
