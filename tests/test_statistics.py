@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from atla_ms.eval.statistics import iqm, iqm_interval, mean_interval, probability_of_improvement
+from atla_ms.eval.statistics import iqm, iqm_interval, mean_interval, probability_of_improvement, signed_mean
 
 
 def test_iqm_is_the_mean_of_the_middle_half():
@@ -49,6 +49,8 @@ def test_one_seed_gives_no_interval():
     single = {(f"tool{t}", 0): float(t) for t in range(9)}
     interval = mean_interval(single)
     assert interval.low == interval.high == interval.estimate and "n = 9" in str(interval)
+    assert signed_mean({k: v - 4 for k, v in single.items()}) == "+0.00 (n = 9)", "no interval of one point"
+    assert signed_mean({(t, s): 1.0 + s for t in ("a", "b") for s in range(2)}).startswith("+1.50 [+")
 
 
 def _curves(row: str, level: float, rng: np.random.Generator, noise: float = 0.3) -> list:

@@ -80,8 +80,11 @@ def mean_interval(scores: Scores, seed: int = 0) -> Interval:
 
 
 def signed_mean(differences: Scores, seed: int = 0) -> str:
-    """A paired difference's mean with its 95% interval, signs shown: ``+0.30 [-0.25, +0.84]``."""
+    """A paired difference's mean with its 95% interval, signs shown: ``+0.30 [-0.25, +0.84]``;
+    ``-2.65 (n = 9)`` where no tool has two seeds to resample (no interval to give)."""
     i = mean_interval(differences, seed)
+    if i.n < 2 or not i.resampled:
+        return f"{i.estimate:+.2f} (n = {i.n})"
     return f"{i.estimate:+.2f} [{i.low:+.2f}, {i.high:+.2f}]"
 
 
