@@ -47,9 +47,15 @@ class Interval:
         return (self.high - self.low) / 2
 
     def __str__(self) -> str:
+        return self.text()
+
+    def text(self, signed: bool = False) -> str:
+        """``9.90 [9.57, 10.23]`` (``+0.30 [-0.25, +0.84]`` signed), or ``9.90 (n = 9)`` where
+        there is no interval to give."""
+        f = "+.2f" if signed else ".2f"
         if self.n < 2 or not self.resampled:
-            return f"{self.estimate:.2f} (n = {self.n})"
-        return f"{self.estimate:.2f} [{self.low:.2f}, {self.high:.2f}]"
+            return f"{self.estimate:{f}} (n = {self.n})"
+        return f"{self.estimate:{f}} [{self.low:{f}}, {self.high:{f}}]"
 
 
 def _strata(scores: Scores) -> list[np.ndarray]:
@@ -82,10 +88,7 @@ def mean_interval(scores: Scores, seed: int = 0) -> Interval:
 def signed_mean(differences: Scores, seed: int = 0) -> str:
     """A paired difference's mean with its 95% interval, signs shown: ``+0.30 [-0.25, +0.84]``;
     ``-2.65 (n = 9)`` where no tool has two seeds to resample (no interval to give)."""
-    i = mean_interval(differences, seed)
-    if i.n < 2 or not i.resampled:
-        return f"{i.estimate:+.2f} (n = {i.n})"
-    return f"{i.estimate:+.2f} [{i.low:+.2f}, {i.high:+.2f}]"
+    return mean_interval(differences, seed).text(signed=True)
 
 
 def iqm_interval(scores: Scores, seed: int = 0) -> Interval:

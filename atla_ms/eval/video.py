@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from atla_ms.eval.evaluation import open_trained_run, prior_replay
+from atla_ms.eval.evaluation import open_trained_run
 from atla_ms.learners.adaptation import EvaluationPlan
 from atla_ms.learners.adaptation_options import AdaptationOptions
 from atla_ms.learners.local_adaptation import adapt, sac_from_state
@@ -51,10 +51,8 @@ def adapt_here(
     prior=None,
 ):
     """One adaptation in this process, its adapted state kept (what a video or a user's tool needs).
-    ``prior`` is the run's training replay where ``options`` read it (``prior_replay``), loaded
-    by the caller, who checks it before doing any other work."""
-    if prior is None:
-        prior = prior_replay(run, options)
+    ``prior``: the run's training replay where ``options`` read it, ``prior_replay(run,
+    options)``, which the caller loads (and so checks) before doing any other work."""
     env = make_collection_env(run.config.task, run.config.obs, [tool], run.config.sim_freq)
     try:
         return adapt(run, state, tool, env, iterations, None, seed, True, plan, options, prior)
