@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -311,6 +312,35 @@ def test_scripted_push_and_lift_solve_the_tools_they_handle():
     lift = [demo_episode("lift", name) for name in ("knife", "wrench", "screwdriver")]
     assert np.mean([r.final_normalized_reward for r in lift]) >= 0.8
     assert all(r.success for r in lift), "lift's success is reachable within its 25 steps"
+
+
+@pytest.mark.slow
+def test_lift_phases_reads_the_state_layout_the_env_writes():
+    """scripts/lift_phases.py reads hand, gripper and tool heights at fixed places of the flat
+    state; on a scripted lift they must say what the env's own info says."""
+    import importlib.util
+    from types import SimpleNamespace
+
+    from atla_ms.tasks.episode import make_task_env, run_episode
+    from atla_ms.tasks.scripted import scripted_policy
+
+    path = Path(__file__).parents[1] / "scripts" / "lift_phases.py"
+    spec = importlib.util.spec_from_file_location("lift_phases", path)
+    lift_phases = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(lift_phases)
+    env = make_task_env("lift", tools=["knife"], tool="knife")
+    try:
+        actor = scripted_policy("lift", env.unwrapped)
+        steps = run_episode(
+            env, lambda _: actor.act(), 0, on_reset=actor.reset, observe=lambda obs: np.asarray(obs[0], np.float32)
+        )
+    finally:
+        env.close()
+    phases = lift_phases.phases(SimpleNamespace(obs={"state": np.stack(steps.observations)}))
+    closed = [i + 1 for i, info in enumerate(steps.infos) if bool(info["gripper_closed"][0])]
+    assert phases["gripper closed"] == 1.0 and phases["closed at step"] == closed[0]
+    assert phases["tool raised 2 cm"] == 1.0 and phases["hand rose 2 cm after"] == 1.0
+    assert phases["success at the end"] == float(steps.succeeded_at_end) == 1.0
 
 
 # --- bad input ---------------------------------------------------------------------------------
