@@ -21,6 +21,9 @@
 #                  the default adaptation with the paper's rounds (~8 h: ~30 min of training and
 #                  ~8 min of evaluation per run)
 #   push-paper     push, the paper's budget: ATLA and SAC, one seed each (~10 h: ~5 h a run)
+#   push-budgets   no training: the page of push's scores and the questions' P(X > Y) against
+#                  the budget, from the published pages of quick, medium and, once they are
+#                  in, large and paper (docs/results/push_budgets; seconds)
 #   hammer-quick   hammer, quick budget: the 4 methods x 3 seeds (44 min)
 #   push-ablations push, medium budget: ATLA trained with each of 2 ablations x 3 seeds: the
 #                  matched random language, no meta buffer (23 min and 55 min)
@@ -58,14 +61,18 @@
 #                  (findings section 6; CSVs in docs/results/push_medium_first_round_dip; 35 min)
 #   push-medium-paper-rounds-lr  push-medium's ATLA runs adapted with the paper's rounds at a
 #                  learning rate of 1e-4 (27 min)
+#   push-medium-paper-rounds-critic-first  push-medium's ATLA runs adapted with the paper's
+#                  rounds, the actor head waiting for the first round (500 transitions) while
+#                  the critic refits to the new tool (~30 min)
 #   sweep-medium-paper-rounds  the same as push-medium-paper-rounds for sweep-medium's ATLA and
 #                  AT runs (~1.5 h)
 set -euo pipefail
 atla=${ATLA_MS:-.venv/bin/atla-ms}
-all=(push-medium sweep-medium lift-quick lift-medium push-large push-paper hammer-quick push-ablations push-description-edits sac-la-random
+all=(push-medium sweep-medium lift-quick lift-medium push-large push-paper push-budgets hammer-quick push-ablations push-description-edits sac-la-random
   sac-la-random-matched push-rgb-quick push-quick-state-50hz push-medium-warmup push-medium-critic-first
   push-medium-critic-anchor push-medium-paper-rounds push-medium-two-episode-rounds push-medium-two-episode-100-rounds
-  push-medium-first-round-dip push-medium-paper-rounds-lr sweep-medium-paper-rounds)
+  push-medium-first-round-dip push-medium-paper-rounds-lr push-medium-paper-rounds-critic-first
+  sweep-medium-paper-rounds)
 steps=("${@:-${all[@]}}")
 
 publish() {  # folder under docs/results, task or "-", title, [the run's report folder to copy from]
@@ -136,6 +143,12 @@ for step in "${steps[@]}"; do
     push-paper)
       experiment push-paper push push "Push at the paper's budget: ATLA and SAC" --budget paper --methods atla,sac \
         --seeds 1 default ;;
+    push-budgets)  # each budget's page, where it has been published
+      budgets=(quick=docs/results/push_quick_eval medium=docs/results/push_medium_paper_rounds)
+      [[ -f docs/results/push_large/results.csv ]] && budgets+=(large=docs/results/push_large)
+      [[ -f docs/results/push_paper/results.csv ]] && budgets+=(paper=docs/results/push_paper)
+      "$atla" report budgets "${budgets[@]}" --task push --out docs/results/push_budgets \
+        --title "Push: scores and the questions against the training budget" > /dev/null ;;
     hammer-quick)
       experiment hammer-quick hammer hammer "Hammer at quick" --budget quick alg2 ;;
     push-ablations)
@@ -196,6 +209,12 @@ for step in "${steps[@]}"; do
         --eval-episodes 40 --eval-every 5 --out runs/experiments/push-medium/paper-rounds-lr1e-4 default --lr 1e-4
       publish push_medium_paper_rounds_lr push "Push at medium, ATLA adapted with the paper's rounds at learning rate 1e-4" \
         runs/experiments/push-medium/paper-rounds-lr1e-4 ;;
+    push-medium-paper-rounds-critic-first)
+      "$atla" evaluate runs/experiments/push-medium/runs/atla-seed? --iterations 10 --episodes 20 \
+        --eval-episodes 40 --eval-every 5 --out runs/experiments/push-medium/paper-rounds-critic-first default \
+        --critic-first-transitions 500
+      publish push_medium_paper_rounds_critic_first push "Push at medium, ATLA adapted with the paper's rounds, the critic first" \
+        runs/experiments/push-medium/paper-rounds-critic-first ;;
     sweep-medium-paper-rounds)
       "$atla" evaluate runs/experiments/sweep-medium/runs/{atla,at}-seed? --iterations 10 --episodes 20 \
         --eval-episodes 40 --eval-every 5 --out runs/experiments/sweep-medium/paper-budget default

@@ -591,6 +591,34 @@ def test_budgets_from_medium_up_differ_in_data_alone():
     assert {k: v for k, v in BUDGETS["large"].items() if k != "iterations"} == same
 
 
+def test_the_budget_report_places_each_budget_at_its_transitions_and_compares_at_each(tmp_path, capsys):
+    from atla_ms.eval.curves import scores
+    from atla_ms.eval.statistics import mean_interval, probability_of_improvement
+    from atla_ms.eval.tables import paper_table
+
+    quick = synthetic_results(tmp_path / "quick.csv", methods=("atla", "at"))
+    medium = synthetic_results(tmp_path / "medium.csv", methods=("atla", "at", "sac"), rounds=3)
+    out = tmp_path / "report"
+    assert cli(["report", "budgets", "--task", "push", f"quick={quick}", f"medium={medium}", "--out", str(out)]) == 0
+    table = (out / "budgets.md").read_text()
+    assert (out / "budgets.png").stat().st_size > 0
+    curves = read_results([medium])
+    zero_shot = mean_interval(scores(curves, "atla", "first"))
+    # medium: 67 meta iterations x 5 base iterations x 10 episodes x push's 25 steps
+    assert f"| atla | medium | 83,750 | 2 x 9 | {zero_shot} |" in table
+    assert "| atla | quick | 7,500 | 2 x 9 |" in table
+    paper_atla = np.mean([paper_table("push")["atla"][t][0] for t in tool_names("test")])
+    assert f"| atla | the paper's Table A3 | 2,500,000 | 3 seeds | - | - | {paper_atla:.2f} | - |" in table
+    p_medium = probability_of_improvement(scores(curves, "atla", "best"), scores(curves, "at", "best"))
+    assert re.search(rf"\| P\(atla > at\) \| [^|]+ \| [^|]+ \| {re.escape(str(p_medium))} \|", table)
+    assert re.search(r"\| P\(at > sac\) \| [^|]+ \| - \| ", table)  # quick has no sac: no cell
+    capsys.readouterr()
+    assert cli(["report", "budgets", "--task", "push", f"quick={quick}", "medium", "--out", str(out)]) == 2
+    assert "give BUDGET=RESULTS pairs" in capsys.readouterr().err
+    assert cli(["report", "budgets", "--task", "push", f"huge={quick}", "--out", str(out)]) == 2
+    assert "unknown budget 'huge'" in capsys.readouterr().err
+
+
 def test_a_single_seed_table_says_n_1(tmp_path):
     from atla_ms.eval.curves import Curve
     from atla_ms.eval.tables import markdown_table

@@ -195,6 +195,40 @@ def calibration(o: Calibration) -> int:
     return _emit(critic_calibration(runs, groups, o.episodes), o.out)
 
 
+@dataclass(frozen=True)
+class Budgets:
+    results: tyro.conf.Positional[tuple[str, ...]]
+    """BUDGET=RESULTS pairs, one per budget: ``quick=docs/results/push_quick_eval`` (a results.csv or its folder)."""
+    task: TaskName
+    """The task the results are on: its horizon turns a budget into training transitions."""
+    out: Path
+    """Folder for budgets.md (the tables) and budgets.png (the figure)."""
+    title: str = ""
+
+
+def budgets(o: Budgets) -> int:
+    from atla_ms.atomic import write_text_atomic
+    from atla_ms.eval.budgets import budget_results, budget_tables, paper_reference, plot_budgets
+    from atla_ms.eval.report import read_results
+
+    pairs = [item.partition("=") for item in o.results]
+    bad = [item for item, (budget, eq, path) in zip(o.results, pairs) if not (budget and eq and path)]
+    if bad or not pairs:
+        raise UserError(
+            f"give BUDGET=RESULTS pairs (e.g. medium=docs/results/push_medium), not {' '.join(bad) or 'nothing'}"
+        )
+    names = [budget for budget, _, _ in pairs]
+    if len(set(names)) < len(names):
+        raise UserError(f"each budget once: {', '.join(names)}")
+    points = [budget_results(o.task, budget, read_results([Path(path)])) for budget, _, path in pairs]
+    paper = paper_reference(o.task, {c.tool for p in points for c in p.curves})
+    table = (f"# {o.title}\n\n" if o.title else "") + budget_tables(points, paper)
+    print(table, end="")
+    print(f"wrote {write_text_atomic(o.out / 'budgets.md', table)}")
+    print(f"wrote {plot_budgets(o.out / 'budgets.png', points, o.title, paper)}")
+    return 0
+
+
 COMMANDS = {
     "tables": Command(Tables, tables, "one report folder (tables, questions, curves) from results.csv files"),
     "compare": Command(Compare, compare, "the same runs adapted with two protocols, paired by (tool, seed)"),
@@ -203,6 +237,9 @@ COMMANDS = {
     "inner-loop": Command(InnerLoop, inner_loop, "does meta-training's inner loop improve within a tool's visit?"),
     "calibration": Command(
         Calibration, calibration, "the critic's Q against the returns of a new tool's first episodes"
+    ),
+    "budgets": Command(
+        Budgets, budgets, "each method's scores and the questions' P(X > Y) against the training budget"
     ),
     "training-per-tool": Command(
         TrainingPerTool, training_per_tool, "each method's return on each training tool, from its saved replay"
