@@ -62,8 +62,8 @@
 #   push-medium-paper-rounds-lr  push-medium's ATLA runs adapted with the paper's rounds at a
 #                  learning rate of 1e-4 (27 min)
 #   push-medium-paper-rounds-critic-first  push-medium's ATLA runs adapted with the paper's
-#                  rounds, the actor head waiting for the first round (500 transitions) while
-#                  the critic refits to the new tool (~30 min)
+#                  rounds, the actor head waiting out the first round while the critic refits to
+#                  the new tool (1000 transitions: the actor learns once round 2 is in; ~30 min)
 #   sweep-medium-paper-rounds  the same as push-medium-paper-rounds for sweep-medium's ATLA and
 #                  AT runs (~1.5 h)
 set -euo pipefail
@@ -212,7 +212,7 @@ for step in "${steps[@]}"; do
     push-medium-paper-rounds-critic-first)
       "$atla" evaluate runs/experiments/push-medium/runs/atla-seed? --iterations 10 --episodes 20 \
         --eval-episodes 40 --eval-every 5 --out runs/experiments/push-medium/paper-rounds-critic-first default \
-        --critic-first-transitions 500
+        --critic-first-transitions 1000
       publish push_medium_paper_rounds_critic_first push "Push at medium, ATLA adapted with the paper's rounds, the critic first" \
         runs/experiments/push-medium/paper-rounds-critic-first ;;
     sweep-medium-paper-rounds)

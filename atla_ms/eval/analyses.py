@@ -22,9 +22,10 @@ from pathlib import Path
 
 import numpy as np
 
-from atla_ms.atomic import atomic_file, write_text_atomic
+from atla_ms.atomic import write_text_atomic
 from atla_ms.errors import EvaluationError
 from atla_ms.eval.curves import Curve
+from atla_ms.eval.plots import save_png
 from atla_ms.eval.statistics import Scores, signed_mean
 from atla_ms.learners.ablations import label, trained_ablations
 from atla_ms.learners.adaptation import METRICS_SHORT
@@ -189,11 +190,7 @@ def plot_training_rows(path: Path, rows: list[dict]) -> Path:
     ax.set_ylabel("running-average training return")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    with atomic_file(path) as tmp:
-        fig.savefig(tmp, bbox_inches="tight", format="png")
-    plt.close(fig)
-    return Path(path)
+    return save_png(fig, path)
 
 
 # --- training returns per tool -----------------------------------------------------------------

@@ -11,9 +11,9 @@ from pathlib import Path
 
 import numpy as np
 
-from atla_ms.atomic import atomic_file
 from atla_ms.errors import UserError
 from atla_ms.eval.curves import Curve, scores
+from atla_ms.eval.plots import save_png
 from atla_ms.eval.questions import COMPARISONS
 from atla_ms.eval.statistics import mean_interval, probability_of_improvement
 from atla_ms.learners.adaptation import METRICS_SHORT
@@ -177,9 +177,4 @@ def plot_budgets(path: Path, points: list[BudgetResults], title: str = "", paper
     axes[0].legend(fontsize=7)
     if title:
         fig.suptitle(title)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with atomic_file(path) as tmp:
-        fig.savefig(tmp, bbox_inches="tight", format="png")
-    plt.close(fig)
-    return Path(path)
+    return save_png(fig, path)

@@ -14,6 +14,18 @@ from atla_ms.eval.statistics import iqm_interval, mean_interval
 from atla_ms.learners.adaptation import METRICS_SHORT
 
 
+def save_png(fig, path: Path) -> Path:
+    """Lay the figure out, write it atomically (its folder made) and free it."""
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    with atomic_file(path) as tmp:
+        fig.savefig(tmp, bbox_inches="tight", format="png")
+    plt.close(fig)
+    return Path(path)
+
+
 def plot_intervals(
     path: Path, curves: list[Curve], metrics: tuple[str, ...] = ("best", "first", "final", "mean")
 ) -> Path:
@@ -45,11 +57,7 @@ def plot_intervals(
         ax.set_title(METRICS_SHORT.get(metric, metric), fontsize=9)
         ax.grid(alpha=0.3, axis="x")
     axes[0][0].legend(fontsize=7, loc="lower right")
-    fig.tight_layout()
-    with atomic_file(path) as tmp:
-        fig.savefig(tmp, bbox_inches="tight", format="png")
-    plt.close(fig)
-    return Path(path)
+    return save_png(fig, path)
 
 
 def plot_curves(path: Path, curves: list[Curve], title: str = "") -> Path:
@@ -92,12 +100,7 @@ def plot_curves(path: Path, curves: list[Curve], title: str = "") -> Path:
     fig.legend(handles, names, loc="upper center", ncol=len(methods), bbox_to_anchor=(0.5, 1.0 + 0.02 / rows))
     if title:
         fig.suptitle(title, y=1.0 + 0.08 / rows)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with atomic_file(path) as tmp:
-        fig.savefig(tmp, bbox_inches="tight", format="png")
-    plt.close(fig)
-    return Path(path)
+    return save_png(fig, path)
 
 
 def plot_training(path: Path, run_dirs: list[Path]) -> Path:
@@ -121,8 +124,4 @@ def plot_training(path: Path, run_dirs: list[Path]) -> Path:
     ax.set_ylabel("running-average return")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    with atomic_file(path) as tmp:
-        fig.savefig(tmp, bbox_inches="tight", format="png")
-    plt.close(fig)
-    return Path(path)
+    return save_png(fig, path)

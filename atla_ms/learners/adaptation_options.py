@@ -54,8 +54,9 @@ class AdaptationOptions:
     critic_first_transitions: int = 0
     """The actor head (and the entropy coefficient) stays as trained until the new tool's
     buffer holds this many transitions; the critic, the encoder and language head it trains,
-    and the targets learn from the first round. Measured at ``medium`` the actor loses the
-    start within two rounds of following the refit critic (docs/results/findings.md)."""
+    and the targets learn from the first round. A round's updates come after its transitions
+    are in, so the value that keeps the actor out of round 1 alone is two rounds' worth (1000
+    for 20-episode push rounds: 500 lets it learn in round 1)."""
     critic_anchor: float = 0.0
     """Weight of an L2 pull of the critic side (encoder, language head, critics) towards the
     trained weights, added to the critic loss: the critic refits to the new tool's few
