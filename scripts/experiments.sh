@@ -61,9 +61,10 @@
 #                  (findings section 6; CSVs in docs/results/push_medium_first_round_dip; 35 min)
 #   push-medium-paper-rounds-lr  push-medium's ATLA runs adapted with the paper's rounds at a
 #                  learning rate of 1e-4 (27 min)
-#   push-medium-paper-rounds-critic-first  push-medium's ATLA runs adapted with the paper's
-#                  rounds, the actor head waiting out the first round while the critic refits to
-#                  the new tool (1000 transitions: the actor learns once round 2 is in; ~30 min)
+#   push-medium-paper-rounds-critic-first  push-medium's four paper methods adapted with the
+#                  paper's rounds, the actor head waiting out the first round while the critic
+#                  refits to the new tool (1000 transitions: the actor learns once round 2 is in;
+#                  ~1.7 h)
 #   sweep-medium-paper-rounds  the same as push-medium-paper-rounds for sweep-medium's ATLA and
 #                  AT runs (~1.5 h)
 set -euo pipefail
@@ -210,10 +211,10 @@ for step in "${steps[@]}"; do
       publish push_medium_paper_rounds_lr push "Push at medium, ATLA adapted with the paper's rounds at learning rate 1e-4" \
         runs/experiments/push-medium/paper-rounds-lr1e-4 ;;
     push-medium-paper-rounds-critic-first)
-      "$atla" evaluate runs/experiments/push-medium/runs/atla-seed? --iterations 10 --episodes 20 \
+      "$atla" evaluate runs/experiments/push-medium/runs/{atla,sac-la,at,sac}-seed? --iterations 10 --episodes 20 \
         --eval-episodes 40 --eval-every 5 --out runs/experiments/push-medium/paper-rounds-critic-first default \
         --critic-first-transitions 1000
-      publish push_medium_paper_rounds_critic_first push "Push at medium, ATLA adapted with the paper's rounds, the critic first" \
+      publish push_medium_paper_rounds_critic_first push "Push at medium, adapted with the paper's rounds, the critic first" \
         runs/experiments/push-medium/paper-rounds-critic-first ;;
     sweep-medium-paper-rounds)
       "$atla" evaluate runs/experiments/sweep-medium/runs/{atla,at}-seed? --iterations 10 --episodes 20 \

@@ -17,12 +17,12 @@ from atla_ms.eval.plots import save_png
 from atla_ms.eval.questions import COMPARISONS
 from atla_ms.eval.statistics import mean_interval, probability_of_improvement
 from atla_ms.learners.adaptation import METRICS_SHORT
+from atla_ms.learners.methods import METHODS
 from atla_ms.tasks import TASKS
 
 SCORE_METRICS = ("first", "final", "best")
 """Zero-shot, after the last round, and the paper's metric."""
-METHOD_ORDER = ("atla", "at", "sac-la", "sac", "at-tinyla", "at-xl")
-BUDGET_COMPARISONS = tuple(c for c in COMPARISONS if c.question in ("Q1", "Q2") and "tinyla" not in c.x)
+BUDGET_COMPARISONS = tuple(c for c in COMPARISONS if (c.x, c.y) in {("atla", "at"), ("atla", "sac-la"), ("at", "sac")})
 """P(ATLA > AT), P(ATLA > SAC-LA) and P(AT > SAC): the questions every budget's runs answer."""
 
 
@@ -48,7 +48,7 @@ class BudgetResults:
     @property
     def methods(self) -> list[str]:
         present = {c.method for c in self.curves}
-        return [m for m in METHOD_ORDER if m in present] + sorted(present - set(METHOD_ORDER))
+        return [m for m in METHODS if m in present] + sorted(present - set(METHODS))
 
 
 def budget_results(task: str, budget: str, curves: list[Curve]) -> BudgetResults:
