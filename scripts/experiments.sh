@@ -125,6 +125,7 @@ pages=(
   "push_medium_two_episode_rounds push Push at medium, the same runs adapted with 2-episode rounds"
   "push_medium_two_episode_100_rounds push Push at medium, ATLA adapted with the paper's data in 2-episode rounds"
   "push_medium_paper_rounds_lr push Push at medium, ATLA adapted with the paper's rounds at learning rate 1e-4"
+  "push_medium_paper_rounds_critic_first push Push at medium, adapted with the paper's rounds, the critic first"
   "sweep_medium_paper_rounds sweep Sweep at medium, adapted with the paper's 20-episode rounds"
 )
 

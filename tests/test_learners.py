@@ -715,6 +715,12 @@ def test_adaptation_variants_warm_up_and_fresh_optimisers(tmp_path):
     assert not torch.equal(target, flat(critic_first.sac.target_critic)), "and its targets follow"
     critic_first.add_and_update([episode(25, state_dim=state_dim, action_dim=run.action_dim)])
     assert not torch.equal(actor, flat(critic_first.sac.policy.actor)), "the actor learns once 50 transitions are in"
+    by_rounds = Learner(run.learner_spec(), Mode.ADAPTING, trained, AdaptationOptions(critic_first_rounds=1))
+    by_rounds.add_and_update([episode(40, state_dim=state_dim, action_dim=run.action_dim)])
+    assert torch.equal(actor, flat(by_rounds.sac.policy.actor)), "the actor waits out round 1, however long"
+    assert not torch.equal(critic, flat(by_rounds.sac.critic))
+    by_rounds.add_and_update([episode(25, state_dim=state_dim, action_dim=run.action_dim)])
+    assert not torch.equal(actor, flat(by_rounds.sac.policy.actor)), "and learns from round 2's updates"
 
     # the critic anchor, on a method with a language head (part of the encoder it pulls back)
     la = Run.build(TrainConfig(method="sac-la", tools=("hammer",)), tmp_path / "sac-la", progress=False)

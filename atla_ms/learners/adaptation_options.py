@@ -57,6 +57,10 @@ class AdaptationOptions:
     and the targets learn from the first round. A round's updates come after its transitions
     are in, so the value that keeps the actor out of round 1 alone is two rounds' worth (1000
     for 20-episode push rounds: 500 lets it learn in round 1)."""
+    critic_first_rounds: int = 0
+    """The actor head (and the entropy coefficient) stays as trained through this many rounds'
+    updates while the critic side learns from them, as ``critic_first_transitions`` does, but
+    counted in rounds, so one value means the same for any round size and task."""
     critic_anchor: float = 0.0
     """Weight of an L2 pull of the critic side (encoder, language head, critics) towards the
     trained weights, added to the critic loss: the critic refits to the new tool's few
@@ -88,7 +92,8 @@ class AdaptationOptions:
     run's training replay, as each tool visit of meta-training starts (Alg. 1, line 3)."""
 
     def __post_init__(self):
-        for name in ("warmup_transitions", "critic_first_transitions", "prefill_transitions", "critic_refit_updates"):
+        counts = ("warmup_transitions", "critic_first_transitions", "critic_first_rounds", "prefill_transitions")
+        for name in (*counts, "critic_refit_updates"):
             if getattr(self, name) < 0:
                 raise ConfigError(f"adaptation option {name} must be 0 or more, not {getattr(self, name)}")
         for name in ("critic_anchor", "actor_anchor"):

@@ -104,6 +104,8 @@ class Learner:
         self.rng = np.random.default_rng(spec.seed)
         self.collected = 0
         """Transitions of the new tool collected so far (adapting)."""
+        self.rounds = 0
+        """Rounds of the new tool's episodes added so far (adapting)."""
         self.owed_updates = 0
         """Updates a warm-up that catches up has still to make."""
         if mode is Mode.ADAPTING and adaptation.prefill_transitions:
@@ -173,12 +175,17 @@ class Learner:
             batch = sample_mixed(self.prior, None, config.batch_size, 0.0, self.rng)
             self.sac.update(batch, actor=False)  # the critic evaluates the actor as it is; targets follow
         self.collected += new_transitions
+        self.rounds += 1
         self.owed_updates += updates
         if self.collected < options.warmup_transitions:
             if not options.warmup_catch_up:
                 self.owed_updates = 0
             return {}  # still warming up: the weights stay as they are
-        actor = options.learn != "critic" and self.collected >= options.critic_first_transitions
+        actor = (
+            options.learn != "critic"
+            and self.collected >= options.critic_first_transitions
+            and self.rounds > options.critic_first_rounds
+        )
         critic = options.learn != "actor"
         metrics: dict[str, float] = {}
         for _ in range(self.owed_updates):
