@@ -5,7 +5,9 @@
 # stopped with Ctrl-C and started again in a later session. When one finishes, its results
 # CSV goes to docs/results/NAME/results.csv and `atla-ms report tables` writes that folder's
 # page (report.md, tables, curves); a hand-written notes.md there is kept and shown on it.
-# Every step before the adaptation default adapted with the paper's Alg. 2 (recipe alg2).
+# Every step that made a published page adapted with the paper's Alg. 2 update rule (recipe
+# alg2, which was also the default until the default's actor began to wait out round 1:
+# docs/results/findings.md, section 8); lift-medium, push-large and push-paper use the default.
 #
 #   bash scripts/experiments.sh [STEP...]   # default: all steps, in order
 #   bash scripts/experiments.sh pages       # remake every page under docs/results/ from its CSV
@@ -49,8 +51,8 @@
 #                  for 200 transitions while the critic refits (12 min)
 #   push-medium-critic-anchor  push-medium's ATLA runs adapted again with the critic side
 #                  pulled towards its trained weights, W = 10 and W = 100 (12 min each, quiet)
-#   push-medium-paper-rounds  push-medium's four paper methods adapted again with the default
-#                  adaptation and the paper's rounds, 20 episodes x 10 (~1.7 h)
+#   push-medium-paper-rounds  push-medium's four paper methods adapted again with Alg. 2's
+#                  update rule (the default then) and the paper's rounds, 20 episodes x 10 (~1.7 h)
 #   push-medium-two-episode-rounds  the same runs adapted with Alg. 2's 2-episode rounds (~25 min)
 #   push-medium-two-episode-100-rounds  push-medium's ATLA runs adapted with the paper's data
 #                  (5,000 transitions a tool) in 100 rounds of 2 episodes: round size against total
@@ -177,9 +179,9 @@ for step in "${steps[@]}"; do
     push-quick-state-50hz)
       experiment push-quick-state-50hz push push "Push at quick, state, on push-rgb-quick's settings" --budget quick \
         --methods atla,at alg2 ;;
-    push-medium-paper-rounds)  # the default adaptation with the paper's rounds: 20 episodes, 10 rounds
+    push-medium-paper-rounds)  # Alg. 2's update rule (the default then) with the paper's rounds: 20 episodes x 10
       "$atla" evaluate runs/experiments/push-medium/runs/{atla,at,sac-la,sac}-seed? --iterations 10 --episodes 20 \
-        --eval-episodes 40 --eval-every 5 --out runs/experiments/push-medium/paper-budget default
+        --eval-episodes 40 --eval-every 5 --out runs/experiments/push-medium/paper-budget alg2
       publish push_medium_paper_rounds push "Push at medium, adapted with the paper's 20-episode rounds" \
         runs/experiments/push-medium/paper-budget ;;
     push-medium-two-episode-rounds)  # the same runs with Alg. 2's 2-episode rounds, beside the step above
@@ -189,7 +191,7 @@ for step in "${steps[@]}"; do
         runs/experiments/push-medium/two-episode-rounds ;;
     push-medium-two-episode-100-rounds)  # as many transitions as the paper's rounds, in rounds of 2 episodes
       "$atla" evaluate runs/experiments/push-medium/runs/atla-seed? --iterations 100 --episodes 2 \
-        --eval-episodes 40 --eval-every 50 --out runs/experiments/push-medium/two-episode-100-rounds default
+        --eval-episodes 40 --eval-every 50 --out runs/experiments/push-medium/two-episode-100-rounds alg2
       publish push_medium_two_episode_100_rounds push \
         "Push at medium, ATLA adapted with the paper's data in 2-episode rounds" \
         runs/experiments/push-medium/two-episode-100-rounds ;;
@@ -198,28 +200,28 @@ for step in "${steps[@]}"; do
       dip=docs/results/push_medium_first_round_dip
       mkdir -p "$dip"
       "$atla" evaluate runs/experiments/push-medium/runs/{atla,at,sac-la,sac}-seed? "${two_rounds[@]}" \
-        --out runs/experiments/push-medium/frozen-actor-two-rounds default --learn critic
+        --out runs/experiments/push-medium/frozen-actor-two-rounds alg2 --learn critic
       "$atla" evaluate runs/experiments/push-medium/runs/{atla,sac-la}-seed? "${two_rounds[@]}" \
-        --out runs/experiments/push-medium/freeze-encoder-two-rounds default --freeze-encoder
+        --out runs/experiments/push-medium/freeze-encoder-two-rounds alg2 --freeze-encoder
       "$atla" evaluate runs/experiments/push-medium/runs/{atla,sac-la}-seed? "${two_rounds[@]}" \
-        --out runs/experiments/push-medium/lr1e-4-two-rounds default --lr 1e-4
+        --out runs/experiments/push-medium/lr1e-4-two-rounds alg2 --lr 1e-4
       for variant in frozen-actor freeze-encoder lr1e-4; do
         cp "runs/experiments/push-medium/$variant-two-rounds/results.csv" "$dip/$variant.csv"
       done ;;
     push-medium-paper-rounds-lr)
       "$atla" evaluate runs/experiments/push-medium/runs/atla-seed? --iterations 10 --episodes 20 \
-        --eval-episodes 40 --eval-every 5 --out runs/experiments/push-medium/paper-rounds-lr1e-4 default --lr 1e-4
+        --eval-episodes 40 --eval-every 5 --out runs/experiments/push-medium/paper-rounds-lr1e-4 alg2 --lr 1e-4
       publish push_medium_paper_rounds_lr push "Push at medium, ATLA adapted with the paper's rounds at learning rate 1e-4" \
         runs/experiments/push-medium/paper-rounds-lr1e-4 ;;
     push-medium-paper-rounds-critic-first)
       "$atla" evaluate runs/experiments/push-medium/runs/{atla,sac-la,at,sac}-seed? --iterations 10 --episodes 20 \
-        --eval-episodes 40 --eval-every 5 --out runs/experiments/push-medium/paper-rounds-critic-first default \
-        --critic-first-transitions 1000
+        --eval-episodes 40 --eval-every 5 --out runs/experiments/push-medium/paper-rounds-critic-first alg2 \
+        --critic-first-transitions 1000  # what the default's critic_first_rounds = 1 does, as first run
       publish push_medium_paper_rounds_critic_first push "Push at medium, adapted with the paper's rounds, the critic first" \
         runs/experiments/push-medium/paper-rounds-critic-first ;;
     sweep-medium-paper-rounds)
       "$atla" evaluate runs/experiments/sweep-medium/runs/{atla,at}-seed? --iterations 10 --episodes 20 \
-        --eval-episodes 40 --eval-every 5 --out runs/experiments/sweep-medium/paper-budget default
+        --eval-episodes 40 --eval-every 5 --out runs/experiments/sweep-medium/paper-budget alg2
       publish sweep_medium_paper_rounds sweep "Sweep at medium, adapted with the paper's 20-episode rounds" \
         runs/experiments/sweep-medium/paper-budget ;;
     push-medium-warmup)  # the experiment's protocol (K = 40 at 0, 5, 10) plus the warm-up

@@ -659,9 +659,12 @@ def test_adaptation_options_are_one_type_and_old_records_read_as_alg2(tmp_path):
         return parse(command, rest, prog).protocol.options
 
     assert options() == AdaptationOptions() and options("alg2") == AdaptationOptions.alg2()
-    flags = ["--learn", "actor", "--prior-fraction", "0.3", "--lr", "1e-4"]
-    assert options("default", *flags) == replace(AdaptationOptions(), learn="actor", prior_fraction=0.3, lr=1e-4)
-    assert options("alg2", *flags) == replace(AdaptationOptions.alg2(), learn="actor", prior_fraction=0.3, lr=1e-4)
+    flags = ["--learn", "critic", "--prior-fraction", "0.3", "--lr", "1e-4"]
+    assert options("default", *flags) == replace(AdaptationOptions(), learn="critic", prior_fraction=0.3, lr=1e-4)
+    assert options("alg2", *flags) == replace(AdaptationOptions.alg2(), learn="critic", prior_fraction=0.3, lr=1e-4)
+    assert AdaptationOptions().changed == {"critic_first_rounds": 1}, (
+        "the default: Alg. 2, the actor waiting out round 1"
+    )
     assert {f.name for f in fields(AdaptationOptions)} >= {"prior_fraction", "freeze_encoder", "actor_anchor"}
 
 

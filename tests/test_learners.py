@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import copy
 import shutil
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -766,9 +767,11 @@ def test_adaptation_variants_warm_up_and_fresh_optimisers(tmp_path):
     with pytest.raises(ValueError, match="learning rate must be > 0"):
         AdaptationOptions(lr=0.0)
 
+    with pytest.raises(ValueError, match="learn=actor holds the critic side"):
+        AdaptationOptions(learn="actor")  # the default's critic first would leave round 1 without updates
     # one side learns alone: the actor on the trained critic side, or the critic side under a still actor
     for learn, still, moves in (("actor", ("encoder", "critic"), ("actor",)), ("critic", ("actor",), ("critic",))):
-        learner = Learner(run.learner_spec(), Mode.ADAPTING, trained, AdaptationOptions(learn=learn))
+        learner = Learner(run.learner_spec(), Mode.ADAPTING, trained, replace(AdaptationOptions.alg2(), learn=learn))
         parts = {"encoder": learner.sac.policy.encoder, "actor": learner.sac.policy.actor, "critic": learner.sac.critic}
         before = {k: flat(m) for k, m in parts.items()}
         learner.add_and_update([episode(50, state_dim=state_dim, action_dim=run.action_dim, value=0.7)])

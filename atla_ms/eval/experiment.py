@@ -267,7 +267,8 @@ def write_report(
     b = BUDGETS[exp.budget]
     episodes = b["iterations"] * b["base_iterations"] * b["episodes_per_collect"]
     total = sum(t.get("train_s", 0) + t.get("eval_s", 0) for t in times.values())
-    variant = ", ".join(f"{k}={v}" for k, v in protocol.options.changed.items()) or "the paper's Alg. 2"
+    changed = ", ".join(f"{k}={v}" for k, v in protocol.options.changed.items())
+    variant = f"the paper's Alg. 2 with {changed}" if changed else "the paper's Alg. 2"
     preamble = [
         f"- budget `{exp.budget}`: {b['iterations']} meta iterations x B={b['base_iterations']} collections "
         f"x {b['episodes_per_collect']} episodes = {episodes} training episodes per run (multi-task methods: "

@@ -6,8 +6,10 @@ variant is one field here and the code that reads it in :class:`~atla_ms.learner
 
 A field whose default is not the paper's carries its Alg. 2 value in its metadata
 (:func:`paper`); a record written before a field existed adapted as Alg. 2 does, so it reads
-with that value. No field differs today: at the paper's rounds no variant measured beat
-Alg. 2 (docs/results/findings.md), so ``default`` and ``alg2`` are one recipe until one does.
+with that value. One field differs today: the default's actor waits out the first round while
+the critic learns from it (``critic_first_rounds``), which at the paper's rounds removed the
+language methods' drop after round 1 at no measured cost to any method's final reward
+(docs/results/findings.md, section 8).
 """
 
 from __future__ import annotations
@@ -57,10 +59,12 @@ class AdaptationOptions:
     and the targets learn from the first round. A round's updates come after its transitions
     are in, so the value that keeps the actor out of round 1 alone is two rounds' worth (1000
     for 20-episode push rounds: 500 lets it learn in round 1)."""
-    critic_first_rounds: int = 0
+    critic_first_rounds: int = field(default=1, metadata=paper(0))
     """The actor head (and the entropy coefficient) stays as trained through this many rounds'
     updates while the critic side learns from them, as ``critic_first_transitions`` does, but
-    counted in rounds, so one value means the same for any round size and task."""
+    counted in rounds, so one value means the same for any round size and task. Its first
+    updates then follow a critic that has seen the new tool under the trained policy, not a
+    Reptile average's critic (Alg. 2: 0)."""
     critic_anchor: float = 0.0
     """Weight of an L2 pull of the critic side (encoder, language head, critics) towards the
     trained weights, added to the critic loss: the critic refits to the new tool's few
@@ -106,6 +110,11 @@ class AdaptationOptions:
             raise ConfigError(f"the adaptation replay ratio must be > 0, not {self.replay_ratio}")
         if self.learn not in ("both", "actor", "critic"):
             raise ConfigError(f"unknown adaptation option learn={self.learn!r}: choose both, actor or critic")
+        if self.learn == "actor" and (self.critic_first_rounds or self.critic_first_transitions):
+            raise ConfigError(
+                "learn=actor holds the critic side, so with the critic first nothing learns until the actor may: "
+                "add --critic-first-rounds 0 --critic-first-transitions 0, or start from the alg2 recipe"
+            )
         if not 0.0 <= self.prior_fraction < 1.0:
             raise ConfigError(
                 f"prior_fraction is a share of each batch, 0 or more and below 1, not {self.prior_fraction}"
@@ -152,7 +161,9 @@ AdaptationRecipe = Union[  # noqa: UP007  (tyro reads the members' subcommand an
     Annotated[
         AdaptationOptions,
         tyro.conf.subcommand(
-            "default", default=AdaptationOptions(), description="the project's default adaptation (today Alg. 2's)"
+            "default",
+            default=AdaptationOptions(),
+            description="the project's default adaptation: Alg. 2's updates, the actor waiting out round 1",
         ),
     ],
     Annotated[
