@@ -7,6 +7,7 @@ definition trains, so a point sits where its budget says, not where a run happen
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -14,8 +15,8 @@ import numpy as np
 from atla_ms.errors import UserError
 from atla_ms.eval.curves import Curve, scores
 from atla_ms.eval.plots import save_png
-from atla_ms.eval.questions import COMPARISONS
-from atla_ms.eval.statistics import mean_interval, probability_of_improvement
+from atla_ms.eval.questions import COMPARISONS, Comparison
+from atla_ms.eval.statistics import Interval, mean_interval, probability_of_improvement
 from atla_ms.learners.adaptation import METRICS_SHORT
 from atla_ms.learners.methods import METHODS
 from atla_ms.tasks import TASKS
@@ -45,10 +46,31 @@ class BudgetResults:
     transitions: int
     curves: list[Curve]
 
-    @property
+    @cached_property
     def methods(self) -> list[str]:
         present = {c.method for c in self.curves}
         return [m for m in METHODS if m in present] + sorted(present - set(METHODS))
+
+    @cached_property
+    def intervals(self) -> dict[tuple[str, str], Interval]:
+        """(method, metric) -> its mean with a 95% interval, and (method, "gain") -> final minus
+        zero-shot, paired by (tool, seed): bootstrapped once for the table and the figure."""
+        out = {}
+        for method in self.methods:
+            per_metric = {m: scores(self.curves, method, m) for m in SCORE_METRICS}
+            out.update({(method, m): mean_interval(s) for m, s in per_metric.items()})
+            first, final = per_metric["first"], per_metric["final"]
+            out[method, "gain"] = mean_interval({k: final[k] - first[k] for k in first})
+        return out
+
+    @cached_property
+    def improvements(self) -> dict[Comparison, Interval]:
+        """P(X > Y) on the paper's metric for each of :data:`BUDGET_COMPARISONS` both sides ran."""
+        return {
+            c: probability_of_improvement(scores(self.curves, c.x, "best"), scores(self.curves, c.y, "best"))
+            for c in BUDGET_COMPARISONS
+            if {c.x, c.y} <= set(self.methods)
+        }
 
 
 def budget_results(task: str, budget: str, curves: list[Curve]) -> BudgetResults:
@@ -58,8 +80,14 @@ def budget_results(task: str, budget: str, curves: list[Curve]) -> BudgetResults
     return BudgetResults(budget, training_transitions(task, budget), plain)
 
 
-def _seeds(curves: list[Curve], method: str) -> int:
-    return len({c.train_seed for c in curves if c.method == method})
+def _seeds_and_tools(curves: list[Curve], method: str) -> str:
+    mine = [c for c in curves if c.method == method]
+    return f"{len({c.train_seed for c in mine})} x {len({c.tool for c in mine})}"
+
+
+def _side_by_side(x: int, k: int, n: int) -> float:
+    """The k-th of n series' position at x on a log axis, spread a little around x."""
+    return x * (1 + 0.04 * (k - (n - 1) / 2))
 
 
 @dataclass(frozen=True)
@@ -94,12 +122,10 @@ def budget_tables(points: list[BudgetResults], paper: PaperReference | None = No
         for p in points:
             if method not in p.methods:
                 continue
-            per_metric = {m: scores(p.curves, method, m) for m in SCORE_METRICS}
-            gain = {k: per_metric["final"][k] - per_metric["first"][k] for k in per_metric["first"]}
-            cells = " | ".join(str(mean_interval(per_metric[m])) for m in SCORE_METRICS)
+            cells = " | ".join(str(p.intervals[method, m]) for m in SCORE_METRICS)
             lines.append(
-                f"| {method} | {p.budget} | {p.transitions:,} | {_seeds(p.curves, method)} x "
-                f"{len({t for t, _ in per_metric['first']})} | {cells} | {mean_interval(gain).text(signed=True)} |"
+                f"| {method} | {p.budget} | {p.transitions:,} | {_seeds_and_tools(p.curves, method)} | {cells} | "
+                f"{p.intervals[method, 'gain'].text(signed=True)} |"
             )
         if method in paper_means:
             dashes = " | ".join("-" for _ in SCORE_METRICS[:-1])
@@ -110,14 +136,7 @@ def budget_tables(points: list[BudgetResults], paper: PaperReference | None = No
     lines += ["", "| X vs Y | what it asks | " + " | ".join(p.budget for p in points) + " |"]
     lines.append("|---|---|" + "---|" * len(points))
     for c in BUDGET_COMPARISONS:
-        cells = []
-        for p in points:
-            if {c.x, c.y} <= set(p.methods):
-                cells.append(
-                    str(probability_of_improvement(scores(p.curves, c.x, "best"), scores(p.curves, c.y, "best")))
-                )
-            else:
-                cells.append("-")
+        cells = [str(p.improvements[c]) if c in p.improvements else "-" for p in points]
         if any(cell != "-" for cell in cells):
             lines.append(f"| P({c.x} > {c.y}) | {c.asks} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
@@ -138,8 +157,8 @@ def plot_budgets(path: Path, points: list[BudgetResults], title: str = "", paper
     for ax, metric in zip(axes, SCORE_METRICS):
         for k, method in enumerate(methods):
             have = [p for p in points if method in p.methods]
-            intervals = [mean_interval(scores(p.curves, method, metric)) for p in have]
-            x = [p.transitions * (1 + 0.04 * (k - len(methods) / 2)) for p in have]  # side by side
+            intervals = [p.intervals[method, metric] for p in have]
+            x = [_side_by_side(p.transitions, k, len(methods)) for p in have]
             y = [i.estimate for i in intervals]
             err = [[i.estimate - i.low for i in intervals], [i.high - i.estimate for i in intervals]]
             ax.errorbar(x, y, yerr=err, fmt="o-", color=f"C{k}", capsize=3, label=method)
@@ -149,13 +168,11 @@ def plot_budgets(path: Path, points: list[BudgetResults], title: str = "", paper
         ax.set_ylabel("return (paper units)")
     ax = axes[-1]
     for k, c in enumerate(BUDGET_COMPARISONS):
-        have = [p for p in points if {c.x, c.y} <= set(p.methods)]
+        have = [p for p in points if c in p.improvements]
         if not have:
             continue
-        intervals = [
-            probability_of_improvement(scores(p.curves, c.x, "best"), scores(p.curves, c.y, "best")) for p in have
-        ]
-        x = [p.transitions * (1 + 0.04 * (k - 1)) for p in have]
+        intervals = [p.improvements[c] for p in have]
+        x = [_side_by_side(p.transitions, k, len(BUDGET_COMPARISONS)) for p in have]
         err = [[i.estimate - i.low for i in intervals], [i.high - i.estimate for i in intervals]]
         ax.errorbar(x, [i.estimate for i in intervals], yerr=err, fmt="s-", color=f"C{k + 5}", capsize=3,
                     label=f"P({c.x} > {c.y})")  # fmt: skip
