@@ -1,17 +1,20 @@
 """Task benchmarks: steps/s of each tool task against ManiSkill's own PushCube-v1 run with the
-same sim and control frequency and obs mode, where rgb time goes, and reset costs.
+same sim and control frequency and obs mode, where rgb time goes, reset costs, and what a
+camera env costs to make after another was closed (the renderer kept alive, or built again).
 
 Target (issue): our state mode at least 0.8x the PushCube-v1 baseline.
 """
 
 from __future__ import annotations
 
+import gc
 import time
 
 import gymnasium as gym
 
 import atla_ms.tasks  # noqa: F401  (registers the tasks)
 from atla_ms.tasks import TASKS
+from atla_ms.tasks import base as task_base
 from atla_ms.tasks.spec import CONTROL_FREQ, SIM_FREQ
 from benchmarks.common import Figure
 
@@ -121,6 +124,42 @@ def bench_reset(task: str = "push", repeats: int = 10) -> list[Figure]:
     ]
 
 
+def _make_camera_env_seconds(task: str) -> float:
+    start = time.perf_counter()
+    env = _task(task, "rgb")
+    seconds = time.perf_counter() - start
+    env.close()
+    del env
+    gc.collect()
+    return seconds
+
+
+def bench_camera_env_after_close(task: str = "push", repeats: int = 2) -> list[Figure]:
+    """A camera env made after the last one was closed (a video per tool, a test after a
+    test): with the process's render system kept (the tasks' default) against the renderer
+    torn down and built again (SAPIEN's behaviour without a live render system)."""
+    kept, rebuilt = [], []
+    keep = task_base.keep_renderer_alive
+    for _ in range(repeats):
+        _make_camera_env_seconds(task)  # the renderer built and kept
+        kept.append(_make_camera_env_seconds(task))
+        task_base.keep_renderer_alive, task_base._kept_render_system = (lambda device: None), None
+        gc.collect()
+        try:
+            rebuilt.append(_make_camera_env_seconds(task))
+        finally:
+            task_base.keep_renderer_alive = keep
+    return [
+        Figure(
+            f"{task} rgb env made after one was closed",
+            1e3 * min(kept),
+            1e3 * min(rebuilt),
+            "ms",
+            higher_is_better=False,
+        )
+    ]
+
+
 def run(quick: bool = False) -> list[Figure]:
     steps = 100 if quick else 500
     return (
@@ -128,4 +167,5 @@ def run(quick: bool = False) -> list[Figure]:
         + bench_steps("rgb", 20 if quick else 60)
         + bench_rgb_breakdown(steps=5 if quick else 15)
         + bench_reset(repeats=4 if quick else 10)
+        + bench_camera_env_after_close(repeats=1 if quick else 2)
     )

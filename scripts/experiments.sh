@@ -69,13 +69,14 @@
 #                  ~1.7 h)
 #   sweep-medium-paper-rounds  the same as push-medium-paper-rounds for sweep-medium's ATLA and
 #                  AT runs (~1.5 h)
+#   sweep-medium-paper-rounds-default  the same runs and rounds with the default adaptation (~1.5 h)
 set -euo pipefail
 atla=${ATLA_MS:-.venv/bin/atla-ms}
 all=(push-medium sweep-medium lift-quick lift-medium push-large push-paper push-budgets hammer-quick push-ablations push-description-edits sac-la-random
   sac-la-random-matched push-rgb-quick push-quick-state-50hz push-medium-warmup push-medium-critic-first
   push-medium-critic-anchor push-medium-paper-rounds push-medium-two-episode-rounds push-medium-two-episode-100-rounds
   push-medium-first-round-dip push-medium-paper-rounds-lr push-medium-paper-rounds-critic-first
-  sweep-medium-paper-rounds)
+  sweep-medium-paper-rounds sweep-medium-paper-rounds-default)
 steps=("${@:-${all[@]}}")
 
 publish() {  # folder under docs/results, task or "-", title, [the run's report folder to copy from]
@@ -224,6 +225,11 @@ for step in "${steps[@]}"; do
         --eval-episodes 40 --eval-every 5 --out runs/experiments/sweep-medium/paper-budget alg2
       publish sweep_medium_paper_rounds sweep "Sweep at medium, adapted with the paper's 20-episode rounds" \
         runs/experiments/sweep-medium/paper-budget ;;
+    sweep-medium-paper-rounds-default)
+      "$atla" evaluate runs/experiments/sweep-medium/runs/{atla,at}-seed? --iterations 10 --episodes 20 \
+        --eval-episodes 40 --eval-every 5 --out runs/experiments/sweep-medium/paper-rounds-default default
+      publish sweep_medium_paper_rounds_default sweep "Sweep at medium, the paper's rounds, the default adaptation" \
+        runs/experiments/sweep-medium/paper-rounds-default ;;
     push-medium-warmup)  # the experiment's protocol (K = 40 at 0, 5, 10) plus the warm-up
       "$atla" evaluate runs/experiments/push-medium/runs/*-seed? --iterations 10 --episodes 2 \
         --eval-episodes 40 --eval-every 5 --out runs/experiments/push-medium-warmup alg2 --warmup-transitions 200

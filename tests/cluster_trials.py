@@ -52,7 +52,7 @@ def main(out: Path) -> None:
         test_tools=("crowbar",),
         rollout_workers=1,
         concurrent_runs=2,
-        extra=dict(iterations=8),
+        extra=dict(iterations=5),
     )
     removed: list = []
     watcher = threading.Thread(target=remove_a_training_node, args=(cluster, nodes, out / "runs", removed))

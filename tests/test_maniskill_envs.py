@@ -24,7 +24,7 @@ from mani_skill.vector.wrappers.gymnasium import ManiSkillVectorEnv
 import atla_ms.tasks  # noqa: F401  (registers the tasks)
 from atla_ms.tasks import TASKS
 
-pytestmark = pytest.mark.slow  # about 3 minutes on 2 cores, mostly cameras and videos
+pytestmark = pytest.mark.slow  # about a minute on 2 cores, mostly cameras and videos
 
 ENV_IDS = [env_id for env_id, _ in TASKS.values()]
 PUSH, LIFT, SWEEP, HAMMER = ENV_IDS

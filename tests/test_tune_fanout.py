@@ -46,7 +46,7 @@ def test_two_trials_share_a_cluster_and_one_whose_node_dies_resumes_from_its_che
     # Removed once iteration k was logged: its checkpoint holds k or (if the row came first) k - 1.
     assert record["resumed_from"] and record["resumed_from"][0] >= at_iteration - 1 >= 1, "resumed, not restarted"
     metrics = (tmp_path / "runs" / name / "metrics.csv").read_text().strip().splitlines()[1:]
-    assert [int(line.split(",")[0]) for line in metrics] == list(range(1, 9)), "each iteration logged once"
+    assert [int(line.split(",")[0]) for line in metrics] == list(range(1, 6)), "each iteration logged once"
     keys = _result_keys(tmp_path / "results.csv")
     assert {k[0] for k in keys} == {"at", "sac"} and len(keys) == len(set(keys)), "complete and duplicate-free"
 

@@ -223,9 +223,10 @@ def budgets(o: Budgets) -> int:
     points = [budget_results(o.task, budget, read_results([Path(path)])) for budget, _, path in pairs]
     paper = paper_reference(o.task, {c.tool for p in points for c in p.curves})
     table = (f"# {o.title}\n\n" if o.title else "") + budget_tables(points, paper)
+    figure = plot_budgets(o.out / "budgets.png", points, o.title, paper)  # first: a failed plot leaves no table
     print(table, end="")
     print(f"wrote {write_text_atomic(o.out / 'budgets.md', table)}")
-    print(f"wrote {plot_budgets(o.out / 'budgets.png', points, o.title, paper)}")
+    print(f"wrote {figure}")
     return 0
 
 

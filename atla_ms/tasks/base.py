@@ -42,6 +42,18 @@ from atla_ms.tools.loader import build_tool
 RESET_OPTIONS = frozenset({"tool", "env_idx", "reconfigure", "reset_to_env_states"})
 AXES = {"vx": 0, "vy": 1, "vz": 2, "yaw": 5}
 
+_kept_render_system: sapien.render.RenderSystem | None = None
+
+
+def keep_renderer_alive(device: sapien.Device | None) -> None:
+    """Hold one render system for the rest of the process. SAPIEN tears its renderer down
+    with the last render system, and the next env with a camera builds it again: 6 s on
+    lavapipe (measured), paid by every video and every camera env that follows a closed one.
+    (SAPIEN renders on one device per process, so one is enough.)"""
+    global _kept_render_system
+    if device is not None and _kept_render_system is None:
+        _kept_render_system = sapien.render.RenderSystem(device)
+
 
 class ToolTaskEnv(BaseEnv):
     """Base class of the tool tasks; subclasses set ``task_spec`` and add their task objects."""
@@ -90,6 +102,7 @@ class ToolTaskEnv(BaseEnv):
         first = tool if tool is not None else names[0]
         self._requested_tools = [first] if isinstance(first, str) else list(first)
         super().__init__(*args, robot_uids=robot_uids, **kwargs)
+        keep_renderer_alive(self._render_device)
         low, high = np.array(self.task_spec.low, np.float32), np.array(self.task_spec.high, np.float32)
         self._vel_low = common.to_tensor(low, device=self.device)
         self._vel_high = common.to_tensor(high, device=self.device)
