@@ -19,6 +19,7 @@
 #   lift-medium    lift, medium budget: the 4 methods x 3 seeds, the default adaptation (the
 #                  paper's rounds) (~5 h: about 15 min of training and ~10 min of evaluation per run,
 #                  lift's grasping physics being slower than push's)
+#   lift-medium-alg2  lift-medium's runs adapted again with Alg. 2 as written (~1.2 h)
 #   push-large     push, large budget (1/10 of the paper's transitions): the 4 methods x 3 seeds,
 #                  the default adaptation with the paper's rounds (~8 h: ~30 min of training and
 #                  ~8 min of evaluation per run)
@@ -70,13 +71,14 @@
 #   sweep-medium-paper-rounds  the same as push-medium-paper-rounds for sweep-medium's ATLA and
 #                  AT runs (~1.5 h)
 #   sweep-medium-paper-rounds-default  the same runs and rounds with the default adaptation (~1.5 h)
+#   sweep-medium-critic-first-2  the same with the actor waiting out two rounds (~1.2 h)
 set -euo pipefail
 atla=${ATLA_MS:-.venv/bin/atla-ms}
-all=(push-medium sweep-medium lift-quick lift-medium push-large push-paper push-budgets hammer-quick push-ablations push-description-edits sac-la-random
+all=(push-medium sweep-medium lift-quick lift-medium lift-medium-alg2 push-large push-paper push-budgets hammer-quick push-ablations push-description-edits sac-la-random
   sac-la-random-matched push-rgb-quick push-quick-state-50hz push-medium-warmup push-medium-critic-first
   push-medium-critic-anchor push-medium-paper-rounds push-medium-two-episode-rounds push-medium-two-episode-100-rounds
   push-medium-first-round-dip push-medium-paper-rounds-lr push-medium-paper-rounds-critic-first
-  sweep-medium-paper-rounds sweep-medium-paper-rounds-default)
+  sweep-medium-paper-rounds sweep-medium-paper-rounds-default sweep-medium-critic-first-2)
 steps=("${@:-${all[@]}}")
 
 publish() {  # folder under docs/results, task or "-", title, [the run's report folder to copy from]
@@ -130,6 +132,7 @@ pages=(
   "push_medium_paper_rounds_lr push Push at medium, ATLA adapted with the paper's rounds at learning rate 1e-4"
   "push_medium_paper_rounds_critic_first push Push at medium, adapted with the paper's rounds, the critic first"
   "sweep_medium_paper_rounds sweep Sweep at medium, adapted with the paper's 20-episode rounds"
+  "sweep_medium_paper_rounds_default sweep Sweep at medium, the paper's rounds, the default adaptation"
 )
 
 for step in "${steps[@]}"; do
@@ -143,6 +146,10 @@ for step in "${steps[@]}"; do
       experiment lift-quick lift lift "Lift at quick" --budget quick alg2 ;;
     lift-medium)
       experiment lift-medium lift lift "Lift at medium" --budget medium default ;;
+    lift-medium-alg2)  # the same runs adapted with the paper's Alg. 2 as written (issue 30 asks for both)
+      "$atla" evaluate runs/experiments/lift-medium/runs/*-seed? --iterations 10 --episodes 20 \
+        --eval-episodes 40 --eval-every 5 --out runs/experiments/lift-medium/alg2 alg2
+      publish lift_medium_alg2 lift "Lift at medium, adapted with Alg. 2 as written" runs/experiments/lift-medium/alg2 ;;
     push-large)
       experiment push-large push push "Push at large: the paper's four methods" --budget large default ;;
     push-paper)
@@ -230,6 +237,11 @@ for step in "${steps[@]}"; do
         --eval-episodes 40 --eval-every 5 --out runs/experiments/sweep-medium/paper-rounds-default default
       publish sweep_medium_paper_rounds_default sweep "Sweep at medium, the paper's rounds, the default adaptation" \
         runs/experiments/sweep-medium/paper-rounds-default ;;
+    sweep-medium-critic-first-2)
+      "$atla" evaluate runs/experiments/sweep-medium/runs/{atla,at}-seed? --iterations 10 --episodes 20 \
+        --eval-episodes 40 --eval-every 5 --out runs/experiments/sweep-medium/critic-first-2 default --critic-first-rounds 2
+      publish sweep_medium_critic_first_2 sweep "Sweep at medium, the paper's rounds, the actor waiting out two rounds" \
+        runs/experiments/sweep-medium/critic-first-2 ;;
     push-medium-warmup)  # the experiment's protocol (K = 40 at 0, 5, 10) plus the warm-up
       "$atla" evaluate runs/experiments/push-medium/runs/*-seed? --iterations 10 --episodes 2 \
         --eval-episodes 40 --eval-every 5 --out runs/experiments/push-medium-warmup alg2 --warmup-transitions 200
