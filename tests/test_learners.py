@@ -722,6 +722,19 @@ def test_adaptation_variants_warm_up_and_fresh_optimisers(tmp_path):
     assert not torch.equal(critic, flat(by_rounds.sac.critic))
     by_rounds.add_and_update([episode(25, state_dim=state_dim, action_dim=run.action_dim)])
     assert not torch.equal(actor, flat(by_rounds.sac.policy.actor)), "and learns from round 2's updates"
+    warming = Learner(run.learner_spec(), Mode.ADAPTING, trained, AdaptationOptions(actor_warmup_rounds=2))
+    actor_lrs, update = [], warming.sac.update
+
+    def recording_update(batch, actor=True, critic=True):
+        actor_lrs.extend([warming.sac.actor_lr] if actor else [])
+        return update(batch, actor=actor, critic=critic)
+
+    warming.sac.update = recording_update
+    for _ in range(4):  # round 1 the critic's alone, rounds 2-3 the warm-up, round 4 at the full rate
+        warming.add_and_update([episode(25, state_dim=state_dim, action_dim=run.action_dim)])
+    full = run.config.sac.lr
+    assert actor_lrs == pytest.approx([full * k / 6 for k in range(1, 7)] + [full] * 3), "linear, update by update"
+    assert warming.sac.actor_lr == full
 
     # the critic anchor, on a method with a language head (part of the encoder it pulls back)
     la = Run.build(TrainConfig(method="sac-la", tools=("hammer",)), tmp_path / "sac-la", progress=False)

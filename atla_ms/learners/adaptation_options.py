@@ -65,6 +65,11 @@ class AdaptationOptions:
     counted in rounds, so one value means the same for any round size and task. Its first
     updates then follow a critic that has seen the new tool under the trained policy, not a
     Reptile average's critic (Alg. 2: 0)."""
+    actor_warmup_rounds: int = 0
+    """Over the actor's first this many rounds of updates its learning rate rises linearly,
+    update by update, from a small step to its full value (a learning-rate warm-up). Adam steps
+    about the learning rate per weight whatever the gradient's scale, so the first rounds
+    otherwise move the policy as far as any later one, on a critic that has seen least."""
     critic_anchor: float = 0.0
     """Weight of an L2 pull of the critic side (encoder, language head, critics) towards the
     trained weights, added to the critic loss: the critic refits to the new tool's few
@@ -96,7 +101,10 @@ class AdaptationOptions:
     run's training replay, as each tool visit of meta-training starts (Alg. 1, line 3)."""
 
     def __post_init__(self):
-        counts = ("warmup_transitions", "critic_first_transitions", "critic_first_rounds", "prefill_transitions")
+        counts = (
+            "warmup_transitions", "critic_first_transitions", "critic_first_rounds", "actor_warmup_rounds",
+            "prefill_transitions",
+        )  # fmt: skip
         for name in (*counts, "critic_refit_updates"):
             if getattr(self, name) < 0:
                 raise ConfigError(f"adaptation option {name} must be 0 or more, not {getattr(self, name)}")

@@ -108,6 +108,10 @@ class Learner:
         """Rounds of the new tool's episodes added so far (adapting)."""
         self.owed_updates = 0
         """Updates a warm-up that catches up has still to make."""
+        self.actor_rounds = 0
+        """Rounds in which the actor has learnt so far (adapting)."""
+        self.actor_lr = self.sac.actor_lr
+        """The actor's full learning rate, which a warm-up rises to (adapting)."""
         if mode is Mode.ADAPTING and adaptation.prefill_transitions:
             for episode in prior.sample_episodes(adaptation.prefill_transitions, self.rng):
                 self.buffer.add(episode)  # Alg. 1's base buffer starts so, line 3
@@ -187,10 +191,19 @@ class Learner:
             and self.rounds > options.critic_first_rounds
         )
         critic = options.learn != "actor"
+        warmup = actor and self.actor_rounds < options.actor_warmup_rounds
         metrics: dict[str, float] = {}
-        for _ in range(self.owed_updates):
+        for i in range(self.owed_updates):
+            if warmup:  # linear over the warm-up's rounds, each taken as long as this one
+                done = (self.actor_rounds * self.owed_updates + i + 1) / (
+                    options.actor_warmup_rounds * self.owed_updates
+                )
+                self.sac.set_lr(self.actor_lr * done, actor_only=True)
             batch = sample_mixed(self.buffer, self.prior, config.batch_size, options.prior_fraction, self.rng)
             metrics = self.sac.update(batch, actor=actor, critic=critic)
+        if warmup:
+            self.sac.set_lr(self.actor_lr, actor_only=True)
+        self.actor_rounds += actor
         self.owed_updates = 0
         self.version += 1
         return metrics

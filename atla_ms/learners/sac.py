@@ -162,11 +162,16 @@ class SAC:
         features (a trust region around the trained policy, for adaptation)."""
         self._actor_anchor = (weight, copy.deepcopy(self.policy.actor).requires_grad_(False))
 
-    def set_lr(self, lr: float) -> None:
-        """The actor's and critic's learning rate from now on (their moments kept)."""
-        for optimizer in (self.critic_opt, self.actor_opt):
+    def set_lr(self, lr: float, actor_only: bool = False) -> None:
+        """The actor's (and, unless ``actor_only``, the critic's) learning rate from now on,
+        their moments kept."""
+        for optimizer in (self.actor_opt,) if actor_only else (self.critic_opt, self.actor_opt):
             for group in optimizer.param_groups:
                 group["lr"] = lr
+
+    @property
+    def actor_lr(self) -> float:
+        return float(self.actor_opt.param_groups[0]["lr"])
 
     # --- modules ---------------------------------------------------------------------------
 
