@@ -72,13 +72,16 @@
 #                  AT runs (~1.5 h)
 #   sweep-medium-paper-rounds-default  the same runs and rounds with the default adaptation (~1.5 h)
 #   sweep-medium-critic-first-2  the same with the actor waiting out two rounds (~1.2 h)
+#   sweep-medium-actor-warmup  sweep-medium's ATLA runs, the default with the actor's learning
+#                  rate warmed up over its first 3 rounds (~25 min)
 set -euo pipefail
 atla=${ATLA_MS:-.venv/bin/atla-ms}
 all=(push-medium sweep-medium lift-quick lift-medium lift-medium-alg2 push-large push-paper push-budgets hammer-quick push-ablations push-description-edits sac-la-random
   sac-la-random-matched push-rgb-quick push-quick-state-50hz push-medium-warmup push-medium-critic-first
   push-medium-critic-anchor push-medium-paper-rounds push-medium-two-episode-rounds push-medium-two-episode-100-rounds
   push-medium-first-round-dip push-medium-paper-rounds-lr push-medium-paper-rounds-critic-first
-  sweep-medium-paper-rounds sweep-medium-paper-rounds-default sweep-medium-critic-first-2)
+  sweep-medium-paper-rounds sweep-medium-paper-rounds-default sweep-medium-critic-first-2
+  sweep-medium-actor-warmup)
 steps=("${@:-${all[@]}}")
 
 publish() {  # folder under docs/results, task or "-", title, [the run's report folder to copy from]
@@ -133,6 +136,7 @@ pages=(
   "push_medium_paper_rounds_critic_first push Push at medium, adapted with the paper's rounds, the critic first"
   "sweep_medium_paper_rounds sweep Sweep at medium, adapted with the paper's 20-episode rounds"
   "sweep_medium_paper_rounds_default sweep Sweep at medium, the paper's rounds, the default adaptation"
+  "sweep_medium_actor_warmup sweep Sweep at medium, ATLA, the default with the actor's learning rate warmed up"
 )
 
 for step in "${steps[@]}"; do
@@ -242,6 +246,11 @@ for step in "${steps[@]}"; do
         --eval-episodes 40 --eval-every 5 --out runs/experiments/sweep-medium/critic-first-2 default --critic-first-rounds 2
       publish sweep_medium_critic_first_2 sweep "Sweep at medium, the paper's rounds, the actor waiting out two rounds" \
         runs/experiments/sweep-medium/critic-first-2 ;;
+    sweep-medium-actor-warmup)
+      "$atla" evaluate runs/experiments/sweep-medium/runs/atla-seed? --iterations 10 --episodes 20 \
+        --eval-episodes 40 --eval-every 5 --out runs/experiments/sweep-medium/actor-warmup default --actor-warmup-rounds 3
+      publish sweep_medium_actor_warmup sweep "Sweep at medium, ATLA, the default with the actor's learning rate warmed up" \
+        runs/experiments/sweep-medium/actor-warmup ;;
     push-medium-warmup)  # the experiment's protocol (K = 40 at 0, 5, 10) plus the warm-up
       "$atla" evaluate runs/experiments/push-medium/runs/*-seed? --iterations 10 --episodes 2 \
         --eval-episodes 40 --eval-every 5 --out runs/experiments/push-medium-warmup alg2 --warmup-transitions 200
