@@ -17,8 +17,8 @@
 #   sweep-medium   sweep, medium budget: the 4 methods x 3 seeds (2.1 h)
 #   lift-quick     lift, quick budget: the 4 methods x 3 seeds (26 min)
 #   lift-medium    lift, medium budget: the 4 methods x 3 seeds, the default adaptation (the
-#                  paper's rounds) (~5 h: about 15 min of training and ~10 min of evaluation per run,
-#                  lift's grasping physics being slower than push's)
+#                  paper's rounds) (~3 h on a quiet machine: about 9 min of training and 6 min of
+#                  evaluation per run, measured)
 #   lift-medium-alg2  lift-medium's runs adapted again with Alg. 2 as written (~1.2 h)
 #   push-large     push, large budget (1/10 of the paper's transitions): the 4 methods x 3 seeds,
 #                  the default adaptation with the paper's rounds (~8 h: ~30 min of training and
