@@ -17,7 +17,7 @@
 #   sweep-medium   sweep, medium budget: the 4 methods x 3 seeds (2.1 h)
 #   lift-quick     lift, quick budget: the 4 methods x 3 seeds (26 min)
 #   lift-medium    lift, medium budget: the 4 methods x 3 seeds, the default adaptation (the
-#                  paper's rounds) (~3 h on a quiet machine: about 9 min of training and 6 min of
+#                  paper's rounds) (~3 h on a quiet machine: about 8 min of training and 6 min of
 #                  evaluation per run, measured)
 #   lift-medium-alg2  lift-medium's runs adapted again with Alg. 2 as written (~1.2 h)
 #   push-large     push, large budget (1/10 of the paper's transitions): the 4 methods x 3 seeds,
