@@ -13,12 +13,14 @@ import sys
 
 import numpy as np
 
+from atla_ms.errors import EvaluationError
 from atla_ms.eval.evaluation import open_trained_run
 from atla_ms.eval.video import adapt_here
 from atla_ms.learners.adaptation_options import AdaptationOptions
 from atla_ms.learners.local_adaptation import sac_from_state
 from atla_ms.learners.rollout import make_collection_env, obs_arrays
 from atla_ms.tasks.episode import run_episode
+from atla_ms.tools import ToolError, get_tool
 
 OPTIONS = {
     "the default (the actor learns from round 2)": AdaptationOptions(),
@@ -46,11 +48,15 @@ def visited_frames(run, sac, tool: str, language: int) -> list:
 
 
 def main(run_dir: str, tools: str) -> None:
-    run = open_trained_run(run_dir)
+    try:  # before any work, so that a typo costs one line
+        names = [get_tool(name).name for name in tools.split(",")]
+        run = open_trained_run(run_dir)
+    except (ToolError, EvaluationError) as exc:
+        raise SystemExit(f"error: {exc}") from None
     trained = run.trained_sac_state()
     before = sac_from_state(run, trained)
     print(f"{run_dir}: mean |change| of the deterministic action after {ROUNDS} rounds (actions in [-1, 1])")
-    for tool in tools.split(","):
+    for tool in names:
         language = -1 if run.table is None else int(run.table.rows(tool)[0])  # its first description
         frames = visited_frames(run, before, tool, language)
         start = np.array([before.act(f, language, deterministic=True) for f in frames])

@@ -396,3 +396,25 @@ def test_the_pointcloud_picture_shows_the_scene(tmp_path, capsys):
     assert (xyz[:, 0] > WORK_AREA[0][0]).all() and (abs(xyz[:, 1]) < WORK_AREA[1]).all()
     assert cli(["tasks", "pointcloud", "--task", "lift", "--out", str(tmp_path / "lift.png")]) == 0
     assert (tmp_path / "lift.png").stat().st_size > 20_000 and "wrote" in capsys.readouterr().out
+
+
+def test_closing_the_last_camera_env_keeps_the_renderer_for_the_next():
+    """SAPIEN tears its renderer down with the last render system, and the next camera env
+    would build it again (seconds on lavapipe): the tasks hold one render system, on the
+    envs' device, for the rest of the process."""
+    import gc
+
+    from atla_ms.tasks import base
+    from atla_ms.tasks.episode import make_task_env
+
+    env = make_task_env("push", "rgb", tools=["hammer"])
+    device = env.unwrapped._render_device
+    env.close()
+    del env
+    gc.collect()
+    kept = base._kept_render_system
+    assert kept is not None and kept.device.name == device.name, "a render system outlives the closed env"
+    again = make_task_env("push", "rgb", tools=["hammer"])
+    assert again.reset(seed=0)[0]["sensor_data"], "the next camera env renders through it"
+    again.close()
+    assert base._kept_render_system is kept, "one for the process, not one per env"
