@@ -74,6 +74,8 @@
 #   sweep-medium-critic-first-2  the same with the actor waiting out two rounds (~1.2 h)
 #   sweep-medium-actor-warmup  sweep-medium's ATLA runs, the default with the actor's learning
 #                  rate warmed up over its first 3 rounds (~25 min)
+#   push-medium-conservative-critic  ATLA trained at medium again, adapted with the default and
+#                  with the default plus a conservative (CQL) critic, W = 1 (~1.5 h)
 set -euo pipefail
 atla=${ATLA_MS:-.venv/bin/atla-ms}
 all=(push-medium sweep-medium lift-quick lift-medium lift-medium-alg2 push-large push-paper push-budgets hammer-quick push-ablations push-description-edits sac-la-random
@@ -81,7 +83,7 @@ all=(push-medium sweep-medium lift-quick lift-medium lift-medium-alg2 push-large
   push-medium-critic-anchor push-medium-paper-rounds push-medium-two-episode-rounds push-medium-two-episode-100-rounds
   push-medium-first-round-dip push-medium-paper-rounds-lr push-medium-paper-rounds-critic-first
   sweep-medium-paper-rounds sweep-medium-paper-rounds-default sweep-medium-critic-first-2
-  sweep-medium-actor-warmup)
+  sweep-medium-actor-warmup push-medium-conservative-critic)
 steps=("${@:-${all[@]}}")
 
 publish() {  # folder under docs/results, task or "-", title, [the run's report folder to copy from]
@@ -251,6 +253,14 @@ for step in "${steps[@]}"; do
         --eval-episodes 40 --eval-every 5 --out runs/experiments/sweep-medium/actor-warmup default --actor-warmup-rounds 3
       publish sweep_medium_actor_warmup sweep "Sweep at medium, ATLA, the default with the actor's learning rate warmed up" \
         runs/experiments/sweep-medium/actor-warmup ;;
+    push-medium-conservative-critic)  # its own ATLA runs: push-medium's 18 take 2.2 h to remake
+      experiment push-medium-atla push push "Push at medium, ATLA trained again, the default adaptation" \
+        --budget medium --methods atla default
+      "$atla" evaluate runs/experiments/push-medium-atla/runs/atla-seed? --iterations 10 --episodes 20 \
+        --eval-episodes 40 --eval-every 5 --out runs/experiments/push-medium-atla/conservative-critic-1 default \
+        --conservative-critic 1
+      publish push_medium_conservative_critic push "Push at medium, ATLA, the default with a conservative critic, W = 1" \
+        runs/experiments/push-medium-atla/conservative-critic-1 ;;
     push-medium-warmup)  # the experiment's protocol (K = 40 at 0, 5, 10) plus the warm-up
       "$atla" evaluate runs/experiments/push-medium/runs/*-seed? --iterations 10 --episodes 2 \
         --eval-episodes 40 --eval-every 5 --out runs/experiments/push-medium-warmup alg2 --warmup-transitions 200

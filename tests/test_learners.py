@@ -769,6 +769,26 @@ def test_adaptation_variants_warm_up_and_fresh_optimisers(tmp_path):
     )
     assert 0 <= held < loose / 2, "the actor anchor holds the policy's actions near the trained ones"
 
+    def untried_over_tried(options) -> float:  # Q of random actions less Q of the episodes' own (zero) action
+        learner = Learner(run.learner_spec(), Mode.ADAPTING, trained, options)
+        for v in (0.5, 0.9, 0.1, 0.3):
+            learner.add_and_update([episode(50, state_dim=state_dim, action_dim=run.action_dim, value=v)])
+        with torch.no_grad():
+            states = {"state": torch.rand(64, state_dim)}
+            features = learner.sac.policy.encoder(states, None)
+            untried = torch.rand(64, run.action_dim) * 2 - 1
+            return float(
+                (learner.sac.critic(features, untried)[0] - learner.sac.critic(features, 0 * untried)[0]).mean()
+            )
+
+    plain, conservative = (
+        untried_over_tried(AdaptationOptions()),
+        untried_over_tried(AdaptationOptions(conservative_critic=5.0)),
+    )
+    assert conservative < plain - 0.05, "the conservative penalty ranks untried actions below the tried one"
+    with pytest.raises(ValueError, match="conservative critic's weight must be 0 or more"):
+        AdaptationOptions(conservative_critic=-1.0)
+
     fresh = Learner(run.learner_spec(), Mode.ADAPTING, trained, AdaptationOptions(fresh_optimizers=True))
     carried = Learner(run.learner_spec(), Mode.ADAPTING, trained)
     assert not fresh.sac.critic_opt.state_dict()["state"] and carried.sac.critic_opt.state_dict()["state"]

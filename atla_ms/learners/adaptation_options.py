@@ -79,6 +79,12 @@ class AdaptationOptions:
     """Weight of a pull of the actor's deterministic action towards the trained policy's on
     the same states, added to the actor loss: the policy moves only where the critic's gain
     outweighs it (a trust region, as behaviour-regularised fine-tuning keeps one)."""
+    conservative_critic: float = 0.0
+    """Weight of a conservative penalty (CQL's) added to the critic loss: Q of actions the new
+    tool's episodes did not take is pushed below Q of those they took, so the actor's first
+    updates climb towards what was tried on this tool instead of towards where a critic
+    trained on other tools guesses higher values (section 9 of the findings found those
+    updates bound by where the critic points, not by their step)."""
     learn: Learn = "both"
     """Which side learns: ``both`` (Alg. 2); ``actor``: the actor head alone, on the trained
     critic and encoder (the critic side frozen); ``critic``: the critic side alone, its
@@ -108,7 +114,7 @@ class AdaptationOptions:
         for name in (*counts, "critic_refit_updates"):
             if getattr(self, name) < 0:
                 raise ConfigError(f"adaptation option {name} must be 0 or more, not {getattr(self, name)}")
-        for name in ("critic_anchor", "actor_anchor"):
+        for name in ("critic_anchor", "actor_anchor", "conservative_critic"):
             weight = getattr(self, name)
             if not (math.isfinite(weight) and weight >= 0):
                 raise ConfigError(f"the {name.replace('_', ' ')}'s weight must be 0 or more, not {weight}")

@@ -91,6 +91,8 @@ class Learner:
                 self.sac.anchor_critic(adaptation.critic_anchor)
             if adaptation.actor_anchor:
                 self.sac.anchor_actor(adaptation.actor_anchor)
+            if adaptation.conservative_critic:
+                self.sac.make_conservative(adaptation.conservative_critic)
             if adaptation.freeze_encoder:
                 self.sac.policy.encoder.requires_grad_(False)  # Adam skips parameters without a gradient
         self.adaptation = adaptation

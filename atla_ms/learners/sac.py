@@ -21,6 +21,8 @@ from atla_ms.learners.buffers import Batch, NonFiniteError
 from atla_ms.learners.networks import ObsSpec, Policy, TwinCritic
 
 DEFAULT_HIDDEN = 128
+CQL_SAMPLES = 10
+"""Actions drawn per state, from the policy and from a uniform, for the conservative penalty."""
 
 
 @dataclass(frozen=True)
@@ -136,6 +138,7 @@ class SAC:
         self._online_params = [*self.policy.encoder.parameters(), *self.critic.parameters()]
         self._anchor: tuple[float, list[torch.Tensor]] | None = None
         self._actor_anchor: tuple[float, torch.nn.Module] | None = None
+        self._conservative = 0.0
         self.reset_optimizers()
         self.log_alpha = torch.tensor(math.log(config.alpha), device=device, requires_grad=config.auto_alpha)
         self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=config.lr) if config.auto_alpha else None
@@ -161,6 +164,37 @@ class SAC:
         deterministic action from what the actor head as it is now would do on the same
         features (a trust region around the trained policy, for adaptation)."""
         self._actor_anchor = (weight, copy.deepcopy(self.policy.actor).requires_grad_(False))
+
+    def make_conservative(self, weight: float) -> None:
+        """From now on the critic loss adds ``weight`` x CQL's gap between a soft maximum of Q
+        over actions (the policy's and uniform ones) and Q of the replayed actions: Q is pushed
+        down where the data has not been, so the actor's gradient points towards what the new
+        tool's episodes did rather than towards a trained critic's guesses (for adaptation)."""
+        self._conservative = float(weight)
+
+    def _conservative_gap(self, features: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:
+        """CQL(H)'s penalty, estimated with importance-weighted samples: for each critic,
+        logsumexp over ``CQL_SAMPLES`` uniform and as many policy actions per state (each less
+        its log density) minus Q of the batch's own action, averaged over the batch. It reads
+        detached features: it shapes Q over actions, and the encoder it would otherwise train
+        is the actor's input too."""
+        features = features.detach()
+        n, rows, dim = CQL_SAMPLES, features.shape[0], self.action_dim
+        repeated = features.repeat_interleave(n, dim=0)
+        with torch.no_grad():
+            policy_actions, policy_log_prob = self.policy.actor(repeated, generator=self.generator)
+            uniform = torch.rand(rows * n, dim, device=self.device, generator=self.generator) * 2 - 1
+        uniform_log_prob = -dim * math.log(2.0)
+        gap = torch.zeros((), device=self.device)
+        samples = zip(
+            self.critic(repeated, uniform), self.critic(repeated, policy_actions), self.critic(features, actions)
+        )
+        for q_uniform, q_policy, q in samples:
+            weighted = torch.cat(
+                [(q_uniform - uniform_log_prob).view(rows, n), (q_policy - policy_log_prob).view(rows, n)], dim=1
+            )
+            gap = gap + (torch.logsumexp(weighted, dim=1) - math.log(2 * n) - q).mean()
+        return gap
 
     def set_lr(self, lr: float, actor_only: bool = False) -> None:
         """The actor's (and, unless ``actor_only``, the critic's) learning rate from now on,
@@ -267,11 +301,17 @@ class SAC:
         if self._anchor is not None:
             weight, anchor = self._anchor
             critic_loss = critic_loss + weight * sum(((p - a) ** 2).sum() for p, a in zip(self._online_params, anchor))
+        metrics = {}
+        if self._conservative:
+            gap = self._conservative_gap(features, actions)
+            critic_loss = critic_loss + self._conservative * gap
+            metrics["losses/conservative_gap"] = float(gap.detach())
         self._check(critic_loss, "critic loss")
         self.critic_opt.zero_grad(set_to_none=True)
         critic_loss.backward()
         self.critic_opt.step()
-        return features, {"losses/critic": float(critic_loss.detach()), "losses/q_mean": float(q1.detach().mean())}
+        metrics.update({"losses/critic": float(critic_loss.detach()), "losses/q_mean": float(q1.detach().mean())})
+        return features, metrics
 
     def actor_step(self, features: torch.Tensor) -> dict[str, float]:
         """Actor loss -> actor head only (and the entropy coefficient when tuned)."""
