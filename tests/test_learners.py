@@ -769,23 +769,22 @@ def test_adaptation_variants_warm_up_and_fresh_optimisers(tmp_path):
     )
     assert 0 <= held < loose / 2, "the actor anchor holds the policy's actions near the trained ones"
 
-    def untried_over_tried(options) -> float:  # Q of random actions less Q of the episodes' own (zero) action
+    seen = {"state": torch.tensor([0.5, 0.9, 0.1, 0.3]).repeat_interleave(16)[:, None].expand(64, state_dim)}
+    untried = torch.rand(64, run.action_dim, generator=torch.Generator().manual_seed(0)) * 2 - 1
+
+    def untried_over_tried(options) -> float:  # on the states it learnt from: Q of other actions less Q of theirs (0)
         learner = Learner(run.learner_spec(), Mode.ADAPTING, trained, options)
         for v in (0.5, 0.9, 0.1, 0.3):
             learner.add_and_update([episode(50, state_dim=state_dim, action_dim=run.action_dim, value=v)])
         with torch.no_grad():
-            states = {"state": torch.rand(64, state_dim)}
-            features = learner.sac.policy.encoder(states, None)
-            untried = torch.rand(64, run.action_dim) * 2 - 1
+            features = learner.sac.policy.encoder(seen, None)
             return float(
                 (learner.sac.critic(features, untried)[0] - learner.sac.critic(features, 0 * untried)[0]).mean()
             )
 
-    plain, conservative = (
-        untried_over_tried(AdaptationOptions()),
-        untried_over_tried(AdaptationOptions(conservative_critic=5.0)),
-    )
-    assert conservative < plain - 0.05, "the conservative penalty ranks untried actions below the tried one"
+    # the control draws the penalty's random numbers and adds next to nothing: only the penalty differs
+    control, conservative = (untried_over_tried(AdaptationOptions(conservative_critic=w)) for w in (1e-6, 5.0))
+    assert conservative < control - 0.05, "the conservative penalty ranks untried actions below the tried one"
     with pytest.raises(ValueError, match="conservative critic's weight must be 0 or more"):
         AdaptationOptions(conservative_critic=-1.0)
 
@@ -802,6 +801,8 @@ def test_adaptation_variants_warm_up_and_fresh_optimisers(tmp_path):
 
     with pytest.raises(ValueError, match="learn=actor holds the critic side"):
         AdaptationOptions(learn="actor")  # the default's critic first would leave round 1 without updates
+    with pytest.raises(ValueError, match="conservative critic penalty would never apply"):
+        replace(AdaptationOptions.alg2(), learn="actor", conservative_critic=1.0)
     # one side learns alone: the actor on the trained critic side, or the critic side under a still actor
     for learn, still, moves in (("actor", ("encoder", "critic"), ("actor",)), ("critic", ("actor",), ("critic",))):
         learner = Learner(run.learner_spec(), Mode.ADAPTING, trained, replace(AdaptationOptions.alg2(), learn=learn))

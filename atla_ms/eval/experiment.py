@@ -225,6 +225,7 @@ def run_experiment(exp: ExperimentConfig, report_dir: str | Path, progress: bool
         for trial in trials:
             run_started = time.perf_counter()
             curves.extend(trial.run(progress))
+            write_results_csv(report_dir / "results.csv", curves)  # what is done so far, as Tune's path writes it
             print(clock.finished(trial.name, time.perf_counter() - run_started), flush=True)
     else:
         for t in trials:

@@ -84,7 +84,9 @@ class AdaptationOptions:
     tool's episodes did not take is pushed below Q of those they took, so the actor's first
     updates climb towards what was tried on this tool instead of towards where a critic
     trained on other tools guesses higher values (section 9 of the findings found those
-    updates bound by where the critic points, not by their step)."""
+    updates bound by where the critic points, not by their step). It applies to every critic
+    update while adapting, prior rows of a mixed batch and a critic refit's included. Measured
+    (findings, section 10): it costs at every weight tried."""
     learn: Learn = "both"
     """Which side learns: ``both`` (Alg. 2); ``actor``: the actor head alone, on the trained
     critic and encoder (the critic side frozen); ``critic``: the critic side alone, its
@@ -128,6 +130,11 @@ class AdaptationOptions:
             raise ConfigError(
                 "learn=actor holds the critic side, so with the critic first nothing learns until the actor may: "
                 "add --critic-first-rounds 0 --critic-first-transitions 0, or start from the alg2 recipe"
+            )
+        if self.learn == "actor" and self.conservative_critic:
+            raise ConfigError(
+                "learn=actor holds the critic side, so a conservative critic penalty would never apply: "
+                "drop --conservative-critic or learn both"
             )
         if not 0.0 <= self.prior_fraction < 1.0:
             raise ConfigError(
