@@ -139,6 +139,8 @@ pages=(
   "sweep_medium_paper_rounds sweep Sweep at medium, adapted with the paper's 20-episode rounds"
   "sweep_medium_paper_rounds_default sweep Sweep at medium, the paper's rounds, the default adaptation"
   "sweep_medium_actor_warmup sweep Sweep at medium, ATLA, the default with the actor's learning rate warmed up"
+  "push_medium_atla push Push at medium, ATLA trained again, the default adaptation"
+  "push_medium_conservative_critic push Push at medium, ATLA, the default with a conservative critic, W = 1"
 )
 
 for step in "${steps[@]}"; do
