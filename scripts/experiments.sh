@@ -74,8 +74,9 @@
 #   sweep-medium-critic-first-2  the same with the actor waiting out two rounds (~1.2 h)
 #   sweep-medium-actor-warmup  sweep-medium's ATLA runs, the default with the actor's learning
 #                  rate warmed up over its first 3 rounds (~25 min)
-#   push-medium-conservative-critic  ATLA trained at medium again, adapted with the default and
-#                  with the default plus a conservative (CQL) critic, W = 1 (~1.5 h)
+#   push-medium-conservative-critic  ATLA trained at medium again, adapted with the default, with
+#                  the default plus a conservative (CQL) critic, W = 1, and with that and the
+#                  encoder held (1.4 h quiet: 18 min a run, then 9 min an adaptation)
 set -euo pipefail
 atla=${ATLA_MS:-.venv/bin/atla-ms}
 all=(push-medium sweep-medium lift-quick lift-medium lift-medium-alg2 push-large push-paper push-budgets hammer-quick push-ablations push-description-edits sac-la-random
@@ -262,7 +263,13 @@ for step in "${steps[@]}"; do
         --eval-episodes 40 --eval-every 5 --out runs/experiments/push-medium-atla/conservative-critic-1 default \
         --conservative-critic 1
       publish push_medium_conservative_critic push "Push at medium, ATLA, the default with a conservative critic, W = 1" \
-        runs/experiments/push-medium-atla/conservative-critic-1 ;;
+        runs/experiments/push-medium-atla/conservative-critic-1
+      "$atla" evaluate runs/experiments/push-medium-atla/runs/atla-seed? --iterations 10 --episodes 20 \
+        --eval-episodes 40 --eval-every 5 --out runs/experiments/push-medium-atla/conservative-critic-1-frozen-encoder \
+        default --conservative-critic 1 --freeze-encoder
+      publish push_medium_conservative_critic_frozen_encoder push \
+        "Push at medium, ATLA, the default with a conservative critic, W = 1, the encoder held" \
+        runs/experiments/push-medium-atla/conservative-critic-1-frozen-encoder ;;
     push-medium-warmup)  # the experiment's protocol (K = 40 at 0, 5, 10) plus the warm-up
       "$atla" evaluate runs/experiments/push-medium/runs/*-seed? --iterations 10 --episodes 2 \
         --eval-episodes 40 --eval-every 5 --out runs/experiments/push-medium-warmup alg2 --warmup-transitions 200
