@@ -142,6 +142,7 @@ pages=(
   "sweep_medium_actor_warmup sweep Sweep at medium, ATLA, the default with the actor's learning rate warmed up"
   "push_medium_atla push Push at medium, ATLA trained again, the default adaptation"
   "push_medium_conservative_critic push Push at medium, ATLA, the default with a conservative critic, W = 1"
+  "push_medium_conservative_critic_frozen_encoder push Push at medium, ATLA, the default with a conservative critic, W = 1, the encoder held"
 )
 
 for step in "${steps[@]}"; do
