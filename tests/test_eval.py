@@ -234,6 +234,33 @@ def test_restarted_experiment_skips_finished_runs_and_gives_the_same_report(tiny
 
 
 @pytest.mark.slow
+def test_an_experiment_stopped_between_runs_leaves_the_finished_runs_results(tiny_experiment, tmp_path, monkeypatch):
+    """One run after another, results.csv is rewritten after each, as the Tune path streams it:
+    a session that ends mid-experiment keeps the rows of the runs it finished."""
+    import shutil
+
+    from atla_ms.eval.trial import Trial
+
+    exp, out, _ = tiny_experiment
+    copy = tmp_path / "exp"
+    shutil.copytree(out, copy)
+    (copy / "results.csv").unlink()
+    run, calls = Trial.run, []
+
+    def stopped_at_the_second(trial, *args, **kwargs):
+        calls.append(trial.name)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return run(trial, *args, **kwargs)
+
+    monkeypatch.setattr(Trial, "run", stopped_at_the_second)
+    with pytest.raises(KeyboardInterrupt):
+        run_experiment(exp, copy, progress=False)
+    written = read_results_csv(copy / "results.csv")
+    assert {(c.method, c.train_seed) for c in written} == {("at", 0)}, "the first run's rows, and only those"
+
+
+@pytest.mark.slow
 def test_evaluating_with_another_protocol_leaves_the_experiments_record_as_it_was(tiny_experiment, tmp_path):
     """`atla-ms evaluate` keeps its curves beside its report: the runs' eval.json (which the
     experiment reads back) and timing stay, and runs of the same name get a folder each."""

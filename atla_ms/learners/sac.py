@@ -184,16 +184,14 @@ class SAC:
         with torch.no_grad():
             policy_actions, policy_log_prob = self.policy.actor(repeated, generator=self.generator)
             uniform = torch.rand(rows * n, dim, device=self.device, generator=self.generator) * 2 - 1
-        uniform_log_prob = -dim * math.log(2.0)
-        gap = torch.zeros((), device=self.device)
-        samples = zip(
-            self.critic(repeated, uniform), self.critic(repeated, policy_actions), self.critic(features, actions)
+        log_density = torch.cat(  # each state's n uniform draws, then its n policy draws
+            [torch.full((rows, n), -dim * math.log(2.0), device=self.device), policy_log_prob.view(rows, n)], dim=1
         )
-        for q_uniform, q_policy, q in samples:
-            weighted = torch.cat(
-                [(q_uniform - uniform_log_prob).view(rows, n), (q_policy - policy_log_prob).view(rows, n)], dim=1
-            )
-            gap = gap + (torch.logsumexp(weighted, dim=1) - math.log(2 * n) - q).mean()
+        sampled = torch.cat([uniform.view(rows, n, dim), policy_actions.view(rows, n, dim)], dim=1)
+        q_sampled = self.critic(features.repeat_interleave(2 * n, dim=0), sampled.view(rows * 2 * n, dim))
+        gap = torch.zeros((), device=self.device)
+        for q_all, q in zip(q_sampled, self.critic(features, actions)):
+            gap = gap + (torch.logsumexp(q_all.view(rows, 2 * n) - log_density, dim=1) - math.log(2 * n) - q).mean()
         return gap
 
     def set_lr(self, lr: float, actor_only: bool = False) -> None:
