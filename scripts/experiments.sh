@@ -2,7 +2,9 @@
 # The experiments behind docs/results.md's answers to the paper's questions, in the order
 # they are worth running: each is an `atla-ms experiment`, resumable (a trained run is read
 # back, an interrupted one continues from its last checkpoint), so this script may be
-# stopped with Ctrl-C and started again in a later session. When one finishes, its results
+# stopped with Ctrl-C and started again in a later session. A step whose page already keeps
+# some runs (docs/results/NAME/experiment.json, written with results.csv) carries them, even
+# on a machine without their run folders, and trains only the rest. When one finishes, its results
 # CSV goes to docs/results/NAME/results.csv and `atla-ms report tables` writes that folder's
 # page (report.md, tables, curves); a hand-written notes.md there is kept and shown on it.
 # Every step that made a published page adapted with the paper's Alg. 2 update rule (recipe
@@ -92,6 +94,7 @@ publish() {  # folder under docs/results, task or "-", title, [the run's report 
   if [[ -n ${4:-} ]]; then
     mkdir -p "$folder"
     cp "$4/results.csv" "$folder/results.csv"
+    if [[ -f $4/experiment.json ]]; then cp "$4/experiment.json" "$folder/experiment.json"; fi
   fi
   local task_option=()
   [[ $task != - ]] && task_option=(--task "$task")
@@ -102,7 +105,11 @@ publish() {  # folder under docs/results, task or "-", title, [the run's report 
 experiment() {  # name task page-task ("-": no paper rows) title [atla-ms experiment options]
   local name=$1 task=$2 page_task=$3 title=$4
   shift 4
-  local out="runs/experiments/$name"
+  local out="runs/experiments/$name" page="docs/results/${name//-/_}"
+  if [[ -f $page/experiment.json && ! -f $out/experiment.json ]]; then  # runs published by an earlier session
+    mkdir -p "$out"
+    cp "$page/results.csv" "$page/experiment.json" "$out/"
+  fi
   "$atla" experiment --out "$out" --task "$task" "$@"
   publish "${name//-/_}" "$page_task" "$title" "$out"
 }

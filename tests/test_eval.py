@@ -261,6 +261,41 @@ def test_an_experiment_stopped_between_runs_leaves_the_finished_runs_results(tin
 
 
 @pytest.mark.slow
+def test_a_run_whose_folder_is_gone_is_carried_from_the_ledger_not_trained_again(tiny_experiment, tmp_path, capsys):
+    """A later session that has only results.csv and experiment.json (a published page's)
+    keeps their runs' results and report; a run whose entry does not match exactly (another
+    protocol, another config, rows missing from the CSV) is not carried."""
+    import shutil
+
+    from atla_ms.eval.experiment import experiment_trials
+    from atla_ms.eval.ledger import Ledger
+
+    exp, out, paths = tiny_experiment
+    copy = tmp_path / "exp"
+    shutil.copytree(out, copy)
+    shutil.rmtree(copy / "runs" / "at-seed0")
+    capsys.readouterr()
+    again = run_experiment(exp, copy, progress=False)
+    printed = capsys.readouterr().out
+    assert printed.count("carried from experiment.json") == 1 and "at-seed0: carried" in printed
+    assert not (copy / "runs" / "at-seed0").exists(), "not trained again"
+    assert Path(again["results"]).read_text() == Path(paths["results"]).read_text()
+    assert "at-seed0: " in Path(again["report"]).read_text(), "its parameter count stays on the report"
+
+    ledger = Ledger.read(copy)
+    trial = next(t for t in experiment_trials(exp, copy) if t.name == "at-seed0")
+    assert ledger.carried(trial) is not None
+    other_protocol = replace(trial, protocol=replace(trial.protocol, eval_episodes=trial.protocol.eval_episodes + 1))
+    other_config = replace(trial, config=replace(trial.config, sac=replace(trial.config.sac, lr=1e-4)))
+    assert ledger.carried(other_protocol) is None and ledger.carried(other_config) is None
+    ledger.curves.remove(next(c for c in ledger.curves if (c.method, c.train_seed) == ("at", 0)))
+    assert ledger.carried(trial) is None, "a curve missing from the CSV"
+    (copy / "experiment.json").write_text("{not json")
+    with pytest.raises(EvaluationError, match="experiment.json is damaged"):
+        Ledger.read(copy)
+
+
+@pytest.mark.slow
 def test_evaluating_with_another_protocol_leaves_the_experiments_record_as_it_was(tiny_experiment, tmp_path):
     """`atla-ms evaluate` keeps its curves beside its report: the runs' eval.json (which the
     experiment reads back) and timing stay, and runs of the same name get a folder each."""

@@ -6,12 +6,14 @@ half-finished run is resumed from its last checkpoint. Each (method, seed) is on
 
     report_dir/
       runs/<method>[-<ablation>]-seed<k>/   one training run each (+ eval.json, timing.json)
-      results.csv  table.md  curves.png  training.png  report.md
+      results.csv  experiment.json  table.md  curves.png  training.png  report.md
+
+A run whose folder is gone but whose results ``experiment.json`` and ``results.csv`` keep
+(a published page's, copied back) is carried rather than trained again (:mod:`~atla_ms.eval.ledger`).
 """
 
 from __future__ import annotations
 
-import json
 import os
 import platform
 import time
@@ -27,12 +29,12 @@ from atla_ms.errors import ConfigError
 from atla_ms.eval.curves import Curve
 from atla_ms.eval.estimate import RunClock, estimate
 from atla_ms.eval.fanout import run_on_tune
+from atla_ms.eval.ledger import LEDGER, RESULTS, Ledger
 from atla_ms.eval.plots import plot_training
 from atla_ms.eval.protocol import AdaptationProtocol
-from atla_ms.eval.records import timing
 from atla_ms.eval.report import write_tables
 from atla_ms.eval.results_file import write_results_csv
-from atla_ms.eval.trial import Trial
+from atla_ms.eval.trial import Trial, finished_training
 from atla_ms.learners.ablations import get_ablation
 from atla_ms.learners.adaptation_options import AdaptationOptions, AdaptationRecipe
 from atla_ms.learners.config import TrainConfig
@@ -215,45 +217,74 @@ def run_experiment(exp: ExperimentConfig, report_dir: str | Path, progress: bool
     report_dir = Path(report_dir).resolve()
     trials = experiment_trials(exp, report_dir)
     started = time.perf_counter()
-    to_do = [t for t in trials if t.recorded_curves() is None]
+    ledger = Ledger.read(report_dir)
+    results = _carried(trials, ledger)  # run name -> its curves, in the order runs finish
+    pending = [t for t in trials if t.name not in results]
+    to_do = [t for t in pending if t.recorded_curves() is None]
     expected = None
     if progress and len(to_do) > 1:
         expected = estimate(to_do, exp.concurrent_runs)
         print(expected.line(), flush=True)
+
+    def save() -> None:
+        """results.csv and the ledger of the runs done so far (as a session may end here)."""
+        done = [t for t in trials if t.name in results]
+        for t in done:
+            if t.name not in ledger.entries or t in pending:
+                ledger.record(t, results[t.name])
+        write_results_csv(report_dir / RESULTS, [c for t in done for c in results[t.name]])
+        ledger.write([t.name for t in done])
+
     if exp.concurrent_runs == 1:
-        curves, clock = [], RunClock(len(trials), expected.per_run_s if expected else None)
-        for trial in trials:
+        clock = RunClock(len(pending), expected.per_run_s if expected else None)
+        for trial in pending:
             run_started = time.perf_counter()
-            curves.extend(trial.run(progress))
-            write_results_csv(report_dir / "results.csv", curves)  # what is done so far, as Tune's path writes it
+            results[trial.name] = trial.run(progress)
+            save()
             print(clock.finished(trial.name, time.perf_counter() - run_started), flush=True)
     else:
-        for t in trials:
+        for t in pending:
             if t not in to_do:
                 print(f"[experiment] {t.name}: trained and evaluated already, skipping")
 
-        def partial_results(done: list[Curve]) -> None:
-            write_results_csv(report_dir / "results.csv", done)
+        def partial_results(_: list[Curve]) -> None:
+            results.update({t.name: c for t in pending if (c := t.recorded_curves()) is not None})
+            save()
 
         if to_do:
             print(f"[experiment] {len(to_do)} run(s) on Ray Tune, up to {exp.concurrent_runs} at a time")
             with ray_session(RuntimeConfig(rollout_workers=exp.rollout_workers)):
-                run_on_tune(to_do, report_dir / "tune", exp.concurrent_runs, exp.max_failures, partial_results, trials)
-        curves = [c for t in trials for c in t.recorded_curves()]
-    run_dirs = [t.run_dir for t in trials]
-    return write_report(report_dir, exp, curves, run_dirs, trials[0].protocol, time.perf_counter() - started)
+                run_on_tune(to_do, report_dir / "tune", exp.concurrent_runs, exp.max_failures, partial_results, pending)
+        partial_results([])
+    curves = [c for t in trials for c in results[t.name]]
+    return write_report(report_dir, exp, curves, ledger, trials[0].protocol, time.perf_counter() - started)
+
+
+def _carried(trials: list[Trial], ledger: Ledger) -> dict[str, list[Curve]]:
+    """The curves of runs whose folders are gone (or never trained here) that the ledger and
+    results.csv of the report folder keep for exactly these trials (:mod:`~atla_ms.eval.ledger`)."""
+    carried = {}
+    for t in trials:
+        if finished_training(t.run_dir, t.config.iterations):
+            continue  # the run's own folder is what counts
+        curves = ledger.carried(t)
+        if curves is not None:
+            carried[t.name] = curves
+            print(f"[experiment] {t.name}: carried from {LEDGER} and {RESULTS} (no finished run folder), skipping")
+    return carried
 
 
 def write_report(
     report_dir: Path,
     exp: ExperimentConfig,
     curves: list[Curve],
-    run_dirs: list[Path],
+    ledger: Ledger,
     protocol: AdaptationProtocol,
     session_s: float,
 ) -> dict[str, Path]:
     """The report folder (:func:`~atla_ms.eval.report.write_tables`), training curves, and a
-    ``report.md`` that starts with what was run: budget, seeds, machine, times, protocol."""
+    ``report.md`` that starts with what was run: budget, seeds, machine, times, protocol.
+    Times, parameters and training curves come from the ledger, so carried runs count too."""
     evaluation = (
         f"{protocol.eval_episodes} deterministic evaluation episodes (mean action, the same {protocol.eval_episodes} "
         f"start states and descriptions per tool for every method and seed) before the first round, every "
@@ -261,10 +292,9 @@ def write_report(
         if protocol.eval_episodes
         else "no evaluation episodes: metrics on the exploration returns (the first cut's protocol)"
     )
-    times = {d.name: timing(d) for d in run_dirs}
-    params = {
-        d.name: json.loads((d / "parameters.json").read_text()) for d in run_dirs if (d / "parameters.json").exists()
-    }
+    runs = ledger.entries
+    times = {name: e["timing"] for name, e in runs.items()}
+    params = {name: e["parameters"] for name, e in runs.items() if e["parameters"]}
     b = BUDGETS[exp.budget]
     episodes = b["iterations"] * b["base_iterations"] * b["episodes_per_collect"]
     total = sum(t.get("train_s", 0) + t.get("eval_s", 0) for t in times.values())
@@ -287,5 +317,5 @@ def write_report(
     ]
     title = f"{exp.task}: {', '.join(exp.methods)}{' (' + exp.ablation + ')' if exp.ablation else ''}"
     paths = write_tables(report_dir, curves, title, None if exp.ablation else exp.task, preamble=preamble)
-    paths["training"] = plot_training(report_dir / "training.png", run_dirs)
+    paths["training"] = plot_training(report_dir / "training.png", {name: e["training"] for name, e in runs.items()})
     return paths

@@ -3,7 +3,6 @@ training curves. Written atomically, so a stopped report leaves no half-written 
 
 from __future__ import annotations
 
-import csv
 from pathlib import Path
 
 import numpy as np
@@ -103,23 +102,18 @@ def plot_curves(path: Path, curves: list[Curve], title: str = "") -> Path:
     return save_png(fig, path)
 
 
-def plot_training(path: Path, run_dirs: list[Path]) -> Path:
-    """Running-average training return against environment transitions, one line per run."""
+def plot_training(path: Path, runs: dict[str, dict[str, list]]) -> Path:
+    """Running-average training return against environment transitions, one line per run
+    (``runs``: name -> its ``transitions`` and ``running_return``, as a ledger keeps them)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(6, 3.5), dpi=100)
-    for run_dir in run_dirs:
-        with open(run_dir / "metrics.csv", newline="") as f:
-            rows = list(csv.DictReader(f))
-        if rows:
-            ax.plot(
-                [int(r["transitions"]) for r in rows],
-                [float(r["train/running_return"]) for r in rows],
-                label=run_dir.name,
-            )
+    for name, curve in runs.items():
+        if curve["transitions"]:
+            ax.plot(curve["transitions"], curve["running_return"], label=name)
     ax.set_xlabel("environment transitions")
     ax.set_ylabel("running-average return")
     ax.grid(alpha=0.3)
