@@ -230,7 +230,7 @@ def run_experiment(exp: ExperimentConfig, report_dir: str | Path, progress: bool
         """results.csv and the ledger of the runs done so far (as a session may end here)."""
         done = [t for t in trials if t.name in results]
         for t in done:
-            if t.name not in ledger.entries or t in pending:
+            if t in pending:  # trained and evaluated in its folder (a carried run keeps its entry)
                 ledger.record(t, results[t.name])
         write_results_csv(report_dir / RESULTS, [c for t in done for c in results[t.name]])
         ledger.write([t.name for t in done])
