@@ -13,6 +13,7 @@
 #
 #   bash scripts/experiments.sh [STEP...]   # default: all steps, in order
 #   bash scripts/experiments.sh pages       # remake every page under docs/results/ from its CSV
+#   MAX_NEW_RUNS=4 bash scripts/experiments.sh push-large   # a sitting: 4 more runs, then publish
 #
 # Steps (wall time on 2 cores, measured or, where marked ~, estimated):
 #   push-medium    push, medium budget: atla, at, sac-la, sac, at-tinyla, at-xl x 3 seeds (2.2 h)
@@ -25,6 +26,9 @@
 #   push-large     push, large budget (1/10 of the paper's transitions): the 4 methods x 3 seeds,
 #                  the default adaptation with the paper's rounds (~8 h: ~30 min of training and
 #                  ~8 min of evaluation per run)
+#   push-large-alg2  the push-large runs whose folders are on this machine adapted again with
+#                  Alg. 2 as written (issue 30 asks for both); each sitting's runs keep a CSV of
+#                  their own under the page's sittings/, which the page is made from (~6 min a run)
 #   push-paper     push, the paper's budget: ATLA and SAC, one seed each (~10 h: ~5 h a run)
 #   push-budgets   no training: the page of push's scores and the questions' P(X > Y) against
 #                  the budget, from the published pages of quick, medium and, once they are
@@ -81,7 +85,7 @@
 #                  encoder held (1.4 h quiet: 18 min a run, then 9 min an adaptation)
 set -euo pipefail
 atla=${ATLA_MS:-.venv/bin/atla-ms}
-all=(push-medium sweep-medium lift-quick lift-medium lift-medium-alg2 push-large push-paper push-budgets hammer-quick push-ablations push-description-edits sac-la-random
+all=(push-medium sweep-medium lift-quick lift-medium lift-medium-alg2 push-large push-large-alg2 push-paper push-budgets hammer-quick push-ablations push-description-edits sac-la-random
   sac-la-random-matched push-rgb-quick push-quick-state-50hz push-medium-warmup push-medium-critic-first
   push-medium-critic-anchor push-medium-paper-rounds push-medium-two-episode-rounds push-medium-two-episode-100-rounds
   push-medium-first-round-dip push-medium-paper-rounds-lr push-medium-paper-rounds-critic-first
@@ -110,7 +114,7 @@ experiment() {  # name task page-task ("-": no paper rows) title [atla-ms experi
     mkdir -p "$out"
     cp "$page/results.csv" "$page/experiment.json" "$out/"
   fi
-  "$atla" experiment --out "$out" --task "$task" "$@"
+  "$atla" experiment --out "$out" --task "$task" ${MAX_NEW_RUNS:+--max-new-runs "$MAX_NEW_RUNS"} "$@"
   publish "${name//-/_}" "$page_task" "$title" "$out"
 }
 
@@ -169,6 +173,17 @@ for step in "${steps[@]}"; do
       publish lift_medium_alg2 lift "Lift at medium, adapted with Alg. 2 as written" runs/experiments/lift-medium/alg2 ;;
     push-large)
       experiment push-large push push "Push at large: the paper's four methods" --budget large default ;;
+    push-large-alg2)  # run in the sitting that trained the runs: their folders do not outlive it
+      shopt -s nullglob
+      large=(runs/experiments/push-large/runs/*-seed?)
+      if [[ ${#large[@]} == 0 ]]; then echo "no push-large run folders here: run push-large first" >&2; exit 1; fi
+      names=$(basename -a "${large[@]}" | paste -sd+)
+      "$atla" evaluate "${large[@]}" --iterations 10 --episodes 20 --eval-episodes 40 --eval-every 5 \
+        --out runs/experiments/push-large/alg2 alg2
+      mkdir -p docs/results/push_large_alg2/sittings
+      cp runs/experiments/push-large/alg2/results.csv "docs/results/push_large_alg2/sittings/$names.csv"
+      "$atla" report tables docs/results/push_large_alg2/sittings/*.csv --out docs/results/push_large_alg2 \
+        --title "Push at large, adapted with Alg. 2 as written" --task push --allow-incomplete > /dev/null ;;
     push-paper)
       experiment push-paper push push "Push at the paper's budget: ATLA and SAC" --budget paper --methods atla,sac \
         --seeds 1 default ;;

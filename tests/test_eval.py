@@ -18,7 +18,7 @@ import torch
 import trimesh
 
 from atla_ms.cli import main as cli
-from atla_ms.errors import ConfigError, EvaluationError
+from atla_ms.errors import ConfigError, EvaluationError, UserError
 from atla_ms.eval.evaluation import evaluate_run
 from atla_ms.eval.experiment import ExperimentConfig, experiment_protocol, run_experiment
 from atla_ms.eval.protocol import AdaptationProtocol
@@ -293,6 +293,30 @@ def test_a_run_whose_folder_is_gone_is_carried_from_the_ledger_not_trained_again
     (copy / "experiment.json").write_text("{not json")
     with pytest.raises(EvaluationError, match="experiment.json is damaged"):
         Ledger.read(copy)
+
+
+@pytest.mark.slow
+def test_a_sitting_trains_at_most_max_new_runs_and_reports_what_is_done(tiny_experiment, tmp_path, capsys):
+    import shutil
+
+    exp, out, _ = tiny_experiment
+    copy = tmp_path / "exp"
+    shutil.copytree(out, copy)
+    for name in ("sac-seed0", "sac-seed1"):
+        shutil.rmtree(copy / "runs" / name)
+    (copy / "experiment.json").unlink()  # nothing to carry: both must be trained again
+    capsys.readouterr()
+    # A record names its run's path, so the copy's AT runs are evaluated again: 2 of the 3 new runs.
+    paths = run_experiment(replace(exp, max_new_runs=3), copy, progress=False)
+    assert "1 run(s) left for a later sitting: sac-seed1" in capsys.readouterr().out
+    assert (copy / "runs" / "sac-seed0").is_dir() and not (copy / "runs" / "sac-seed1").exists()
+    done = {(c.method, c.train_seed) for c in read_results_csv(paths["results"])}
+    assert done == {("at", 0), ("at", 1), ("sac", 0)}
+    assert "runs done: 3 of 4" in Path(paths["report"]).read_text()
+    with pytest.raises(UserError, match="nothing to report"):
+        run_experiment(replace(exp, max_new_runs=0), tmp_path / "empty", progress=False)
+    with pytest.raises(ConfigError, match="max new runs must be 0"):
+        replace(exp, max_new_runs=-1)
 
 
 @pytest.mark.slow

@@ -25,7 +25,7 @@ import tyro
 
 from atla_ms.arguments import CommaSeparated
 from atla_ms.choices import Ablation, Budget, MethodName, ObsMode, TaskName, options
-from atla_ms.errors import ConfigError
+from atla_ms.errors import ConfigError, UserError
 from atla_ms.eval.curves import Curve
 from atla_ms.eval.estimate import RunClock, estimate
 from atla_ms.eval.fanout import run_on_tune
@@ -127,6 +127,10 @@ class ExperimentConfig:
     max_failures: int = 2
     """With concurrent runs: retries of a run whose process or node died, each resuming from
     the run's last checkpoint."""
+    max_new_runs: int | None = None
+    """Train and evaluate at most this many runs that are not done yet, then report the runs
+    done so far: a sitting shorter than the experiment (run it again to go on; 0: report
+    only; None: all)."""
     extra: Annotated[dict, tyro.conf.Suppress] = field(default_factory=dict)
     """More TrainConfig fields for every run, overriding the budget's (tests and benchmarks)."""
 
@@ -151,6 +155,8 @@ class ExperimentConfig:
                 raise ConfigError(f"{name.replace('_', ' ')} must be 1 or more, not {getattr(self, name)}")
         if self.rollout_workers < 0:
             raise ConfigError(f"rollout workers must be 0 (in-process) or more, not {self.rollout_workers}")
+        if self.max_new_runs is not None and self.max_new_runs < 0:
+            raise ConfigError(f"max new runs must be 0 (report what is done) or more, not {self.max_new_runs}")
         if self.max_failures < 0:
             raise ConfigError(f"max failures must be 0 or more, not {self.max_failures}")
 
@@ -221,6 +227,14 @@ def run_experiment(exp: ExperimentConfig, report_dir: str | Path, progress: bool
     results = _carried(trials, ledger)  # run name -> its curves, in the order runs finish
     pending = [t for t in trials if t.name not in results]
     to_do = [t for t in pending if t.recorded_curves() is None]
+    if exp.max_new_runs is not None and len(to_do) > exp.max_new_runs:
+        later = to_do[exp.max_new_runs :]
+        print(f"[experiment] {len(later)} run(s) left for a later sitting: {', '.join(t.name for t in later)}")
+        pending, to_do = [t for t in pending if t not in later], to_do[: exp.max_new_runs]
+        if not results and not pending:
+            raise UserError(
+                f"no run of {report_dir} is done yet, so there is nothing to report: give --max-new-runs 1 or more"
+            )
     expected = None
     if progress and len(to_do) > 1:
         expected = estimate(to_do, exp.concurrent_runs)
@@ -256,7 +270,7 @@ def run_experiment(exp: ExperimentConfig, report_dir: str | Path, progress: bool
             with ray_session(RuntimeConfig(rollout_workers=exp.rollout_workers)):
                 run_on_tune(to_do, report_dir / "tune", exp.concurrent_runs, exp.max_failures, partial_results, pending)
         partial_results([])
-    curves = [c for t in trials for c in results[t.name]]
+    curves = [c for t in trials if t.name in results for c in results[t.name]]
     return write_report(report_dir, exp, curves, ledger, trials[0].protocol, time.perf_counter() - started)
 
 
@@ -307,6 +321,11 @@ def write_report(
         f"x {protocol.episodes_per_iteration} episodes per test tool, adapting with {variant}",
         f"- seeds: {exp.seeds} training x {len(protocol.eval_seeds)} adaptation; observation: {exp.obs}; "
         f"rollout workers: {exp.rollout_workers}",
+        *(
+            [f"- runs done: {len(ledger.entries)} of {planned} (the rest for a later sitting)"]
+            if len(ledger.entries) < (planned := len(exp.methods) * exp.seeds)
+            else []
+        ),
         f"- machine: {platform.node()}, {platform.machine()}, {os.cpu_count()} CPUs; wall time of all runs: "
         f"{total / 60:.1f} min (this invocation: {session_s / 60:.1f} min)",
         "- parameters: " + ", ".join(f"{k}: {v['total']}" for k, v in params.items()),
