@@ -34,7 +34,7 @@ from atla_ms.eval.plots import plot_training
 from atla_ms.eval.protocol import AdaptationProtocol
 from atla_ms.eval.report import write_tables
 from atla_ms.eval.results_file import write_results_csv
-from atla_ms.eval.trial import Trial, finished_training
+from atla_ms.eval.trial import Trial
 from atla_ms.learners.ablations import get_ablation
 from atla_ms.learners.adaptation_options import AdaptationOptions, AdaptationRecipe
 from atla_ms.learners.config import TrainConfig
@@ -275,16 +275,17 @@ def run_experiment(exp: ExperimentConfig, report_dir: str | Path, progress: bool
 
 
 def _carried(trials: list[Trial], ledger: Ledger) -> dict[str, list[Curve]]:
-    """The curves of runs whose folders are gone (or never trained here) that the ledger and
-    results.csv of the report folder keep for exactly these trials (:mod:`~atla_ms.eval.ledger`)."""
+    """The curves of runs without a folder here (gone, or trained on another machine) that the
+    ledger and results.csv of the report folder keep for exactly these trials
+    (:mod:`~atla_ms.eval.ledger`). A run folder, finished or not, is what counts where it exists."""
     carried = {}
     for t in trials:
-        if finished_training(t.run_dir, t.config.iterations):
-            continue  # the run's own folder is what counts
+        if t.run_dir.exists():
+            continue
         curves = ledger.carried(t)
         if curves is not None:
             carried[t.name] = curves
-            print(f"[experiment] {t.name}: carried from {LEDGER} and {RESULTS} (no finished run folder), skipping")
+            print(f"[experiment] {t.name}: carried from {LEDGER} and {RESULTS} (no run folder), skipping")
     return carried
 
 
