@@ -154,6 +154,7 @@ pages=(
   "push_medium_atla push Push at medium, ATLA trained again, the default adaptation"
   "push_medium_conservative_critic push Push at medium, ATLA, the default with a conservative critic, W = 1"
   "push_medium_conservative_critic_frozen_encoder push Push at medium, ATLA, the default with a conservative critic, W = 1, the encoder held"
+  "push_large push Push at large: the paper's four methods"
 )
 
 for step in "${steps[@]}"; do
