@@ -155,6 +155,7 @@ pages=(
   "push_medium_conservative_critic push Push at medium, ATLA, the default with a conservative critic, W = 1"
   "push_medium_conservative_critic_frozen_encoder push Push at medium, ATLA, the default with a conservative critic, W = 1, the encoder held"
   "push_large push Push at large: the paper's four methods"
+  "push_large_alg2 push Push at large, adapted with Alg. 2 as written"
 )
 
 for step in "${steps[@]}"; do
