@@ -64,10 +64,11 @@ def test_concurrent_runs_locally_give_the_sequential_results(ray_local, tmp_path
     assert signal.getsignal(signal.SIGINT) is ctrl_c, "Tune's Ctrl-C handler does not outlive the experiment"
     sequential, tuned = ((tmp_path / d / "results.csv").read_text() for d in ("sequential", "tune"))
     assert tuned == sequential
-    streamed = []
+    streamed = {}
     trials = experiment_trials(ExperimentConfig(**common, rollout_workers=0), tmp_path / "tune")
-    _stream_results(trials, streamed.extend).on_trial_complete(0, [], None)
-    assert {c.method for c in streamed} == {"at", "sac"}, "partial results cover runs finished earlier too"
+    _stream_results(trials, streamed.update).on_trial_complete(0, [], None)
+    streamed_curves = [c for curves in streamed.values() for c in curves]
+    assert {c.method for c in streamed_curves} == {"at", "sac"}, "partial results cover runs finished earlier too"
     again = run_experiment(
         ExperimentConfig(**common, rollout_workers=0, concurrent_runs=2), tmp_path / "tune", progress=False
     )

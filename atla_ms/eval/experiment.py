@@ -240,12 +240,15 @@ def run_experiment(exp: ExperimentConfig, report_dir: str | Path, progress: bool
         expected = estimate(to_do, exp.concurrent_runs)
         print(expected.line(), flush=True)
 
-    def save() -> None:
-        """results.csv and the ledger of the runs done so far (as a session may end here)."""
+    def save(finished: dict[str, list[Curve]]) -> None:
+        """Adds the runs of ``finished`` (by name: trained and evaluated in their folders) to
+        the ledger, then writes results.csv and the ledger of every run done so far (as a
+        session may end here)."""
+        for t in pending:
+            if t.name in finished and t.name not in results:
+                results[t.name] = finished[t.name]
+                ledger.record(t, finished[t.name])
         done = [t for t in trials if t.name in results]
-        for t in done:
-            if t in pending:  # trained and evaluated in its folder (a carried run keeps its entry)
-                ledger.record(t, results[t.name])
         write_results_csv(report_dir / RESULTS, [c for t in done for c in results[t.name]])
         ledger.write([t.name for t in done])
 
@@ -253,23 +256,17 @@ def run_experiment(exp: ExperimentConfig, report_dir: str | Path, progress: bool
         clock = RunClock(len(pending), expected.per_run_s if expected else None)
         for trial in pending:
             run_started = time.perf_counter()
-            results[trial.name] = trial.run(progress)
-            save()
+            save({trial.name: trial.run(progress)})
             print(clock.finished(trial.name, time.perf_counter() - run_started), flush=True)
     else:
         for t in pending:
             if t not in to_do:
                 print(f"[experiment] {t.name}: trained and evaluated already, skipping")
-
-        def partial_results(_: list[Curve]) -> None:
-            results.update({t.name: c for t in pending if (c := t.recorded_curves()) is not None})
-            save()
-
         if to_do:
             print(f"[experiment] {len(to_do)} run(s) on Ray Tune, up to {exp.concurrent_runs} at a time")
             with ray_session(RuntimeConfig(rollout_workers=exp.rollout_workers)):
-                run_on_tune(to_do, report_dir / "tune", exp.concurrent_runs, exp.max_failures, partial_results, pending)
-        partial_results([])
+                run_on_tune(to_do, report_dir / "tune", exp.concurrent_runs, exp.max_failures, save, pending)
+        save({t.name: c for t in pending if t.name not in results and (c := t.recorded_curves()) is not None})
     curves = [c for t in trials if t.name in results for c in results[t.name]]
     return write_report(report_dir, exp, curves, ledger, trials[0].protocol, time.perf_counter() - started)
 

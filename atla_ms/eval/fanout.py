@@ -35,15 +35,15 @@ def _trainable(config: dict, trials: list[Trial]) -> None:
     tune.report({"curves": len(curves)})
 
 
-def _stream_results(ours: list[Trial], on_result: Callable[[list[Curve]], None]):
-    """A Tune callback that hands the results of every trial done so far to ``on_result``
-    each time one completes (Tune is imported only when an experiment fans out)."""
+def _stream_results(ours: list[Trial], on_result: Callable[[dict[str, list[Curve]]], None]):
+    """A Tune callback that hands the curves of every trial done so far, by trial name, to
+    ``on_result`` each time one completes (Tune is imported only when an experiment fans out)."""
     from ray import tune
 
     class StreamResults(tune.Callback):
         def on_trial_complete(self, iteration, trials, trial, **info):
-            done = [t.recorded_curves() for t in ours]
-            on_result([c for curves in done if curves for c in curves])
+            done = {t.name: t.recorded_curves() for t in ours}
+            on_result({name: curves for name, curves in done.items() if curves})
 
     return StreamResults()
 
@@ -74,13 +74,13 @@ def run_on_tune(
     storage: Path,
     concurrent: int,
     max_failures: int,
-    on_result: Callable[[list[Curve]], None] | None = None,
+    on_result: Callable[[dict[str, list[Curve]]], None] | None = None,
     report: list[Trial] | None = None,
     verbose: int = 1,
 ) -> list[Curve]:
     """Run ``trials`` as Tune trials (Ray must be initialised); returns their curves, in the
     order of ``trials``. ``storage``: Tune's own folder (trial logs, experiment state).
-    ``on_result`` receives the curves of every finished trial of ``report`` (default:
+    ``on_result`` receives the curves of every finished trial of ``report``, by name (default:
     ``trials``), those finished before this call included, each time one completes."""
     from ray import tune
 

@@ -20,11 +20,10 @@ from atla_ms.atomic import write_text_atomic
 from atla_ms.errors import EvaluationError, UserFacingError
 from atla_ms.eval.curves import Curve
 from atla_ms.eval.protocol import AdaptationProtocol
-from atla_ms.eval.records import timing
+from atla_ms.eval.records import curve_ablations, timing
 from atla_ms.eval.results_file import read_results_csv
 from atla_ms.eval.trial import Trial
 from atla_ms.language.corpus import Corpus
-from atla_ms.learners.ablations import trained_ablations
 from atla_ms.learners.config import TrainConfig
 
 LEDGER = "experiment.json"
@@ -43,7 +42,7 @@ def _training_curve(run_dir: Path) -> dict[str, list]:
 
 def _curves_of(trial: Trial, curves: list[Curve]) -> list[Curve]:
     """The curves of ``trial``'s run in a list of an experiment's curves."""
-    ablations = tuple(dict.fromkeys([*trained_ablations(trial.config), *trial.protocol.ablations]))
+    ablations = curve_ablations(trial.config, trial.protocol)
     return [
         c
         for c in curves
@@ -98,13 +97,13 @@ class Ledger:
         return curves if same and len(curves) == entry.get("curves") else None
 
     def record(self, trial: Trial, curves: list[Curve]) -> None:
-        """The entry of a run trained and evaluated in its folder."""
+        """The entry of a run trained and evaluated in its folder (``curves``: its own)."""
         params = trial.run_dir / "parameters.json"
         self.entries[trial.name] = {
             "config": trial.config.resolved().to_dict(),
             "protocol": trial.protocol.to_record(),
             "corpus": self.corpus,
-            "curves": len(_curves_of(trial, curves)),
+            "curves": len(curves),
             "timing": {k: v for k, v in timing(trial.run_dir).items() if k in ("train_s", "eval_s")},
             "parameters": json.loads(params.read_text()) if params.is_file() else {},
             "training": _training_curve(trial.run_dir),

@@ -26,6 +26,7 @@ from atla_ms.eval.evaluation import evaluate_run
 from atla_ms.eval.protocol import AdaptationProtocol
 from atla_ms.language.corpus import Corpus
 from atla_ms.learners.ablations import trained_ablations
+from atla_ms.learners.config import TrainConfig
 from atla_ms.learners.run import Run
 
 RECORD = "eval.json"
@@ -86,10 +87,15 @@ def read_record(
         curves = [Curve.from_dict(c) for c in data["curves"]]
     except (KeyError, TypeError, ValueError):  # a damaged record: adapt again
         return None
-    ablations = tuple(dict.fromkeys([*trained_ablations(config), *protocol.ablations]))
+    ablations = curve_ablations(config, protocol)
     for c in curves:  # as curve_of names them now: an older record may lack the run's ablations
         c.ablations = ablations
     return curves
+
+
+def curve_ablations(config: TrainConfig, protocol: AdaptationProtocol) -> tuple[str, ...]:
+    """The ablations a run's curves carry: those it was trained with, then the protocol's."""
+    return tuple(dict.fromkeys([*trained_ablations(config), *protocol.ablations]))
 
 
 def evaluate_and_record(
