@@ -705,6 +705,26 @@ def test_the_budget_report_places_each_budget_at_its_transitions_and_compares_at
     assert "unknown budget 'huge'" in capsys.readouterr().err
 
 
+@pytest.mark.slow
+def test_the_budget_report_says_where_in_training_each_runs_checkpoint_was_taken(tiny_experiment, tmp_path):
+    """The ledger's training curves give the transitions at each run's best.pt: the same the
+    checkpoint itself counted when it was written."""
+    from atla_ms.learners.checkpoint import load_checkpoint
+
+    _, out, _ = tiny_experiment
+    report = tmp_path / "budgets"
+    assert cli(["report", "budgets", "--task", "push", f"tiny={out}", "--out", str(report)]) == 0
+    table = (report / "budgets.md").read_text()
+    for method in ("at", "sac"):
+        at = [
+            load_checkpoint(out / "runs" / f"{method}-seed{s}" / "checkpoints" / "best.pt")["counters"] for s in (0, 1)
+        ]
+        cells = " / ".join(f"{c['transitions']:,}" for c in at)
+        assert f"| {method} | tiny | 0, 1 | {cells} |" in table
+    assert cli(["report", "budgets", "--task", "push", f"tiny={out / 'results.csv'}", "--out", str(report)]) == 0
+    assert "transitions at best.pt" in (report / "budgets.md").read_text(), "the file's folder holds its ledger"
+
+
 def test_a_single_seed_table_says_n_1(tmp_path):
     from atla_ms.eval.curves import Curve
     from atla_ms.eval.tables import markdown_table

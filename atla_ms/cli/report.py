@@ -206,6 +206,16 @@ class Budgets:
     title: str = ""
 
 
+def _best_checkpoints(results: Path) -> dict[tuple[str, int], int]:
+    """The best.pt transitions kept by the ledger beside a ``results.csv`` (given as the file or
+    its folder); another CSV has no ledger of its own."""
+    from atla_ms.eval.ledger import RESULTS, Ledger
+
+    if results.is_dir() or results.name == RESULTS:
+        return Ledger.read(results if results.is_dir() else results.parent).best_checkpoints()
+    return {}
+
+
 def budgets(o: Budgets) -> int:
     from atla_ms.atomic import write_text_atomic
     from atla_ms.eval.budgets import budget_results, budget_tables, paper_reference, plot_budgets
@@ -220,7 +230,10 @@ def budgets(o: Budgets) -> int:
     names = [budget for budget, _, _ in pairs]
     if len(set(names)) < len(names):
         raise UserError(f"each budget once: {', '.join(names)}")
-    points = [budget_results(o.task, budget, read_results([Path(path)])) for budget, _, path in pairs]
+    points = [
+        budget_results(o.task, budget, read_results([Path(path)]), _best_checkpoints(Path(path)))
+        for budget, _, path in pairs
+    ]
     paper = paper_reference(o.task, {c.tool for p in points for c in p.curves})
     table = (f"# {o.title}\n\n" if o.title else "") + budget_tables(points, paper)
     figure = plot_budgets(o.out / "budgets.png", points, o.title, paper)  # first: a failed plot leaves no table

@@ -6,7 +6,7 @@ definition trains, so a point sits where its budget says, not where a run happen
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
 
@@ -45,6 +45,9 @@ class BudgetResults:
     budget: str
     transitions: int
     curves: list[Curve]
+    checkpoints: dict[tuple[str, int], int] = field(default_factory=dict)
+    """(method, seed) -> training transitions at its ``best.pt``, where the results' ledger
+    keeps the training curve (:meth:`~atla_ms.eval.ledger.Ledger.best_checkpoints`)."""
 
     @cached_property
     def methods(self) -> list[str]:
@@ -73,11 +76,13 @@ class BudgetResults:
         }
 
 
-def budget_results(task: str, budget: str, curves: list[Curve]) -> BudgetResults:
+def budget_results(
+    task: str, budget: str, curves: list[Curve], checkpoints: dict[tuple[str, int], int] | None = None
+) -> BudgetResults:
     plain = [c for c in curves if not c.ablations]
     if not plain:
         raise UserError(f"the {budget} results hold no curve of a plain method (only ablations): give another file")
-    return BudgetResults(budget, training_transitions(task, budget), plain)
+    return BudgetResults(budget, training_transitions(task, budget), plain, checkpoints or {})
 
 
 def _seeds_and_tools(curves: list[Curve], method: str) -> str:
@@ -139,7 +144,34 @@ def budget_tables(points: list[BudgetResults], paper: PaperReference | None = No
         cells = [str(p.improvements[c]) if c in p.improvements else "-" for p in points]
         if any(cell != "-" for cell in cells):
             lines.append(f"| P({c.x} > {c.y}) | {c.asks} | " + " | ".join(cells) + " |")
-    return "\n".join(lines) + "\n"
+    return "\n".join(lines) + "\n" + checkpoint_table(points)
+
+
+def checkpoint_table(points: list[BudgetResults]) -> str:
+    """Markdown: where in its training each point's checkpoint was taken, per seed, for the
+    budgets whose ledger keeps the training curves ('' where none does)."""
+    rows = []
+    for p in sorted(points, key=lambda p: p.transitions):
+        for method in p.methods:
+            seeds = sorted(s for m, s in p.checkpoints if m == method)
+            if seeds:
+                at = [p.checkpoints[method, s] for s in seeds]
+                rows.append(
+                    f"| {method} | {p.budget} | {', '.join(map(str, seeds))} | {' / '.join(f'{t:,}' for t in at)} | "
+                    f"{' / '.join(f'{t / p.transitions:.2f}' for t in at)} |"
+                )
+    if not rows:
+        return ""
+    head = [
+        "",
+        "Which checkpoint each point adapts: `best.pt`, the highest running training return, which a",
+        "longer budget can reach early. Its training transitions per seed, and their share of the budget",
+        "(a budget whose results have no ledger beside them, `experiment.json`, keeps no training curve):",
+        "",
+        "| method | budget | seeds | transitions at best.pt | share of the budget |",
+        "|---|---|---|---|---|",
+    ]
+    return "\n".join(head + rows) + "\n"
 
 
 def plot_budgets(path: Path, points: list[BudgetResults], title: str = "", paper: PaperReference | None = None) -> Path:

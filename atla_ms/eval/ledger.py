@@ -109,6 +109,23 @@ class Ledger:
             "training": _training_curve(trial.run_dir),
         }
 
+    def best_checkpoints(self) -> dict[tuple[str, int], int]:
+        """(method, seed) -> the training transitions at which each plain run's ``best.pt`` was
+        written. The trainer keeps the checkpoint of the highest running training return (the
+        first, on a tie), so a longer budget's point can be an early checkpoint: a budget study
+        says which one it adapted."""
+        out = {}
+        for entry in self.entries.values():
+            try:
+                config = TrainConfig.from_dict(entry["config"])
+                protocol = AdaptationProtocol.from_record(entry["protocol"])
+                running, transitions = entry["training"]["running_return"], entry["training"]["transitions"]
+            except (KeyError, UserFacingError):
+                continue
+            if running and not curve_ablations(config, protocol):
+                out[config.method, config.seed] = transitions[running.index(max(running))]
+        return out
+
     def write(self, names: list[str]) -> Path:
         """Keeps the entries of ``names`` alone (the runs whose rows the folder's CSV now
         holds, in its order) and writes them."""
