@@ -706,6 +706,23 @@ def test_the_budget_report_places_each_budget_at_its_transitions_and_compares_at
 
 
 @pytest.mark.slow
+def test_the_calibration_report_compares_q_with_the_returns_on_test_and_training_tools(tiny_experiment, tmp_path):
+    _, out, _ = tiny_experiment
+    report = tmp_path / "calibration.md"
+    run = out / "runs" / "sac-seed0"
+    assert (
+        cli(["report", "calibration", str(run), "--episodes", "1", "--training-tools", "1", "--out", str(report)]) == 0
+    )
+    rows = [line.split("|")[1:-1] for line in report.read_text().splitlines() if line.startswith("| sac-seed0")]
+    assert [(r[1].strip(), int(r[2])) for r in rows] == [("test (9)", 9 * 25), ("training (1)", 25)], (
+        "one episode a tool"
+    )
+    for r in rows:
+        bias, bias_after, error, error_after = (float(x) for x in r[3:7])
+        assert error >= abs(bias) and error_after >= abs(bias_after), "a mean absolute error bounds the mean error"
+
+
+@pytest.mark.slow
 def test_the_budget_report_says_where_in_training_each_runs_checkpoint_was_taken(tiny_experiment, tmp_path):
     """The ledger's training curves give the transitions at each run's best.pt: the same the
     checkpoint itself counted when it was written."""

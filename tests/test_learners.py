@@ -813,6 +813,59 @@ def test_adaptation_variants_warm_up_and_fresh_optimisers(tmp_path):
         assert all(not torch.equal(before[k], flat(parts[k])) for k in moves), f"learn={learn}: {moves} move"
 
 
+def test_a_calibrated_conservative_critic_stops_pushing_down_where_q_is_below_the_episodes_value(tmp_path):
+    """Cal-QL: each new-tool transition carries its state's discounted return (the critic's
+    value of the last state as its tail); the penalty's policy-action Q is floored there, so
+    with a floor above every Q the penalty's gradient is that of raising the data's Q alone."""
+    from atla_ms.learners.adaptation_options import AdaptationOptions
+    from atla_ms.learners.buffers import ReplayBuffer, sample_mixed
+
+    run = Run.build(TrainConfig(method="sac", tools=("hammer",)), tmp_path, progress=False)
+    trained = Learner(run.learner_spec(), Mode.MULTITASK).sac.state_dict()
+    dims = dict(state_dim=run.spec.state_dim, action_dim=run.action_dim)
+    with pytest.raises(ValueError, match="calibrates the conservative penalty, which is off"):
+        AdaptationOptions(calibrated_critic=True)
+    options = AdaptationOptions(conservative_critic=1.0, calibrated_critic=True, critic_first_rounds=0)
+    learner = Learner(run.learner_spec(), Mode.ADAPTING, trained, options)
+    sac, gamma = learner.sac, run.config.sac.gamma
+
+    new = episode(25, **dims, value=0.3)
+    tail = sac.discounted_returns(new)[-1] - 1.0  # the last step's reward is 1: the rest is the tail, discounted
+    assert tail != 0, "a time limit bootstraps from the critic"
+    expected = [sum(gamma**k for k in range(25 - t)) + gamma ** (25 - t - 1) * tail for t in range(25)]
+    assert sac.discounted_returns(new) == pytest.approx(expected, rel=1e-5)
+    ended = replace(new, terminated=np.r_[np.zeros(24, bool), True])
+    assert sac.discounted_returns(ended) == pytest.approx([sum(gamma**k for k in range(25 - t)) for t in range(25)])
+
+    learner.add_and_update([new])
+    (kept,) = learner.buffer.episodes
+    assert kept.values is not None and new.values is None, "the learner's copy carries the values"
+    prior = ReplayBuffer(None)
+    prior.add(episode(50, **dims, value=0.9))
+    batch = sample_mixed(learner.buffer, prior, 128, 0.25, np.random.default_rng(0))
+    assert np.isnan(batch.values[batch.from_meta]).all() and np.isfinite(batch.values[~batch.from_meta]).all()
+
+    features = sac.policy.encoder({"state": torch.as_tensor(batch.obs["state"])}, None).detach()
+    actions = torch.as_tensor(batch.actions)
+
+    def gap_gradient(values) -> tuple[float, list[torch.Tensor]]:
+        sac.generator.manual_seed(1)
+        sac.critic.zero_grad()
+        gap = sac._conservative_gap(features, actions, values)
+        gap.backward()
+        return float(gap.detach()), [p.grad.clone() for p in sac.critic.parameters()]
+
+    plain, nan_floor = gap_gradient(None), gap_gradient(np.full(128, np.nan, np.float32))
+    assert plain[0] == pytest.approx(nan_floor[0]) and all(torch.equal(a, b) for a, b in zip(plain[1], nan_floor[1]))
+    high, floored = gap_gradient(np.full(128, 1e4, np.float32))
+    assert high > plain[0] + 1e3, "a floor far above Q dominates the soft maximum"
+    sac.critic.zero_grad()
+    (-sum(q.mean() for q in sac.critic(features, actions))).backward()
+    data_only = [p.grad for p in sac.critic.parameters()]
+    assert all(torch.allclose(a, b, atol=1e-6) for a, b in zip(floored, data_only)), "only the data's Q is raised"
+    assert not all(torch.allclose(a, b, atol=1e-6) for a, b in zip(plain[1], data_only)), "uncalibrated: it pushes too"
+
+
 def test_adapting_with_prior_data_mixes_the_training_replay_into_every_batch(tmp_path, monkeypatch):
     """prior_fraction: that share of each batch comes from the run's training replay, the rest
     from the new tool's buffer; without a prior buffer such options are refused."""

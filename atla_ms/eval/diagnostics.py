@@ -92,7 +92,7 @@ def inner_loop(runs: list[Run]) -> str:
 # --- critic calibration -------------------------------------------------------------------------
 
 
-def _q_and_returns(sac, episodes: list[Episode], gamma: float) -> tuple[np.ndarray, np.ndarray]:
+def _q_and_returns(sac, episodes: list[Episode]) -> tuple[np.ndarray, np.ndarray]:
     """For every step: the critic's min-of-twin Q(s, a), and the discounted return from it to
     the horizon plus the critic's own value of the last state, discounted (what the critic's
     targets bootstrap at a time limit): calibration = Q minus that."""
@@ -100,22 +100,10 @@ def _q_and_returns(sac, episodes: list[Episode], gamma: float) -> tuple[np.ndarr
     for e in episodes:
         with torch.no_grad():
             obs = sac.policy.encoder.prepare(obs_to_torch({k: v[:-1] for k, v in e.obs.items()}, sac.device))
-            last = sac.policy.encoder.prepare(obs_to_torch({k: v[-1:] for k, v in e.obs.items()}, sac.device))
-            language = sac.language(e.language)
-            features = sac.policy.encoder(obs, language)
+            features = sac.policy.encoder(obs, sac.language(e.language))
             q = torch.min(*sac.critic(features, torch.as_tensor(e.actions, device=sac.device))).cpu().numpy()
-            last_features = sac.policy.encoder(last, language[-1:] if language is not None else None)
-            action, _ = sac.policy.actor(last_features, deterministic=True)
-            tail = float(torch.min(*sac.critic(last_features, action)))
-        rewards = e.rewards.astype(np.float64)
-        steps = len(rewards)
-        g = np.zeros(steps)
-        running = 0.0 if bool(e.terminated[-1]) else tail
-        for t in reversed(range(steps)):
-            running = rewards[t] + gamma * running
-            g[t] = running
         qs.append(q.reshape(-1))
-        targets.append(g)
+        targets.append(sac.discounted_returns(e).astype(np.float64))
     return np.concatenate(qs), np.concatenate(targets)
 
 
@@ -130,7 +118,6 @@ def critic_calibration(runs: list[Run], tools: dict[str, list[str]], episodes: i
     ]
     for run in runs:
         state = run.trained_sac_state()
-        gamma = run.config.sac.gamma
         every = [t for group in tools.values() for t in group]
         env = make_collection_env(run.config.task, run.config.obs, every[:1], run.config.sim_freq)
         try:
@@ -140,10 +127,10 @@ def critic_calibration(runs: list[Run], tools: dict[str, list[str]], episodes: i
                     learner = Learner(run.learner_spec(seed), Mode.ADAPTING, state, AdaptationOptions.alg2())
                     collector = LocalCollector(env, run.spec, learner.sac.policy, learner.sac.embeddings, run.table)
                     collected = collector.collect(tool, episodes, draw_seed(np.random.default_rng(seed)))
-                    q, g = _q_and_returns(learner.sac, collected, gamma)
+                    q, g = _q_and_returns(learner.sac, collected)
                     before.append(q - g)
                     learner.add_and_update(collected)
-                    q, g = _q_and_returns(learner.sac, collected, gamma)
+                    q, g = _q_and_returns(learner.sac, collected)
                     after.append(q - g)
                 b, a = np.concatenate(before), np.concatenate(after)
                 rows.append(

@@ -87,6 +87,13 @@ class AdaptationOptions:
     updates bound by where the critic points, not by their step). It applies to every critic
     update while adapting, prior rows of a mixed batch and a critic refit's included. Measured
     (findings, section 10): it costs at every weight tried."""
+    calibrated_critic: bool = False
+    """Cal-QL's calibration of the conservative penalty: Q of the policy's actions enters it no
+    lower than the state's value under the episode's own policy (its discounted return to the
+    horizon, plus the critic's value of the last state as the new tool's episodes arrive).
+    Where the critic already values the policy's actions below what the data's policy got,
+    the penalty only raises Q of the data's actions; it no longer pushes the rest down.
+    Samples from the run's training replay carry no such value and stay uncalibrated."""
     learn: Learn = "both"
     """Which side learns: ``both`` (Alg. 2); ``actor``: the actor head alone, on the trained
     critic and encoder (the critic side frozen); ``critic``: the critic side alone, its
@@ -135,6 +142,10 @@ class AdaptationOptions:
             raise ConfigError(
                 "learn=actor holds the critic side, so a conservative critic penalty would never apply: "
                 "drop --conservative-critic or learn both"
+            )
+        if self.calibrated_critic and not self.conservative_critic:
+            raise ConfigError(
+                "calibrated_critic calibrates the conservative penalty, which is off: add --conservative-critic W"
             )
         if not 0.0 <= self.prior_fraction < 1.0:
             raise ConfigError(

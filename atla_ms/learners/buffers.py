@@ -31,6 +31,9 @@ class Episode:
     """Embedding-table row of the description each step was conditioned on (int64, -1: none)."""
     tool: str = ""
     info: dict = field(default_factory=dict)
+    values: np.ndarray | None = None
+    """Per step, a reference value of the state (float32; adapting with a calibrated critic
+    sets it, :meth:`~atla_ms.learners.sac.SAC.discounted_returns`); None elsewhere."""
 
     def __len__(self) -> int:
         return len(self.actions)
@@ -73,6 +76,9 @@ class Batch:
     language: np.ndarray
     from_meta: np.ndarray
     """True for samples drawn from the meta buffer (for the mixing test and logs)."""
+    values: np.ndarray | None = None
+    """Each sample's reference value (:attr:`Episode.values`; NaN for a sample whose episode
+    has none), where any episode in the buffers sampled has them; None otherwise."""
 
 
 _STEP_DTYPES = {"actions": np.float32, "rewards": np.float32, "terminated": np.float32, "language": np.int64}
@@ -142,6 +148,10 @@ class ReplayBuffer:
                 if not _is_image(v)
             }
             self._columns["images"] = [k for k, v in episodes[0].obs.items() if _is_image(v)]
+            if any(e.values is not None for e in episodes):
+                self._columns["values"] = np.concatenate(
+                    [np.full(len(e), np.nan, np.float32) if e.values is None else e.values for e in episodes]
+                ).astype(np.float32, copy=False)
         return self._columns
 
     def sample_indices(self, n: int, rng: np.random.Generator) -> np.ndarray:
@@ -158,6 +168,8 @@ class ReplayBuffer:
         columns, (episode, step) = self._packed(), self._locate(flat)
         frame = flat + episode  # each earlier episode holds one frame more than its transitions
         out = {key: columns[key][flat] for key in _STEP_DTYPES}
+        if "values" in columns:
+            out["values"] = columns["values"][flat]
         out["obs"] = {k: v[frame] for k, v in columns["frames"].items()}
         out["next_obs"] = {k: v[frame + 1] for k, v in columns["frames"].items()}
         if columns["images"]:
@@ -211,6 +223,10 @@ def sample_mixed(
             return {k: np.concatenate([p[key][k] for p in parts]) for k in parts[0][key]}
         return np.concatenate([p[key] for p in parts])
 
+    values = None
+    if any("values" in p for p in parts):
+        values = np.concatenate([p.get("values", np.full(len(p["actions"]), np.nan, np.float32)) for p in parts])
+
     return Batch(
         cat("obs"),
         cat("actions"),
@@ -219,4 +235,5 @@ def sample_mixed(
         cat("terminated"),
         cat("language"),
         np.concatenate(flags),
+        values,
     )

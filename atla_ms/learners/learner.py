@@ -16,7 +16,7 @@ episodes in, metrics and a versioned flat weight vector out.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from enum import StrEnum
 from pathlib import Path
 
@@ -92,7 +92,7 @@ class Learner:
             if adaptation.actor_anchor:
                 self.sac.anchor_actor(adaptation.actor_anchor)
             if adaptation.conservative_critic:
-                self.sac.make_conservative(adaptation.conservative_critic)
+                self.sac.make_conservative(adaptation.conservative_critic, adaptation.calibrated_critic)
             if adaptation.freeze_encoder:
                 self.sac.policy.encoder.requires_grad_(False)  # Adam skips parameters without a gradient
         self.adaptation = adaptation
@@ -160,6 +160,8 @@ class Learner:
         as the adaptation options say, :meth:`_adaptation_updates`)."""
         if self.mode is Mode.META:
             raise RuntimeError("add_and_update() is a multi-task or adapting step; this learner is in meta mode")
+        if self.mode is Mode.ADAPTING and self.adaptation.calibrated_critic:  # values as the episodes arrive
+            episodes = [replace(e, values=self.sac.discounted_returns(e)) for e in episodes]
         for e in episodes:
             self.buffer.add(e)
         config = self.sac.config

@@ -17,7 +17,7 @@ import torch
 from torch.nn import functional as F
 
 from atla_ms.errors import ConfigError
-from atla_ms.learners.buffers import Batch, NonFiniteError
+from atla_ms.learners.buffers import Batch, Episode, NonFiniteError
 from atla_ms.learners.networks import ObsSpec, Policy, TwinCritic
 
 DEFAULT_HIDDEN = 128
@@ -139,6 +139,7 @@ class SAC:
         self._anchor: tuple[float, list[torch.Tensor]] | None = None
         self._actor_anchor: tuple[float, torch.nn.Module] | None = None
         self._conservative = 0.0
+        self._calibrated = False
         self.reset_optimizers()
         self.log_alpha = torch.tensor(math.log(config.alpha), device=device, requires_grad=config.auto_alpha)
         self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=config.lr) if config.auto_alpha else None
@@ -165,19 +166,46 @@ class SAC:
         features (a trust region around the trained policy, for adaptation)."""
         self._actor_anchor = (weight, copy.deepcopy(self.policy.actor).requires_grad_(False))
 
-    def make_conservative(self, weight: float) -> None:
+    def make_conservative(self, weight: float, calibrated: bool = False) -> None:
         """From now on the critic loss adds ``weight`` x CQL's gap between a soft maximum of Q
         over actions (the policy's and uniform ones) and Q of the replayed actions: Q is pushed
         down where the data has not been, so the actor's gradient points towards what the new
-        tool's episodes did rather than towards a trained critic's guesses (for adaptation)."""
+        tool's episodes did rather than towards a trained critic's guesses (for adaptation).
+        ``calibrated`` (Cal-QL): Q of the policy's actions enters the soft maximum no lower
+        than the state's reference value (the batch's ``values``), so the penalty stops
+        pushing where Q is already below what the episodes' own policy got from the state."""
         self._conservative = float(weight)
+        self._calibrated = calibrated
 
-    def _conservative_gap(self, features: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:
+    def discounted_returns(self, episode: Episode) -> np.ndarray:
+        """For every step, the discounted return from it to the episode's end plus, unless it
+        terminated, the critic's value of its last state under the deterministic action,
+        discounted: what the TD targets treat as the value at a time limit (float32)."""
+        tail = 0.0
+        if not bool(episode.terminated[-1]):
+            with torch.no_grad():
+                last = self.policy.encoder.prepare(
+                    obs_to_torch({k: v[-1:] for k, v in episode.obs.items()}, self.device)
+                )
+                language = self.language(episode.language[-1:])
+                features = self.policy.encoder(last, language)
+                action, _ = self.policy.actor(features, deterministic=True)
+                tail = float(torch.min(*self.critic(features, action)))
+        returns, running = np.zeros(len(episode), np.float64), tail
+        for t in reversed(range(len(episode))):
+            running = float(episode.rewards[t]) + self.config.gamma * running
+            returns[t] = running
+        return returns.astype(np.float32)
+
+    def _conservative_gap(
+        self, features: torch.Tensor, actions: torch.Tensor, values: np.ndarray | None = None
+    ) -> torch.Tensor:
         """CQL(H)'s penalty, estimated with importance-weighted samples: for each critic,
         logsumexp over ``CQL_SAMPLES`` uniform and as many policy actions per state (each less
         its log density) minus Q of the batch's own action, averaged over the batch. It reads
         detached features: it shapes Q over actions, and the encoder it would otherwise train
-        is the actor's input too."""
+        is the actor's input too. ``values`` (calibrated): each state's floor for Q of the
+        policy's actions (NaN: none)."""
         features = features.detach()
         n, rows, dim = CQL_SAMPLES, features.shape[0], self.action_dim
         repeated = features.repeat_interleave(n, dim=0)
@@ -189,9 +217,15 @@ class SAC:
         )
         sampled = torch.cat([uniform.view(rows, n, dim), policy_actions.view(rows, n, dim)], dim=1)
         q_sampled = self.critic(features.repeat_interleave(2 * n, dim=0), sampled.view(rows * 2 * n, dim))
+        floor = None
+        if values is not None:
+            floor = torch.as_tensor(values, device=self.device).nan_to_num(-math.inf).view(rows, 1)
         gap = torch.zeros((), device=self.device)
         for q_all, q in zip(q_sampled, self.critic(features, actions)):
-            gap = gap + (torch.logsumexp(q_all.view(rows, 2 * n) - log_density, dim=1) - math.log(2 * n) - q).mean()
+            q_all = q_all.view(rows, 2 * n)
+            if floor is not None:  # Cal-QL: the policy's actions only; uniform ones stay as they are
+                q_all = torch.cat([q_all[:, :n], torch.maximum(q_all[:, n:], floor)], dim=1)
+            gap = gap + (torch.logsumexp(q_all - log_density, dim=1) - math.log(2 * n) - q).mean()
         return gap
 
     def set_lr(self, lr: float, actor_only: bool = False) -> None:
@@ -301,7 +335,7 @@ class SAC:
             critic_loss = critic_loss + weight * sum(((p - a) ** 2).sum() for p, a in zip(self._online_params, anchor))
         metrics = {}
         if self._conservative:
-            gap = self._conservative_gap(features, actions)
+            gap = self._conservative_gap(features, actions, batch.values if self._calibrated else None)
             critic_loss = critic_loss + self._conservative * gap
             metrics["losses/conservative_gap"] = float(gap.detach())
         self._check(critic_loss, "critic loss")
