@@ -26,9 +26,10 @@
 #   push-large     push, large budget (1/10 of the paper's transitions): the 4 methods x 3 seeds,
 #                  the default adaptation with the paper's rounds (~8 h: ~30 min of training and
 #                  ~8 min of evaluation per run)
-#   push-large-alg2  the push-large runs whose folders are on this machine adapted again with
-#                  Alg. 2 as written (issue 30 asks for both); each sitting's runs keep a CSV of
-#                  their own under the page's sittings/, which the page is made from (~6 min a run)
+#   push-large-alg2  the push-large runs whose folders are on this machine, and which no earlier
+#                  sitting adapted, adapted again with Alg. 2 as written (issue 30 asks for both);
+#                  each sitting's runs keep a CSV of their own under the page's sittings/, which
+#                  the page is made from (~6 min a run)
 #   push-paper     push, the paper's budget: ATLA and SAC, one seed each (~10 h: ~5 h a run)
 #   push-budgets   no training: the page of push's scores and the questions' P(X > Y) against
 #                  the budget, from the published pages of quick, medium and, once they are
@@ -177,12 +178,16 @@ for step in "${steps[@]}"; do
       experiment push-large push push "Push at large: the paper's four methods" --budget large default ;;
     push-large-alg2)  # run in the sitting that trained the runs: their folders do not outlive it
       shopt -s nullglob
-      large=(runs/experiments/push-large/runs/*-seed?)
-      if [[ ${#large[@]} == 0 ]]; then echo "no push-large run folders here: run push-large first" >&2; exit 1; fi
+      mkdir -p docs/results/push_large_alg2/sittings
+      done_runs=$(basename -a docs/results/push_large_alg2/sittings/*.csv 2>/dev/null | sed 's/\.csv$//' | tr + '\n')
+      large=()
+      for run in runs/experiments/push-large/runs/*-seed?; do  # evaluated by push-large, and not adapted by Alg. 2 yet
+        if [[ -f $run/eval.json ]] && ! grep -qx "$(basename "$run")" <<< "$done_runs"; then large+=("$run"); fi
+      done
+      if [[ ${#large[@]} == 0 ]]; then echo "no push-large run folder here that Alg. 2 has not adapted: run push-large first" >&2; exit 1; fi
       names=$(basename -a "${large[@]}" | paste -sd+)
       "$atla" evaluate "${large[@]}" --iterations 10 --episodes 20 --eval-episodes 40 --eval-every 5 \
         --out runs/experiments/push-large/alg2 alg2
-      mkdir -p docs/results/push_large_alg2/sittings
       cp runs/experiments/push-large/alg2/results.csv "docs/results/push_large_alg2/sittings/$names.csv"
       "$atla" report tables docs/results/push_large_alg2/sittings/*.csv --out docs/results/push_large_alg2 \
         --title "Push at large, adapted with Alg. 2 as written" --task push --allow-incomplete > /dev/null ;;
