@@ -93,7 +93,8 @@ class AdaptationOptions:
     horizon, plus the critic's value of the last state as the new tool's episodes arrive).
     Where the critic already values the policy's actions below what the data's policy got,
     the penalty only raises Q of the data's actions; it no longer pushes the rest down.
-    Samples from the run's training replay carry no such value and stay uncalibrated."""
+    Samples from the run's training replay carry no such value and stay uncalibrated.
+    Measured (findings, section 12): within 0.04 of the uncalibrated penalty."""
     learn: Learn = "both"
     """Which side learns: ``both`` (Alg. 2); ``actor``: the actor head alone, on the trained
     critic and encoder (the critic side frozen); ``critic``: the critic side alone, its
