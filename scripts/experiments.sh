@@ -13,7 +13,7 @@
 #
 #   bash scripts/experiments.sh [STEP...]   # default: all steps, in order
 #   bash scripts/experiments.sh pages       # remake every page under docs/results/ from its CSV
-#   MAX_NEW_RUNS=4 bash scripts/experiments.sh push-large   # a sitting: 4 more runs, then publish
+#   MAX_NEW_RUNS=3 bash scripts/experiments.sh push-large   # a sitting: 3 more runs, then publish
 #
 # Steps (wall time on 2 cores, measured or, where marked ~, estimated):
 #   push-medium    push, medium budget: atla, at, sac-la, sac, at-tinyla, at-xl x 3 seeds (2.2 h)
