@@ -40,6 +40,17 @@ def _training_curve(run_dir: Path) -> dict[str, list]:
     }
 
 
+def _parsed(entry: dict | None) -> tuple[TrainConfig, AdaptationProtocol] | None:
+    """An entry's training config and protocol; None for no entry or one that does not parse
+    (written by another version: its run is trained again rather than carried)."""
+    if entry is None:
+        return None
+    try:
+        return TrainConfig.from_dict(entry["config"]), AdaptationProtocol.from_record(entry["protocol"])
+    except (KeyError, UserFacingError):
+        return None
+
+
 def _curves_of(trial: Trial, curves: list[Curve]) -> list[Curve]:
     """The curves of ``trial``'s run in a list of an experiment's curves."""
     ablations = curve_ablations(trial.config, trial.protocol)
@@ -81,13 +92,9 @@ class Ledger:
         """``trial``'s curves as the ledger keeps them, if its entry matches the trial exactly
         and the CSV holds every curve the entry counted; None otherwise."""
         entry = self.entries.get(trial.name)
-        if entry is None:
+        if (parsed := _parsed(entry)) is None:
             return None
-        try:
-            config = TrainConfig.from_dict(entry["config"])
-            protocol = AdaptationProtocol.from_record(entry["protocol"])
-        except (KeyError, UserFacingError):
-            return None
+        config, protocol = parsed
         same = (
             config == trial.config.resolved()
             and protocol.comparable() == trial.protocol.comparable()
@@ -116,13 +123,11 @@ class Ledger:
         says which one it adapted."""
         out = {}
         for entry in self.entries.values():
-            try:
-                config = TrainConfig.from_dict(entry["config"])
-                protocol = AdaptationProtocol.from_record(entry["protocol"])
-                running, transitions = entry["training"]["running_return"], entry["training"]["transitions"]
-            except (KeyError, UserFacingError):
+            if (parsed := _parsed(entry)) is None or not isinstance(entry.get("training"), dict):
                 continue
-            if running and not curve_ablations(config, protocol):
+            (config, protocol), training = parsed, entry["training"]
+            running, transitions = training.get("running_return"), training.get("transitions")
+            if running and transitions and not curve_ablations(config, protocol):
                 out[config.method, config.seed] = transitions[running.index(max(running))]
         return out
 

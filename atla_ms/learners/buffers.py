@@ -225,7 +225,9 @@ def sample_mixed(
 
     values = None
     if any("values" in p for p in parts):
-        values = np.concatenate([p.get("values", np.full(len(p["actions"]), np.nan, np.float32)) for p in parts])
+        values = np.concatenate(
+            [p["values"] if "values" in p else np.full(len(p["actions"]), np.nan, np.float32) for p in parts]
+        )
 
     return Batch(
         cat("obs"),
