@@ -9,7 +9,8 @@
 # page (report.md, tables, curves); a hand-written notes.md there is kept and shown on it.
 # Every step that made a published page adapted with the paper's Alg. 2 update rule (recipe
 # alg2, which was also the default until the default's actor began to wait out round 1:
-# docs/results/findings.md, section 8); lift-medium, push-large and push-paper use the default.
+# docs/results/findings.md, section 8), except the steps that name `default`: lift-medium,
+# push-large, push-paper and the later adaptation screens.
 #
 #   bash scripts/experiments.sh [STEP...]   # default: all steps, in order
 #   bash scripts/experiments.sh pages       # remake every page under docs/results/ from its CSV
@@ -31,9 +32,10 @@
 #                  each sitting's runs keep a CSV of their own under the page's sittings/, which
 #                  the page is made from (~6 min a run)
 #   push-paper     push, the paper's budget: ATLA and SAC, one seed each (~10 h: ~5 h a run)
-#   push-budgets   no training: the page of push's scores and the questions' P(X > Y) against
+#   push-budgets   no training: the pages of push's scores and the questions' P(X > Y) against
 #                  the budget, from the published pages of quick, medium and, once they are
-#                  in, large and paper (docs/results/push_budgets; seconds)
+#                  in, large and paper: adapted with the default (docs/results/push_budgets)
+#                  and with Alg. 2 as written (push_budgets_alg2; seconds)
 #   hammer-quick   hammer, quick budget: the 4 methods x 3 seeds (44 min)
 #   push-ablations push, medium budget: ATLA trained with each of 2 ablations x 3 seeds: the
 #                  matched random language, no meta buffer (23 min and 55 min)
@@ -194,12 +196,17 @@ for step in "${steps[@]}"; do
     push-paper)
       experiment push-paper push push "Push at the paper's budget: ATLA and SAC" --budget paper --methods atla,sac \
         --seeds 1 default ;;
-    push-budgets)  # each budget's page, where it has been published
-      budgets=(quick=docs/results/push_quick_eval medium=docs/results/push_medium_paper_rounds)
-      [[ -f docs/results/push_large/results.csv ]] && budgets+=(large=docs/results/push_large)
-      [[ -f docs/results/push_paper/results.csv ]] && budgets+=(paper=docs/results/push_paper)
-      "$atla" report budgets "${budgets[@]}" --task push --out docs/results/push_budgets \
-        --title "Push: scores and the questions against the training budget" > /dev/null ;;
+    push-budgets)  # each budget's page where it has been published, once adapted with the default, once with Alg. 2
+      quick=docs/results/push_quick_eval  # Alg. 2 in 2-episode rounds, on both pages: `quick` keeps its small rounds
+      with_default=(quick=$quick medium=docs/results/push_medium_paper_rounds_critic_first)
+      with_alg2=(quick=$quick medium=docs/results/push_medium_paper_rounds)
+      [[ -f docs/results/push_large/results.csv ]] && with_default+=(large=docs/results/push_large)
+      [[ -f docs/results/push_large_alg2/results.csv ]] && with_alg2+=(large=docs/results/push_large_alg2)
+      [[ -f docs/results/push_paper/results.csv ]] && with_default+=(paper=docs/results/push_paper)
+      "$atla" report budgets "${with_default[@]}" --task push --out docs/results/push_budgets \
+        --title "Push against the training budget, adapted with the default" > /dev/null
+      "$atla" report budgets "${with_alg2[@]}" --task push --out docs/results/push_budgets_alg2 \
+        --title "Push against the training budget, adapted with Alg. 2 as written" > /dev/null ;;
     hammer-quick)
       experiment hammer-quick hammer hammer "Hammer at quick" --budget quick alg2 ;;
     push-ablations)
