@@ -343,6 +343,30 @@ def test_lift_phases_reads_the_state_layout_the_env_writes():
     assert phases["success at the end"] == float(steps.succeeded_at_end) == 1.0
 
 
+@pytest.mark.slow
+def test_lift_horizon_runs_past_the_task_horizon():
+    """scripts/lift_horizon.py runs episodes longer than lift's 25 steps: the env made with a
+    longer ``max_episode_steps`` really steps that far, and the scripted lift, which first
+    succeeds at step 23-24, is inside the band by step 25 as the env's own info says."""
+    import importlib.util
+
+    from atla_ms.tasks.episode import make_task_env
+    from atla_ms.tasks.scripted import scripted_policy
+
+    path = Path(__file__).parents[1] / "scripts" / "lift_horizon.py"
+    spec = importlib.util.spec_from_file_location("lift_horizon", path)
+    lift_horizon = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(lift_horizon)
+    env = make_task_env("lift", tools=["knife"], tool="knife", max_episode_steps=32)
+    try:
+        actor = scripted_policy("lift", env.unwrapped)
+        inside = lift_horizon.in_band_by_step(env, lambda _: actor.act(), 0, 32, on_reset=actor.reset)
+        assert len(env.unwrapped.elapsed_steps) == 1 and int(env.unwrapped.elapsed_steps[0]) == 32
+    finally:
+        env.close()
+    assert len(inside) == 32 and not any(inside[:20]) and any(inside[21:25])
+
+
 # --- bad input ---------------------------------------------------------------------------------
 
 
