@@ -2,8 +2,10 @@
 policy (``best.pt``, the mean action) on the test tools from the evaluation protocol's common
 starts, for longer than the task's horizon, and prints the share of episodes inside the
 success band at each step: if it keeps rising after step 25, the policy is lifting but too
-slowly for the horizon; if it stays flat, more time would not help. The policy observes no
-clock (docs/tasks.md), so the same weights act the same way past step 25.
+slowly for the horizon; if it stays flat, more time would not help. Also the share that has
+been inside the band at some step by then (the task's success, at step 25). The policy observes no
+clock (its state, docs/tasks.md, holds no step count), so the same weights act the same
+way past step 25.
 
     python scripts/lift_horizon.py runs/experiments/lift-medium/runs/*-seed? --steps 40
 """
@@ -72,12 +74,13 @@ def main() -> None:
     if args.steps <= LIFT.horizon:
         raise SystemExit(f"--steps must exceed the task's horizon ({LIFT.horizon}) to show what more time gives")
     shown = [s for s in REPORTED if s <= args.steps]
-    print("run | " + " | ".join(f"in band after step {s}" for s in shown) + " | ever in band by 25 / by the end")
+    print("in band after step N (the share of episodes there then) / by step N (there at some step so far,")
+    print("the task's success at N = 25)")
+    print("run | " + " | ".join(f"step {s}" for s in shown))
     for run_dir in args.runs:
         inside = success_by_step(run_dir, args.steps, args.episodes)
-        by_step = " | ".join(f"{100 * inside[:, s - 1].mean():.1f}%" for s in shown)
-        ever = f"{100 * inside[:, : LIFT.horizon].any(1).mean():.1f}% / {100 * inside.any(1).mean():.1f}%"
-        print(f"{run_dir} | {by_step} | {ever}")
+        cells = (f"{100 * inside[:, s - 1].mean():.1f}% / {100 * inside[:, :s].any(1).mean():.1f}%" for s in shown)
+        print(f"{run_dir} | " + " | ".join(cells))
 
 
 if __name__ == "__main__":
