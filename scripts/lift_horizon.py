@@ -18,7 +18,7 @@ import numpy as np
 
 from atla_ms.eval.evaluation import open_trained_run
 from atla_ms.learners.adaptation import EvaluationPlan
-from atla_ms.learners.local_adaptation import sac_from_state
+from atla_ms.learners.local_adaptation import sac_from_state, torch_threads
 from atla_ms.learners.rollout import obs_arrays
 from atla_ms.tasks.episode import make_task_env, run_episode
 from atla_ms.tasks.lift import LIFT
@@ -44,25 +44,33 @@ def success_by_step(run_dir: str, steps: int, episodes: int) -> np.ndarray:
     sac = sac_from_state(run, run.trained_sac_state())
     plan = EvaluationPlan(episodes=episodes)
     rows = []
-    for tool in TEST_TOOLS:
-        env = make_task_env("lift", run.config.obs, tools=[tool], sim_freq=run.config.sim_freq, max_episode_steps=steps)
-        language_rows = None if run.table is None else run.table.rows(tool)
-        try:
-            for reset_seed, draw in plan.starts(tool):
-                language = -1 if language_rows is None else int(language_rows[draw % len(language_rows)])
-                rows.append(
-                    in_band_by_step(
-                        env,
-                        lambda frame, language=language: sac.act(frame, language, deterministic=True),
-                        reset_seed,
-                        steps,
-                        options={"tool": tool},
-                        observe=lambda obs: obs_arrays(obs, run.spec),
-                    )
-                )
-        finally:
-            env.close()
+    with torch_threads(run.config.torch_threads):  # as the protocol's own evaluation acts
+        for tool in TEST_TOOLS:
+            rows += _episodes(run, sac, plan, tool, steps)
     return np.array(rows)
+
+
+def _episodes(run, sac, plan: EvaluationPlan, tool: str, steps: int) -> list[list[bool]]:
+    """The K deterministic episodes of one test tool, from the protocol's common starts."""
+    env = make_task_env("lift", run.config.obs, tools=[tool], sim_freq=run.config.sim_freq, max_episode_steps=steps)
+    language_rows = None if run.table is None else run.table.rows(tool)
+    rows = []
+    try:
+        for reset_seed, draw in plan.starts(tool):
+            language = -1 if language_rows is None else int(language_rows[draw % len(language_rows)])
+            rows.append(
+                in_band_by_step(
+                    env,
+                    lambda frame, language=language: sac.act(frame, language, deterministic=True),
+                    reset_seed,
+                    steps,
+                    options={"tool": tool},
+                    observe=lambda obs: obs_arrays(obs, run.spec),
+                )
+            )
+    finally:
+        env.close()
+    return rows
 
 
 def main() -> None:
