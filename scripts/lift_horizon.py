@@ -3,9 +3,9 @@ policy (``best.pt``, the mean action) on the test tools from the evaluation prot
 starts, for longer than the task's horizon, and prints the share of episodes inside the
 success band at each step: if it keeps rising after step 25, the policy is lifting but too
 slowly for the horizon; if it stays flat, more time would not help. Also the share that has
-been inside the band at some step by then (the task's success, at step 25). The policy observes no
-clock (its state, docs/tasks.md, holds no step count), so the same weights act the same
-way past step 25.
+been inside the band at some step by then (the task's success, at step 25). The policy
+observes no clock (its state, docs/tasks.md, holds no step count), so the same weights act
+the same way past step 25.
 
     python scripts/lift_horizon.py runs/experiments/lift-medium/runs/*-seed? --steps 40
 """
@@ -19,7 +19,7 @@ import numpy as np
 from atla_ms.eval.evaluation import open_trained_run
 from atla_ms.learners.adaptation import EvaluationPlan
 from atla_ms.learners.local_adaptation import sac_from_state, torch_threads
-from atla_ms.learners.rollout import obs_arrays
+from atla_ms.learners.rollout import description_row, obs_arrays
 from atla_ms.tasks.episode import make_task_env, run_episode
 from atla_ms.tasks.lift import LIFT
 from atla_ms.tools.procedural import TEST_TOOLS
@@ -57,7 +57,7 @@ def _episodes(run, sac, plan: EvaluationPlan, tool: str, steps: int) -> list[lis
     rows = []
     try:
         for reset_seed, draw in plan.starts(tool):
-            language = -1 if language_rows is None else int(language_rows[draw % len(language_rows)])
+            language = description_row(language_rows, draw)  # as the protocol's own evaluation draws it
             rows.append(
                 in_band_by_step(
                     env,

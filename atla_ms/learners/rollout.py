@@ -134,6 +134,11 @@ def collect(
     return out
 
 
+def description_row(language_rows: np.ndarray | None, draw: int) -> int:
+    """The description row an evaluation start's ``draw`` picks from a tool's rows (-1 without language)."""
+    return int(language_rows[draw % len(language_rows)]) if language_rows is not None and len(language_rows) else -1
+
+
 def evaluate_policy(
     env,
     spec: ObsSpec,
@@ -149,9 +154,7 @@ def evaluate_policy(
     nothing is kept for learning."""
     results = []
     for reset_seed, draw in starts:
-        language = (
-            int(language_rows[draw % len(language_rows)]) if language_rows is not None and len(language_rows) else -1
-        )
+        language = description_row(language_rows, draw)
         steps = _policy_episode(env, spec, policy, embeddings, language, tool, reset_seed, deterministic=True)
         results.append((steps.episode_return, steps.succeeded_at_some_step))
     return results
