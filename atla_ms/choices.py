@@ -18,6 +18,8 @@ Ablation = Literal[
 ]
 DescriptionAblation = Literal["crowbar-single-sentence", "trowel-no-handle"]
 """The ablations that edit a test tool's descriptions (also applicable to a trained run)."""
+CheckpointName = Literal["best", "last"]
+"""A trained run's checkpoints that adapt: the highest running training return, or the end."""
 Split = Literal["train", "test"]
 
 

@@ -620,6 +620,35 @@ def test_evaluation_reads_only_the_config_and_the_best_checkpoint(tmp_path, tiny
 
 
 @pytest.mark.slow
+def test_the_last_checkpoint_adapts_when_the_protocol_picks_it(tmp_path, tiny_experiment, capsys):
+    """--checkpoint last adapts last.pt (best.pt is junk here), records which checkpoint it
+    read, and is never read back as the best checkpoint's evaluation, nor that as its."""
+    import shutil
+
+    _, out, _ = tiny_experiment
+    run_dir = tmp_path / "run"
+    shutil.copytree(out / "runs" / "at-seed0", run_dir)
+    best = run_dir / "checkpoints" / "best.pt"
+    best_bytes = best.read_bytes()
+    best.write_bytes(b"junk")
+    last = AdaptationProtocol(iterations=1, episodes_per_iteration=1, tools=("crowbar",), checkpoint="last")
+    (curve,) = evaluate_runs([run_dir], last, tmp_path / "v", rollout_workers=0, progress=False)
+    record = json.loads((tmp_path / "v" / "runs" / "run" / "eval.json").read_text())
+    assert record["protocol"]["checkpoint"] == "last"
+    assert record["adapted_from"]["last_pt"] == str((run_dir / "checkpoints" / "last.pt").resolve())
+
+    best.write_bytes(best_bytes)
+    evaluate_runs([run_dir], replace(last, checkpoint="best"), tmp_path / "v", rollout_workers=0, progress=False)
+    evaluate_runs([run_dir], last, tmp_path / "v", rollout_workers=0, progress=False)
+    printed = capsys.readouterr().out
+    assert printed.count(": adapting") == 3, "neither checkpoint's record stands for the other's"
+
+    (run_dir / "checkpoints" / "last.pt").unlink()
+    with pytest.raises(EvaluationError, match="no checkpoints/last.pt"):
+        evaluate_run(run_dir, last, progress=False)
+
+
+@pytest.mark.slow
 def test_a_damaged_run_directory_gives_one_clear_error(tmp_path, tiny_experiment, capsys):
     import shutil
 

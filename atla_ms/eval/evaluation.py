@@ -1,7 +1,7 @@
-"""Evaluating trained runs with the adaptation protocol: load a run's best checkpoint, adapt
-it to each test tool with its descriptions, and keep two curves per tool: the exploration
-episodes' returns (the ones the adaptation learns from) and deterministic evaluation points
-(K episodes with the mean action from fixed starts,
+"""Evaluating trained runs with the adaptation protocol: load a run's checkpoint (best.pt unless
+the protocol picks last.pt), adapt it to each test tool with its descriptions, and keep two
+curves per tool: the exploration episodes' returns (the ones the adaptation learns from) and
+deterministic evaluation points (K episodes with the mean action from fixed starts,
 :class:`~atla_ms.learners.adaptation.EvaluationPlan`), on which the metrics are computed.
 Adaptations run on Ray rollout workers and learner actors like training (one job per worker
 at a time), or in this process with ``rollout_workers=0``.
@@ -14,6 +14,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
+from atla_ms.choices import CheckpointName
 from atla_ms.errors import CheckpointError, ConfigError, EvaluationError
 from atla_ms.eval.curves import Curve, curve_of
 from atla_ms.eval.protocol import AdaptationProtocol
@@ -24,17 +25,17 @@ from atla_ms.runtime.ray_adaptation import adapt_jobs
 from atla_ms.tools import get_tool
 
 
-def open_trained_run(run_dir: str | Path) -> Run:
-    """A run to evaluate: its ``config.json`` and the presence of ``best.pt``, nothing else
-    (neither ``last.pt`` nor the replay buffers are read)."""
+def open_trained_run(run_dir: str | Path, checkpoint: CheckpointName = "best") -> Run:
+    """A run to evaluate: its ``config.json`` and the presence of the ``checkpoint`` that
+    adapts, nothing else (the replay buffers are not read)."""
     run_dir = Path(run_dir)
     try:
         run = Run.open(run_dir)
     except CheckpointError as exc:
         raise EvaluationError(str(exc)) from None
-    if not run.best_checkpoint.is_file():
+    if not run.checkpoint(checkpoint).is_file():
         raise EvaluationError(
-            f"{run_dir} has no checkpoints/best.pt: train it first ('atla-ms train --run-dir {run_dir}')"
+            f"{run_dir} has no checkpoints/{checkpoint}.pt: train it first ('atla-ms train --run-dir {run_dir}')"
         )
     return run
 
@@ -74,7 +75,7 @@ def evaluate_run(
     tools = protocol.test_tools
     for name in tools:
         get_tool(name)  # an unknown tool fails here, before any work
-    run = open_trained_run(run_dir)
+    run = open_trained_run(run_dir, protocol.checkpoint)
     prior = prior_replay(run, protocol.options)
     run = with_description_edits(run, protocol)
     jobs = [(t, s) for t in tools for s in protocol.eval_seeds]
@@ -85,8 +86,9 @@ def evaluate_run(
             bar.set_postfix(tool=result.tool, best=f"{result.best:.2f}")
 
         p = protocol
+        trained = run.trained_sac_state(run.checkpoint(p.checkpoint))
         results = adapt_jobs(
-            run, run.trained_sac_state(), jobs, p.iterations, p.episodes_per_iteration, p.plan, p.options, prior,
+            run, trained, jobs, p.iterations, p.episodes_per_iteration, p.plan, p.options, prior,
             rollout_workers, done,
         )  # fmt: skip
     return [curve_of(run, r, protocol.ablations) for r in results]

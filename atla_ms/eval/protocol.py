@@ -13,7 +13,7 @@ from typing import Annotated
 import tyro
 
 from atla_ms.arguments import CommaSeparated
-from atla_ms.choices import DescriptionAblation
+from atla_ms.choices import CheckpointName, DescriptionAblation
 from atla_ms.errors import ConfigError
 from atla_ms.learners.ablations import description_edits, get_ablation
 from atla_ms.learners.adaptation import EvaluationPlan
@@ -47,6 +47,9 @@ class AdaptationProtocol:
     """A description edit (paper Fig. 5) applied to the trained run's descriptions while it
     adapts; only the edited tool is adapted (the default tools then) and its rows read
     METHOD (ABLATION)."""
+    checkpoint: CheckpointName = field(default="best", metadata=before("best"))
+    """Which of the run's checkpoints adapts: best.pt, the highest running-average training
+    return (a long budget can reach it early), or last.pt, where training ended."""
     options: Annotated[AdaptationRecipe, tyro.conf.arg(name="")] = field(default_factory=AdaptationOptions)
     """How the learner adapts."""
 

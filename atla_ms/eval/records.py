@@ -4,8 +4,9 @@ adapted from, the curves), TensorBoard curves under ``tb/eval`` and ``timing.jso
 evaluation of runs that records each run once and reads it back after (:func:`evaluate_runs`).
 
 One rule reads a record back, for every caller: it holds curves of the same protocol,
-adapted from the run's present ``best.pt`` and descriptions (:func:`read_record`). A
-retrained checkpoint, a description added or an edit changed makes it stale.
+adapted from the run's present checkpoint (``best.pt`` unless the protocol picks ``last.pt``)
+and descriptions (:func:`read_record`). A retrained checkpoint, a description added or an edit
+changed makes it stale.
 """
 
 from __future__ import annotations
@@ -33,15 +34,15 @@ RECORD = "eval.json"
 
 
 def adapted_from(run_dir: str | Path, protocol: AdaptationProtocol) -> dict | None:
-    """What a run's curves are adapted from besides the protocol (None while the run has no
-    ``best.pt``): the checkpoint's path, size and modification time, the descriptions'
-    digest and the description ablation's edits."""
-    best = Path(run_dir).resolve() / "checkpoints" / "best.pt"
-    if not best.is_file():
+    """What a run's curves are adapted from besides the protocol (None while the run lacks the
+    protocol's checkpoint): the checkpoint's path (under ``best_pt`` or ``last_pt``), size and
+    modification time, the descriptions' digest and the description ablation's edits."""
+    checkpoint = Path(run_dir).resolve() / "checkpoints" / f"{protocol.checkpoint}.pt"
+    if not checkpoint.is_file():
         return None
-    stat = best.stat()
+    stat = checkpoint.stat()
     return {
-        "best_pt": str(best),
+        f"{protocol.checkpoint}_pt": str(checkpoint),
         "size": stat.st_size,
         "mtime_ns": stat.st_mtime_ns,
         "corpus": Corpus.load().digest(),
@@ -66,7 +67,7 @@ def read_record(
     record_dir: Path, run_dir: Path, protocol: AdaptationProtocol, source: dict | None = None
 ) -> list[Curve] | None:
     """The curves in ``record_dir`` if they were adapted with ``protocol`` from the run's
-    present ``best.pt`` and descriptions (``source``: :func:`adapted_from`, taken now when not
+    present checkpoint and descriptions (``source``: :func:`adapted_from`, taken now when not
     given); None otherwise (absent, stale, another protocol, the first cut's units, or a run
     that cannot be read: adapting it again says what is wrong)."""
     path = Path(record_dir) / RECORD
@@ -109,7 +110,7 @@ def evaluate_and_record(
     """Evaluate one run and keep the result in ``record_dir`` (the run itself, whose record an
     experiment reads back, or another folder, which leaves the run's own record as it was).
     ``source``: :func:`~atla_ms.eval.records.adapted_from`, taken before adapting (a run still
-    training may replace its best.pt meanwhile)."""
+    training may replace its checkpoint meanwhile)."""
     start = time.perf_counter()
     curves = evaluate_run(run_dir, protocol, progress, rollout_workers=rollout_workers)
     save_record(record_dir, curves, protocol, source, time.perf_counter() - start)
@@ -134,7 +135,7 @@ def evaluate_runs(
     """``atla-ms evaluate``'s work: each run's curves, kept under ``out/runs/<run>`` rather than
     in the run, so that evaluating with another protocol (an Alg. 2 variant, say) leaves the
     experiment's own record intact. A run already adapted into ``out`` with this protocol
-    from its present ``best.pt`` is read back, unless ``again``."""
+    from its present checkpoint is read back, unless ``again``."""
     if out.exists() and not out.is_dir():
         raise EvaluationError(f"--out {out} is a file: give a folder for the report (it is made if missing)")
     records = record_dirs(run_dirs, out / "runs")

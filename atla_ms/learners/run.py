@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from atla_ms.atomic import write_text_atomic
+from atla_ms.choices import CheckpointName
 from atla_ms.errors import CheckpointError, ConfigError, UserFacingError
 from atla_ms.language.corpus import Corpus
 from atla_ms.language.embeddings import embed_corpus
@@ -208,6 +209,10 @@ class Run:
     def best_checkpoint(self) -> Path:
         """The checkpoint with the highest running-average training return."""
         return self.run_dir / "checkpoints" / "best.pt"
+
+    def checkpoint(self, name: CheckpointName) -> Path:
+        """The checkpoint that ``name`` picks: ``best.pt`` or ``last.pt``."""
+        return self.best_checkpoint if name == "best" else self.last_checkpoint
 
     @property
     def buffer_path(self) -> Path:
