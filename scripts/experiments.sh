@@ -31,6 +31,8 @@
 #                  sitting adapted, adapted again with Alg. 2 as written (issue 30 asks for both);
 #                  each sitting's runs keep a CSV of their own under the page's sittings/, which
 #                  the page is made from (~6 min a run)
+#   push-large-last  push-large's ATLA runs, whose best.pt came at 31-70% of the budget, adapted
+#                  from their last.pt with the default (~25 min)
 #   push-paper     push, the paper's budget: ATLA and SAC, one seed each (~10 h: ~5 h a run)
 #   push-budgets   no training: the pages of push's scores and the questions' P(X > Y) against
 #                  the budget, from the published pages of quick, medium and, once they are
@@ -88,7 +90,7 @@
 #                  encoder held (1.4 h quiet: 18 min a run, then 9 min an adaptation)
 set -euo pipefail
 atla=${ATLA_MS:-.venv/bin/atla-ms}
-all=(push-medium sweep-medium lift-quick lift-medium lift-medium-alg2 push-large push-large-alg2 push-paper push-budgets hammer-quick push-ablations push-description-edits sac-la-random
+all=(push-medium sweep-medium lift-quick lift-medium lift-medium-alg2 push-large push-large-alg2 push-large-last push-paper push-budgets hammer-quick push-ablations push-description-edits sac-la-random
   sac-la-random-matched push-rgb-quick push-quick-state-50hz push-medium-warmup push-medium-critic-first
   push-medium-critic-anchor push-medium-paper-rounds push-medium-two-episode-rounds push-medium-two-episode-100-rounds
   push-medium-first-round-dip push-medium-paper-rounds-lr push-medium-paper-rounds-critic-first
@@ -126,6 +128,8 @@ pages=(
   "push_medium push Push at medium: six methods"
   "sweep_medium sweep Sweep at medium: the paper's four methods"
   "lift_quick lift Lift at quick"
+  "lift_medium lift Lift at medium"
+  "lift_medium_alg2 lift Lift at medium, adapted with Alg. 2 as written"
   "hammer_quick hammer Hammer at quick"
   "push_rgb_quick push Push with rgb observations at quick"
   "push_quick_state_50hz push Push at quick, state, on push-rgb-quick's settings"
@@ -158,6 +162,7 @@ pages=(
   "push_medium_conservative_critic push Push at medium, ATLA, the default with a conservative critic, W = 1"
   "push_medium_conservative_critic_frozen_encoder push Push at medium, ATLA, the default with a conservative critic, W = 1, the encoder held"
   "push_large push Push at large: the paper's four methods"
+  "push_large_last push Push at large: ATLA adapted from its last checkpoint"
   "push_large_alg2 push Push at large, adapted with Alg. 2 as written"
 )
 
@@ -193,6 +198,16 @@ for step in "${steps[@]}"; do
       cp runs/experiments/push-large/alg2/results.csv "docs/results/push_large_alg2/sittings/$names.csv"
       "$atla" report tables docs/results/push_large_alg2/sittings/*.csv --out docs/results/push_large_alg2 \
         --title "Push at large, adapted with Alg. 2 as written" --task push --allow-incomplete > /dev/null ;;
+    push-large-last)  # the last checkpoint where the best one came early: ATLA alone (AT's, SAC-LA's and SAC's came at 81-99%)
+      "$atla" evaluate runs/experiments/push-large/runs/atla-seed? --checkpoint last --iterations 10 --episodes 20 \
+        --eval-episodes 40 --eval-every 5 --out runs/experiments/push-large/last default
+      publish push_large_last push "Push at large: ATLA adapted from its last checkpoint" runs/experiments/push-large/last
+      others=$(mktemp --suffix .csv)  # push-large's other three methods, from best.pt as published
+      awk -F, 'NR == 1 || $1 != "atla"' docs/results/push_large/results.csv > "$others"
+      "$atla" report tables docs/results/push_large_last/results.csv "$others" --task push \
+        --out docs/results/push_large_last/beside_the_others \
+        --title "Push at large: ATLA from last.pt beside AT, SAC-LA and SAC from best.pt" > /dev/null
+      rm "$others" ;;
     push-paper)
       experiment push-paper push push "Push at the paper's budget: ATLA and SAC" --budget paper --methods atla,sac \
         --seeds 1 default ;;
