@@ -28,7 +28,7 @@ from atla_ms.eval.protocol import AdaptationProtocol
 from atla_ms.language.corpus import Corpus
 from atla_ms.learners.ablations import trained_ablations
 from atla_ms.learners.config import TrainConfig
-from atla_ms.learners.run import Run
+from atla_ms.learners.run import Run, checkpoint_path
 
 RECORD = "eval.json"
 
@@ -37,7 +37,7 @@ def adapted_from(run_dir: str | Path, protocol: AdaptationProtocol) -> dict | No
     """What a run's curves are adapted from besides the protocol (None while the run lacks the
     protocol's checkpoint): the checkpoint's path (under ``best_pt`` or ``last_pt``), size and
     modification time, the descriptions' digest and the description ablation's edits."""
-    checkpoint = Path(run_dir).resolve() / "checkpoints" / f"{protocol.checkpoint}.pt"
+    checkpoint = checkpoint_path(Path(run_dir).resolve(), protocol.checkpoint)
     if not checkpoint.is_file():
         return None
     stat = checkpoint.stat()

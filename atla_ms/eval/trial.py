@@ -20,7 +20,7 @@ from atla_ms.eval.curves import Curve
 from atla_ms.eval.protocol import AdaptationProtocol
 from atla_ms.eval.records import adapted_from, add_time, evaluate_and_record, read_record, timing, update_timing
 from atla_ms.learners.config import TrainConfig
-from atla_ms.learners.run import Run
+from atla_ms.learners.run import Run, checkpoint_path
 from atla_ms.learners.trainer import start_trainer
 from atla_ms.runtime.ray_runtime import RayRuntime, RuntimeConfig, ray_session
 
@@ -39,7 +39,7 @@ def finished_training(run_dir: Path, iterations: int) -> bool:
     run that died after logging its last row but before its last checkpoint is not done)."""
     return (
         (run_dir / "parameters.json").is_file()
-        and (run_dir / "checkpoints" / "best.pt").is_file()
+        and checkpoint_path(run_dir, "best").is_file()
         and trained_iterations(run_dir) >= iterations
     )
 
@@ -68,7 +68,7 @@ def train_run(config: TrainConfig, run_dir: Path, rollout_workers: int, progress
         runtime = RayRuntime(RuntimeConfig(rollout_workers=rollout_workers))
         session = ray_session(runtime.config)
     start = time.perf_counter()
-    resume = (run_dir / "checkpoints" / "last.pt").is_file()
+    resume = checkpoint_path(run_dir, "last").is_file()
     (run_dir / "parameters.json").unlink(missing_ok=True)  # "done" only once this call returns
     run = Run.open(run_dir, progress) if resume else Run.create(config, run_dir, progress)
     with session:

@@ -39,6 +39,12 @@ CONFIG_FILE = "config.json"
 RANDOM_LANGUAGE_SEED = 1234
 
 
+def checkpoint_path(run_dir: str | Path, name: CheckpointName) -> Path:
+    """Where a run folder keeps the ``name`` checkpoint (``checkpoints/best.pt`` or
+    ``last.pt``), for callers that hold the folder rather than an opened run."""
+    return Path(run_dir) / "checkpoints" / f"{name}.pt"
+
+
 def build_language(
     config: TrainConfig,
     method: MethodSpec,
@@ -105,7 +111,7 @@ class Run:
     def create(cls, config: TrainConfig, run_dir: str | Path, progress: bool = True) -> Run:
         """A new run: refuses a directory that holds one, then writes ``config.json``."""
         run_dir = Path(run_dir)
-        if (run_dir / "checkpoints" / "last.pt").exists():
+        if checkpoint_path(run_dir, "last").exists():
             raise CheckpointError(
                 f"{run_dir} already holds a run; resume it with --resume or choose another run directory"
             )
@@ -203,16 +209,16 @@ class Run:
 
     @property
     def last_checkpoint(self) -> Path:
-        return self.run_dir / "checkpoints" / "last.pt"
+        return checkpoint_path(self.run_dir, "last")
 
     @property
     def best_checkpoint(self) -> Path:
         """The checkpoint with the highest running-average training return."""
-        return self.run_dir / "checkpoints" / "best.pt"
+        return checkpoint_path(self.run_dir, "best")
 
     def checkpoint(self, name: CheckpointName) -> Path:
         """The checkpoint that ``name`` picks: ``best.pt`` or ``last.pt``."""
-        return self.best_checkpoint if name == "best" else self.last_checkpoint
+        return checkpoint_path(self.run_dir, name)
 
     @property
     def buffer_path(self) -> Path:
