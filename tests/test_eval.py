@@ -19,7 +19,7 @@ import trimesh
 
 from atla_ms.cli import main as cli
 from atla_ms.errors import ConfigError, EvaluationError, UserError
-from atla_ms.eval.evaluation import evaluate_run
+from atla_ms.eval.evaluation import evaluate_run, with_description_edits
 from atla_ms.eval.experiment import ExperimentConfig, experiment_protocol, run_experiment
 from atla_ms.eval.protocol import AdaptationProtocol
 from atla_ms.eval.records import evaluate_runs, read_record
@@ -27,6 +27,9 @@ from atla_ms.eval.report import read_results, write_tables
 from atla_ms.eval.results_file import read_results_csv
 from atla_ms.learners.adaptation import EvaluationPlan
 from atla_ms.learners.adaptation_options import AdaptationOptions
+from atla_ms.learners.local_adaptation import sac_from_state
+from atla_ms.learners.rollout import LocalCollector, make_collection_env
+from atla_ms.learners.run import Run
 from atla_ms.tools import tool_names
 
 TOOLS = ("hammer", "wrench")
@@ -381,8 +384,9 @@ def test_evaluate_reads_back_what_it_adapted_until_the_checkpoint_changes(tiny_e
 @pytest.mark.slow
 def test_a_description_ablation_adapts_the_trained_run_with_the_edited_text(tiny_experiment, tmp_path):
     """`atla-ms evaluate --description-ablation`: the same weights adapted with the crowbar's
-    single sentence, labelled as the ablation (so reports pair it with the method's rows); a
-    method without language is refused in one line."""
+    single sentence, labelled as the ablation (so reports pair it with the method's rows);
+    `--descriptions 1`: every episode reads the tool's first description alone, and the trained
+    tools' rows are untouched; a method without language is refused in one line."""
     exp = ExperimentConfig(
         methods=("sac-la",), seeds=1, budget="tiny", tools=TOOLS, test_tools=("crowbar",), rollout_workers=0
     )
@@ -397,9 +401,36 @@ def test_a_description_ablation_adapts_the_trained_run_with_the_edited_text(tiny
     assert curve.label == "sac-la (crowbar-single-sentence)" and curve.tool == "crowbar"
     (same,) = evaluate_runs([run], plain, tmp_path / "plain", 0, progress=False)
     assert same.label == "sac-la" and same.eval_returns != curve.eval_returns, "the text reaches the policy"
+    one = replace(plain, descriptions=1)
+    (cut_curve,) = evaluate_runs([run], one, tmp_path / "one", 0, progress=False)
+    assert cut_curve.label == "sac-la"
+    assert (
+        json.loads((tmp_path / "one" / "runs" / "sac-la-seed0" / "eval.json").read_text())["protocol"]["descriptions"]
+        == 1
+    )
+    full, cut = Run.open(run), with_description_edits(Run.open(run), one)
+    assert len(cut.table.rows("crowbar")) == 1 < len(full.table.rows("crowbar"))
+    np.testing.assert_array_equal(
+        cut.table.vectors[cut.table.rows("crowbar")], full.table.vectors[full.table.rows("crowbar")[:1]]
+    )
+    for tool in TOOLS:  # the rows the run trained with stay as they were
+        np.testing.assert_array_equal(
+            cut.table.vectors[cut.table.rows(tool)], full.table.vectors[full.table.rows(tool)]
+        )
+    sac = sac_from_state(cut, cut.trained_sac_state())
+    env = make_collection_env(cut.config.task, cut.config.obs, ["crowbar"])
+    try:
+        episodes = LocalCollector(env, cut.spec, sac.policy, sac.embeddings, cut.table).collect("crowbar", 3, seed=0)
+    finally:
+        env.close()
+    assert {int(row) for e in episodes for row in e.language} == {int(cut.table.rows("crowbar")[0])}
     _, out, _ = tiny_experiment
     with pytest.raises(EvaluationError, match="at reads no descriptions"):
         evaluate_run(out / "runs" / "at-seed0", edited, progress=False)
+    with pytest.raises(EvaluationError, match="at reads no descriptions, so --descriptions changes nothing"):
+        evaluate_run(out / "runs" / "at-seed0", replace(plain, descriptions=1), progress=False)
+    with pytest.raises(ConfigError, match="descriptions must be 1 or more"):
+        AdaptationProtocol(descriptions=0)
     with pytest.raises(ConfigError, match=r"edits crowbar alone: adapt only that tool \(--tools crowbar\)"):
         AdaptationProtocol(tools=("crowbar", "faucet"), description_ablation="crowbar-single-sentence")
 

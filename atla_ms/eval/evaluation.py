@@ -9,7 +9,7 @@ at a time), or in this process with ``rollout_workers=0``.
 
 from __future__ import annotations
 
-from dataclasses import fields
+from dataclasses import fields, replace
 from pathlib import Path
 
 from tqdm import tqdm
@@ -41,13 +41,21 @@ def open_trained_run(run_dir: str | Path, checkpoint: CheckpointName = "best") -
 
 
 def with_description_edits(run: Run, protocol: AdaptationProtocol) -> Run:
-    """``run`` with the protocol's description edits (paper Fig. 5) applied to its table."""
-    if protocol.description_ablation is None:
-        return run
-    try:
-        return run.with_corpus_edits(protocol.edits)
-    except ConfigError as exc:
-        raise EvaluationError(f"{run.run_dir}: {exc}") from None
+    """``run`` with the protocol's description edits (paper Fig. 5) applied to its table, and
+    the adapted tools' descriptions cut to the protocol's count."""
+    if run.table is None and protocol.descriptions is not None:
+        raise EvaluationError(
+            f"{run.run_dir}: {run.method.name} reads no descriptions, so --descriptions changes nothing: "
+            "leave it out for this run"
+        )
+    if protocol.description_ablation is not None:
+        try:
+            run = run.with_corpus_edits(protocol.edits)
+        except ConfigError as exc:
+            raise EvaluationError(f"{run.run_dir}: {exc}") from None
+    if protocol.descriptions is not None:
+        run = replace(run, table=run.table.keeping_first(protocol.test_tools, protocol.descriptions))
+    return run
 
 
 def prior_replay(run: Run, options: AdaptationOptions):

@@ -47,6 +47,11 @@ class AdaptationProtocol:
     """A description edit (paper Fig. 5) applied to the trained run's descriptions while it
     adapts; only the edited tool is adapted (the default tools then) and its rows read
     METHOD (ABLATION)."""
+    descriptions: int | None = None
+    """Each adapted tool reads only the first this many of its descriptions (the run's sample),
+    in its exploration and evaluation episodes alike (None: all of them, one drawn per episode).
+    With 1 a language method's input stays fixed while it learns the tool, as a method without
+    language has it."""
     checkpoint: CheckpointName = field(default="best", metadata=before("best"))
     """Which of the run's checkpoints adapts: best.pt, the highest running-average training
     return (a long budget can reach it early), or last.pt, where training ended."""
@@ -67,6 +72,8 @@ class AdaptationProtocol:
                 "eval set and eval episodes must be 0 or more and eval every 1 or more, "
                 f"not {self.eval_set} / {self.eval_episodes} / {self.eval_every}"
             )
+        if self.descriptions is not None and self.descriptions < 1:
+            raise ConfigError(f"descriptions must be 1 or more (or left out for all), not {self.descriptions}")
         if self.description_ablation is not None:
             edited = get_ablation(self.description_ablation).edited_tools
             if self.tools is None:  # by default, the tool the edit is about

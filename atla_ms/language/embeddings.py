@@ -52,6 +52,17 @@ class EmbeddingTable:
             )
         return self._rows[tool]
 
+    def keeping_first(self, tools: list[str], count: int) -> EmbeddingTable:
+        """This table with each of ``tools`` left its first ``count`` rows (the rest dropped,
+        the other tools' rows as they are): a policy adapting to one of them then reads one
+        fixed input where it would read a new description each episode."""
+        dropped = {int(row) for tool in tools for row in self.rows(tool)[count:]}
+        kept = [i for i in range(len(self.ids)) if i not in dropped]
+        return EmbeddingTable(
+            self.vectors[kept], [self.ids[i] for i in kept], [self.tools[i] for i in kept],
+            self.encoder_key, self.corpus_digest,
+        )  # fmt: skip
+
     def save(self, directory: Path) -> Path:
         """Write atomically: stage in a hidden folder beside ``directory``, then rename."""
         with atomic_dir(directory, keep_existing=True) as staging:  # kept: someone else finished it first
