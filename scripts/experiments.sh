@@ -24,6 +24,9 @@
 #                  paper's rounds) (~3 h on a quiet machine: about 8 min of training and 6 min of
 #                  evaluation per run, measured)
 #   lift-medium-alg2  lift-medium's runs adapted again with Alg. 2 as written (~1.2 h)
+#   lift-medium-one-description  lift-medium's SAC-LA runs adapted again with the default, each
+#                  test tool reading its first description alone (--descriptions 1), against
+#                  one drawn per episode (~20 min)
 #   push-large     push, large budget (1/10 of the paper's transitions): the 4 methods x 3 seeds,
 #                  the default adaptation with the paper's rounds (~8 h: ~30 min of training and
 #                  ~8 min of evaluation per run)
@@ -90,7 +93,7 @@
 #                  encoder held (1.4 h quiet: 18 min a run, then 9 min an adaptation)
 set -euo pipefail
 atla=${ATLA_MS:-.venv/bin/atla-ms}
-all=(push-medium sweep-medium lift-quick lift-medium lift-medium-alg2 push-large push-large-alg2 push-large-last push-paper push-budgets hammer-quick push-ablations push-description-edits sac-la-random
+all=(push-medium sweep-medium lift-quick lift-medium lift-medium-alg2 lift-medium-one-description push-large push-large-alg2 push-large-last push-paper push-budgets hammer-quick push-ablations push-description-edits sac-la-random
   sac-la-random-matched push-rgb-quick push-quick-state-50hz push-medium-warmup push-medium-critic-first
   push-medium-critic-anchor push-medium-paper-rounds push-medium-two-episode-rounds push-medium-two-episode-100-rounds
   push-medium-first-round-dip push-medium-paper-rounds-lr push-medium-paper-rounds-critic-first
@@ -130,6 +133,7 @@ pages=(
   "lift_quick lift Lift at quick"
   "lift_medium lift Lift at medium"
   "lift_medium_alg2 lift Lift at medium, adapted with Alg. 2 as written"
+  "lift_medium_one_description lift Lift at medium: SAC-LA adapted with one description per tool"
   "hammer_quick hammer Hammer at quick"
   "push_rgb_quick push Push with rgb observations at quick"
   "push_quick_state_50hz push Push at quick, state, on push-rgb-quick's settings"
@@ -181,6 +185,11 @@ for step in "${steps[@]}"; do
       "$atla" evaluate runs/experiments/lift-medium/runs/*-seed? --iterations 10 --episodes 20 \
         --eval-episodes 40 --eval-every 5 --out runs/experiments/lift-medium/alg2 alg2
       publish lift_medium_alg2 lift "Lift at medium, adapted with Alg. 2 as written" runs/experiments/lift-medium/alg2 ;;
+    lift-medium-one-description)  # does a new description each episode keep SAC-LA from learning the lift?
+      "$atla" evaluate runs/experiments/lift-medium/runs/sac-la-seed? --descriptions 1 --iterations 10 --episodes 20 \
+        --eval-episodes 40 --eval-every 5 --out runs/experiments/lift-medium/one-description default
+      publish lift_medium_one_description lift "Lift at medium: SAC-LA adapted with one description per tool" \
+        runs/experiments/lift-medium/one-description ;;
     push-large)
       experiment push-large push push "Push at large: the paper's four methods" --budget large default ;;
     push-large-alg2)  # run in the sitting that trained the runs: their folders do not outlive it
