@@ -404,19 +404,17 @@ def test_a_description_ablation_adapts_the_trained_run_with_the_edited_text(tiny
     one = replace(plain, descriptions=1)
     (cut_curve,) = evaluate_runs([run], one, tmp_path / "one", 0, progress=False)
     assert cut_curve.label == "sac-la"
-    assert (
-        json.loads((tmp_path / "one" / "runs" / "sac-la-seed0" / "eval.json").read_text())["protocol"]["descriptions"]
-        == 1
-    )
+    record = json.loads((tmp_path / "one" / "runs" / "sac-la-seed0" / "eval.json").read_text())
+    assert record["protocol"]["descriptions"] == 1
     full, cut = Run.open(run), with_description_edits(Run.open(run), one)
     assert len(cut.table.rows("crowbar")) == 1 < len(full.table.rows("crowbar"))
     np.testing.assert_array_equal(
         cut.table.vectors[cut.table.rows("crowbar")], full.table.vectors[full.table.rows("crowbar")[:1]]
     )
-    for tool in TOOLS:  # the rows the run trained with stay as they were
-        np.testing.assert_array_equal(
-            cut.table.vectors[cut.table.rows(tool)], full.table.vectors[full.table.rows(tool)]
-        )
+    for tool in TOOLS:  # the rows the run trained with stay where its replay points
+        np.testing.assert_array_equal(cut.table.rows(tool), full.table.rows(tool))
+    with pytest.raises(EvaluationError, match="cuts the descriptions of hammer, which the run trained with"):
+        with_description_edits(Run.open(run), replace(one, tools=("hammer", "crowbar")))
     sac = sac_from_state(cut, cut.trained_sac_state())
     env = make_collection_env(cut.config.task, cut.config.obs, ["crowbar"])
     try:
