@@ -411,10 +411,12 @@ def test_a_description_ablation_adapts_the_trained_run_with_the_edited_text(tiny
     np.testing.assert_array_equal(
         cut.table.vectors[cut.table.rows("crowbar")], full.table.vectors[full.table.rows("crowbar")[:1]]
     )
-    for tool in TOOLS:  # the rows the run trained with stay where its replay points
-        np.testing.assert_array_equal(cut.table.rows(tool), full.table.rows(tool))
-    with pytest.raises(EvaluationError, match="cuts the descriptions of hammer, which the run trained with"):
-        with_description_edits(Run.open(run), replace(one, tools=("hammer", "crowbar")))
+    ablated = with_description_edits(Run.open(run), edited)
+    for tool in TOOLS:  # the rows the run trained with stay where its replay points, vectors and all
+        for changed in (cut, ablated):
+            np.testing.assert_array_equal(changed.table.rows(tool), full.table.rows(tool))
+            np.testing.assert_array_equal(changed.table.vectors[: len(full.table.ids)], full.table.vectors)
+    assert len(ablated.table.rows("crowbar")) == 1 and ablated.table.rows("crowbar")[0] >= len(full.table.ids)
     sac = sac_from_state(cut, cut.trained_sac_state())
     env = make_collection_env(cut.config.task, cut.config.obs, ["crowbar"])
     try:

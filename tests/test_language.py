@@ -164,6 +164,26 @@ def test_a_random_language_run_refuses_new_tools(tmp_path):
         run.with_tools(["axe"])
 
 
+def test_a_users_tool_joins_a_trained_runs_table_without_moving_its_rows(tmp_path, monkeypatch):
+    """`atla-ms adapt` adds the user's tool to the run's table. The run's replay stores row
+    indices, so every row it trained with stays where it was, even for a name sorting first."""
+    from atla_ms.learners.config import TrainConfig
+    from atla_ms.learners.run import Run
+
+    monkeypatch.setenv("ATLA_MS_CORPUS_DIR", str(tmp_path / "corpus"))
+    add_free_descriptions("aaa-scoop", ["A scoop has a deep bowl.", "It scoops flour."], tmp_path / "corpus")
+    run = Run.create(
+        TrainConfig(method="sac-la", tools=("hammer", "wrench"), descriptions_per_tool=2), tmp_path / "run"
+    )
+    before, after = run.table, run.with_tools(["aaa-scoop"]).table
+    assert (
+        np.array_equal(after.vectors[: len(before.ids)], before.vectors) and after.ids[: len(before.ids)] == before.ids
+    )
+    for tool in dict.fromkeys(before.tools):
+        assert np.array_equal(before.rows(tool), after.rows(tool))
+    assert [after.ids[i] for i in after.rows("aaa-scoop")] == ["aaa-scoop/t0", "aaa-scoop/t1"]
+
+
 def test_a_description_ablation_applied_to_a_trained_run_changes_only_the_edited_test_tool(tmp_path):
     """The paper's crowbar edit on a run's table at adaptation time: the crowbar's rows become
     the one sentence, and every other tool keeps the descriptions it had (the edit comes
@@ -178,8 +198,8 @@ def test_a_description_ablation_applied_to_a_trained_run_changes_only_the_edited
     edited = run.with_corpus_edits(description_edits("crowbar-single-sentence"))
     before, after = run.table, edited.table
     assert len(after.rows("crowbar")) == 1 and len(before.rows("crowbar")) == 3
-    for tool in ("hammer", "wrench", "spoon", "trowel"):
-        assert [before.ids[i] for i in before.rows(tool)] == [after.ids[i] for i in after.rows(tool)]
+    for tool in ("hammer", "wrench", "spoon", "trowel"):  # each row where it was: a replay stores row indices
+        assert np.array_equal(before.rows(tool), after.rows(tool))
         assert np.allclose(before.vectors[before.rows(tool)], after.vectors[after.rows(tool)], atol=1e-5)
     crowbar = after.vectors[after.rows("crowbar")][0]
     assert not np.allclose(crowbar, before.vectors[before.rows("crowbar")][0], atol=1e-3)

@@ -54,12 +54,6 @@ def with_description_edits(run: Run, protocol: AdaptationProtocol) -> Run:
         except ConfigError as exc:
             raise EvaluationError(f"{run.run_dir}: {exc}") from None
     if protocol.descriptions is not None:
-        trained = sorted(set(protocol.test_tools) & set(run.tools))
-        if trained:  # their rows are in the run's replay, which options may read: they must not move
-            raise EvaluationError(
-                f"{run.run_dir}: --descriptions cuts the descriptions of {', '.join(trained)}, which the run "
-                "trained with: adapt only tools it did not train on (the test split by default)"
-            )
         run = replace(run, table=run.table.keeping_first(protocol.test_tools, protocol.descriptions))
     return run
 

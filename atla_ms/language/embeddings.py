@@ -20,6 +20,9 @@ from atla_ms.language.corpus import Corpus, LanguageError
 from atla_ms.paths import user_path
 
 VECTORS_FILE, INDEX_FILE = "embeddings.npy", "index.json"
+RETIRED = ""
+"""The owner of a row no tool reads any more, kept where it is because a replay stores row
+indices, and a row removed would move every row after it."""
 
 
 def default_cache_dir() -> Path:
@@ -53,14 +56,23 @@ class EmbeddingTable:
         return self._rows[tool]
 
     def keeping_first(self, tools: list[str], count: int) -> EmbeddingTable:
-        """This table with each of ``tools`` left its first ``count`` rows (the rest dropped,
-        the other tools' rows as they are): a policy adapting to one of them then reads one
-        fixed input where it would read a new description each episode."""
-        dropped = {int(row) for tool in tools for row in self.rows(tool)[count:]}
-        kept = [i for i in range(len(self.ids)) if i not in dropped]
+        """This table with each of ``tools`` left its first ``count`` rows: a policy adapting
+        to one of them then reads one fixed input where it would read a new description each
+        episode. The rows cut stay in place, retired, so every row keeps its index."""
+        cut = {int(row) for tool in tools for row in self.rows(tool)[count:]}
+        owners = [RETIRED if i in cut else tool for i, tool in enumerate(self.tools)]
+        return EmbeddingTable(self.vectors, list(self.ids), owners, self.encoder_key, self.corpus_digest)
+
+    def with_rows_from(self, other: EmbeddingTable, tools: list[str]) -> EmbeddingTable:
+        """This table with ``tools``' rows taken from ``other`` (re-embedded from an edited or
+        a larger corpus) and appended; the rows they had here stay in place, retired, so every
+        other tool's rows keep their indices."""
+        old = {int(row) for tool in tools if tool in self._rows for row in self._rows[tool]}
+        new = [int(row) for tool in tools for row in other.rows(tool)]
+        owners = [RETIRED if i in old else tool for i, tool in enumerate(self.tools)]
         return EmbeddingTable(
-            self.vectors[kept], [self.ids[i] for i in kept], [self.tools[i] for i in kept],
-            self.encoder_key, self.corpus_digest,
+            np.concatenate([self.vectors, other.vectors[new]]), [*self.ids, *(other.ids[i] for i in new)],
+            [*owners, *(other.tools[i] for i in new)], self.encoder_key, other.corpus_digest,
         )  # fmt: skip
 
     def save(self, directory: Path) -> Path:

@@ -153,7 +153,8 @@ class Run:
 
     def with_tools(self, extra: list[str], progress: bool = False) -> Run:
         """This run with more tools known to its embedding table (a user's imported tool),
-        the table re-embedded from the corpus as it is now."""
+        their rows embedded from the corpus as it is now and appended (every row the run
+        trained with keeps its index, where its replay points)."""
         if self.table is None:
             return self
         if self.config.language != "text":
@@ -164,12 +165,12 @@ class Run:
         table = build_language(self.config, self.method, [*self.tools, *extra], progress)
         if table.dim != self.table.dim:
             raise ConfigError(f"the new table is {table.dim}-d, the run's {self.table.dim}-d")
-        return replace(self, table=table)
+        return replace(self, table=self.table.with_rows_from(table, extra))
 
     def with_corpus_edits(self, edits: tuple[CorpusEdit, ...], progress: bool = False) -> Run:
         """This run adapting with edited descriptions (a description ablation applied to a
         trained run). Only tools it did not train on may change: the rows it learned with
-        must stay as they were."""
+        must stay as they were, and where they were (the edited tools' rows are appended)."""
         if self.table is None:
             raise ConfigError(
                 f"{self.method.name} reads no descriptions, so a description ablation changes nothing: "
@@ -181,14 +182,16 @@ class Run:
                 "trained on the descriptions (language='text')"
             )
         table = build_language(self.config, self.method, list(self.tools), progress, late_edits=edits)
-        for tool in self.tools:  # rows may move (the edited tool's count changes), vectors may not
+        for (
+            tool
+        ) in self.tools:  # in the table built afresh rows may move (the edited tool's count changes), vectors may not
             before, after = self.table.vectors[self.table.rows(tool)], table.vectors[table.rows(tool)]
             if before.shape != after.shape or not np.allclose(before, after, rtol=0.0, atol=1e-5):
                 raise ConfigError(
                     f"the edit changes the descriptions of {tool}, a tool this run trained on: "
                     "train a run with it instead ('atla-ms experiment --ablation ...')"
                 )
-        return replace(self, table=table)
+        return replace(self, table=self.table.with_rows_from(table, sorted({e.tool for e in edits})))
 
     # --- what it is ------------------------------------------------------------------------
 
