@@ -919,11 +919,13 @@ def test_adapting_with_prior_data_mixes_the_training_replay_into_every_batch(tmp
 
 def test_a_run_keeps_its_training_tools_when_the_library_grows(tmp_path, monkeypatch):
     """config.json names the tools the run resolved, so that a tool imported later (into the
-    train split) neither joins the run on resume nor shifts its description rows."""
+    train split) neither joins the run on resume nor shifts its description rows; one imported
+    into the test split joins its table after them."""
     import json
 
     import trimesh
 
+    from atla_ms.language.corpus import add_free_descriptions
     from atla_ms.tools import tool_names
     from atla_ms.tools.importer import import_mesh
 
@@ -938,3 +940,11 @@ def test_a_run_keeps_its_training_tools_when_the_library_grows(tmp_path, monkeyp
     assert tool_names("train") == ["aaa-bar", *train_split]
     again = Run.open(tmp_path / "run")
     assert again.tools == run.tools and again.table.rows("hammer").tolist() == rows
+    # A tool imported into the test split joins the table, for adaptation, after every row the run knew.
+    monkeypatch.setenv("ATLA_MS_CORPUS_DIR", str(tmp_path / "corpus"))
+    import_mesh(src, "aab-scoop", split="test")
+    add_free_descriptions("aab-scoop", ["A scoop has a deep bowl.", "It scoops flour."], tmp_path / "corpus")
+    grown = Run.open(tmp_path / "run").table
+    n = len(run.table.ids)
+    assert grown.tools[:n] == run.table.tools and np.array_equal(grown.vectors[:n], run.table.vectors)
+    assert grown.rows("aab-scoop").tolist() == [n, n + 1]

@@ -40,7 +40,8 @@ class EmbeddingTable:
     def __post_init__(self):
         self._rows: dict[str, np.ndarray] = {}
         for tool in dict.fromkeys(self.tools):
-            self._rows[tool] = np.array([i for i, t in enumerate(self.tools) if t == tool], dtype=np.int64)
+            if tool != RETIRED:
+                self._rows[tool] = np.array([i for i, t in enumerate(self.tools) if t == tool], dtype=np.int64)
 
     @property
     def dim(self) -> int:
@@ -60,8 +61,7 @@ class EmbeddingTable:
         to one of them then reads one fixed input where it would read a new description each
         episode. The rows cut stay in place, retired, so every row keeps its index."""
         cut = {int(row) for tool in tools for row in self.rows(tool)[count:]}
-        owners = [RETIRED if i in cut else tool for i, tool in enumerate(self.tools)]
-        return EmbeddingTable(self.vectors, list(self.ids), owners, self.encoder_key, self.corpus_digest)
+        return EmbeddingTable(self.vectors, list(self.ids), self._retiring(cut), self.encoder_key, self.corpus_digest)
 
     def with_rows_from(self, other: EmbeddingTable, tools: list[str]) -> EmbeddingTable:
         """This table with ``tools``' rows taken from ``other`` (re-embedded from an edited or
@@ -69,14 +69,20 @@ class EmbeddingTable:
         other tool's rows keep their indices."""
         old = {int(row) for tool in tools if tool in self._rows for row in self._rows[tool]}
         new = [int(row) for tool in tools for row in other.rows(tool)]
-        owners = [RETIRED if i in old else tool for i, tool in enumerate(self.tools)]
         return EmbeddingTable(
             np.concatenate([self.vectors, other.vectors[new]]), [*self.ids, *(other.ids[i] for i in new)],
-            [*owners, *(other.tools[i] for i in new)], self.encoder_key, other.corpus_digest,
+            [*self._retiring(old), *(other.tools[i] for i in new)], self.encoder_key, other.corpus_digest,
         )  # fmt: skip
 
+    def _retiring(self, rows: set[int]) -> list[str]:
+        """The rows' owners with ``rows`` retired."""
+        return [RETIRED if i in rows else tool for i, tool in enumerate(self.tools)]
+
     def save(self, directory: Path) -> Path:
-        """Write atomically: stage in a hidden folder beside ``directory``, then rename."""
+        """Write atomically: stage in a hidden folder beside ``directory``, then rename. Only a
+        table embedded from a corpus is cached; an edited one (retired rows) is not its corpus's."""
+        if RETIRED in self.tools:
+            raise LanguageError("an embedding table with retired rows is not a corpus's table: it cannot be cached")
         with atomic_dir(directory, keep_existing=True) as staging:  # kept: someone else finished it first
             np.save(staging / VECTORS_FILE, self.vectors.astype(np.float32))
             index = {"encoder": self.encoder_key, "corpus": self.corpus_digest, "ids": self.ids, "tools": self.tools}

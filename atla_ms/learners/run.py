@@ -34,6 +34,7 @@ from atla_ms.learners.networks import ObsSpec
 from atla_ms.learners.rollout import task_shapes
 from atla_ms.tasks import TASKS
 from atla_ms.tools import get_tool, tool_names
+from atla_ms.tools.library import builtin_tool_names
 
 CONFIG_FILE = "config.json"
 RANDOM_LANGUAGE_SEED = 1234
@@ -51,29 +52,46 @@ def build_language(
     tools: list[str],
     progress: bool = True,
     late_edits: tuple[CorpusEdit, ...] = (),
+    extra: tuple[str, ...] = (),
 ):
-    """The embedding table of the run's tools plus the test split (for adaptation), or None
+    """The embedding table of the run's tools plus the test split (for adaptation) and
+    ``extra`` tools, or None
     for a method without language. ``late_edits`` edit the descriptions after they are
     sampled, so that every other tool keeps the sample it was trained with (the config's
-    own edits come first, as a run trained with them saw them)."""
+    own edits come first, as a run trained with them saw them).
+
+    The rows of ``tools`` and the built-in test split come first, by name; the test tools
+    the user imported and ``extra`` are appended after them, by name, so that an import never
+    moves a row a run's replay points to (a random-language control takes none: its vectors
+    are drawn for the table's shape)."""
     if not method.uses_language:
         return None
     corpus = Corpus.load()
     for edit in config.corpus_edits:
         corpus = edit.apply(corpus)
-    wanted = list(dict.fromkeys([*tools, *tool_names("test")]))
-    for tool in wanted:
-        corpus.descriptions(tool)  # a tool without descriptions fails here, naming the fix
-    subset = corpus.subsample(config.descriptions_per_tool, seed=0, tools=wanted)
-    for edit in late_edits:
-        subset = edit.apply(subset)
-    table = embed_corpus(subset, TextEncoder(method.encoder), progress=progress)
+    wanted = list(dict.fromkeys([*tools, *builtin_tool_names("test")]))
+    table = _embedded(corpus, wanted, config, method, progress, late_edits)
     if config.language != "text":  # a control: same shapes and table, vectors without meaning
         noise = np.random.default_rng(RANDOM_LANGUAGE_SEED).standard_normal(table.vectors.shape)
         if config.language == "random-matched":  # and the descriptions' statistics, dimension by dimension
             noise = noise * table.vectors.std(axis=0) + table.vectors.mean(axis=0)
         table.vectors = noise.astype(np.float32)
+        return table
+    imported = sorted({*extra, *tool_names("test")} - set(wanted))
+    if imported:
+        table = table.with_rows_from(_embedded(corpus, imported, config, method, progress, late_edits), imported)
     return table
+
+
+def _embedded(corpus: Corpus, tools: list[str], config: TrainConfig, method: MethodSpec, progress: bool, late_edits):
+    """The table of ``tools``' descriptions: the config's sample of each, then the late edits."""
+    for tool in tools:
+        corpus.descriptions(tool)  # a tool without descriptions fails here, naming the fix
+    subset = corpus.subsample(config.descriptions_per_tool, seed=0, tools=tools)
+    for edit in late_edits:
+        if edit.tool in tools:
+            subset = edit.apply(subset)
+    return embed_corpus(subset, TextEncoder(method.encoder), progress=progress)
 
 
 @dataclass(frozen=True)
@@ -159,10 +177,10 @@ class Run:
             return self
         if self.config.language != "text":
             raise ConfigError(
-                f"this run was trained with language={self.config.language!r}: its random vectors depend on the "
-                "table's rows, so new tools would change the ones it learned with; adapt a run trained on descriptions"
+                f"this run was trained with language={self.config.language!r}: its vectors are random draws for "
+                "the tools it knew, none for a new tool's descriptions; adapt a run trained on descriptions"
             )
-        table = build_language(self.config, self.method, [*self.tools, *extra], progress)
+        table = build_language(self.config, self.method, list(self.tools), progress, extra=tuple(extra))
         if table.dim != self.table.dim:
             raise ConfigError(f"the new table is {table.dim}-d, the run's {self.table.dim}-d")
         return replace(self, table=self.table.with_rows_from(table, extra))
@@ -182,9 +200,8 @@ class Run:
                 "trained on the descriptions (language='text')"
             )
         table = build_language(self.config, self.method, list(self.tools), progress, late_edits=edits)
-        for (
-            tool
-        ) in self.tools:  # in the table built afresh rows may move (the edited tool's count changes), vectors may not
+        # In the table built afresh rows may move (the edited tool's count changes); vectors may not.
+        for tool in self.tools:
             before, after = self.table.vectors[self.table.rows(tool)], table.vectors[table.rows(tool)]
             if before.shape != after.shape or not np.allclose(before, after, rtol=0.0, atol=1e-5):
                 raise ConfigError(

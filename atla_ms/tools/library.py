@@ -146,6 +146,12 @@ def tool_names(split: str | None = None, tools_dir: Path | None = None) -> list[
     return [t.name for t in list_tools(split, tools_dir)]
 
 
+def builtin_tool_names(split: str | None = None) -> list[str]:
+    """The built-in library's tools, sorted by name, optionally of one split: the tools every
+    run's embedding table lays out first, whatever the user has imported since."""
+    return [name for name, t in sorted(_scan(builtin_tools_dir()).items()) if split is None or t.split == split]
+
+
 def get_tool(name: str, tools_dir: Path | None = None) -> Tool:
     """One tool by name; an unknown name is a :class:`ToolError` listing the known ones."""
     tools = catalog(tools_dir)
