@@ -54,11 +54,10 @@ def build_language(
     late_edits: tuple[CorpusEdit, ...] = (),
     extra: tuple[str, ...] = (),
 ):
-    """The embedding table of the run's tools plus the test split (for adaptation) and
-    ``extra`` tools, or None
-    for a method without language. ``late_edits`` edit the descriptions after they are
-    sampled, so that every other tool keeps the sample it was trained with (the config's
-    own edits come first, as a run trained with them saw them).
+    """The embedding table of the run's tools, the test split (for adaptation) and ``extra``
+    tools, or None for a method without language. ``late_edits`` edit the descriptions after
+    they are sampled, so that every other tool keeps the sample it was trained with (the
+    config's own edits come first, as a run trained with them saw them).
 
     The rows of ``tools`` and the built-in test split come first, by name; the test tools
     the user imported and ``extra`` are appended after them, by name, so that an import never
