@@ -504,6 +504,47 @@ def test_a_checkpoint_that_names_no_buffer_resumes_with_the_folders_committed_on
         resumed.close()
 
 
+def test_best_checkpoint_by_deterministic_episodes_on_the_training_tools(tmp_path):
+    """With score_episodes, best.pt is kept by the mean return of deterministic episodes from
+    common starts on each training tool, scored every score_every iterations and at the last:
+    the score is logged on those rows, and the weights best.pt holds score what it recorded."""
+    import csv
+
+    from atla_ms.errors import ConfigError
+    from atla_ms.learners.adaptation import EvaluationPlan
+    from atla_ms.learners.checkpoint import load_checkpoint
+    from atla_ms.learners.local_adaptation import sac_from_state
+    from atla_ms.learners.rollout import LocalCollector, make_collection_env
+
+    cfg = TrainConfig(
+        method="sac", iterations=3, episodes_per_collect=1, tools=TOOLS, base_iterations=1,
+        score_episodes=2, score_every=2, save_buffers=False,
+    )  # fmt: skip
+    run = Run.create(cfg, tmp_path / "run", progress=False)
+    trainer = start_trainer(run, progress=False)
+    trainer.train()
+    trainer.close()
+    with open(tmp_path / "run" / "metrics.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    scores = {int(r["iteration"]): float(r["train/checkpoint_score"]) for r in rows if r["train/checkpoint_score"]}
+    assert sorted(scores) == [2, 3], "every score_every iterations, and at the last"
+    best = load_checkpoint(run.best_checkpoint)
+    first_best = min(i for i, v in scores.items() if v == max(scores.values()))
+    assert best["counters"]["best"] == pytest.approx(max(scores.values()), rel=1e-5)  # the CSV keeps 6 digits
+    assert best["counters"]["iteration"] == first_best
+    sac = sac_from_state(run, best["learner"]["sac"])
+    env = make_collection_env(cfg.task, cfg.obs, list(TOOLS), run.config.sim_freq)
+    try:
+        collector = LocalCollector(env, run.spec, sac.policy, sac.embeddings, run.table)
+        plan = EvaluationPlan(episodes=2)
+        again = np.mean([np.mean([r for r, _ in collector.evaluate(t, plan.starts(t))]) for t in TOOLS])
+    finally:
+        env.close()
+    assert again == pytest.approx(best["counters"]["best"], abs=1e-6), "best.pt holds the weights that were scored"
+    with pytest.raises(ConfigError, match="score_episodes must be 0 or more"):
+        TrainConfig(score_episodes=-1)
+
+
 def test_a_run_gives_back_the_replay_it_saved(tmp_path):
     """Run.saved_replay (analyses of what training saw, adaptation variants that replay it)."""
     cfg = TrainConfig(method="sac", iterations=1, episodes_per_collect=2, tools=TOOLS, base_iterations=1)

@@ -3,6 +3,7 @@ in-process driver, weight versioning, fault injection, multi-node placement, ray
 
 from __future__ import annotations
 
+import csv
 import json
 import os
 import signal
@@ -197,6 +198,21 @@ def test_distributed_run_matches_the_in_process_driver(ray_local, tmp_path):
     for key in a:
         assert np.array_equal(a[key], b[key]), f"transitions differ in {key}"
     assert remote.transitions == local.transitions == 2 * 2 * 2 * 25
+
+
+def test_scoring_checkpoints_on_workers_matches_the_in_process_scores(ray_local, tmp_path):
+    """best.pt by deterministic episodes on the training tools: the worker scores the weights
+    the learner has published after the iteration, as the in-process driver scores its own
+    (with one worker both collect the same episodes, so the scores are equal)."""
+    scored = config(score_episodes=1, score_every=1)
+    runs = {}
+    for name, runtime in (("local", None), ("ray", RayRuntime(RuntimeConfig(rollout_workers=1)))):
+        trainer = new_trainer(scored, tmp_path / name, runtime)
+        trainer.train()
+        trainer.close()
+        with open(tmp_path / name / "metrics.csv", newline="") as f:
+            runs[name] = [r["train/checkpoint_score"] for r in csv.DictReader(f)]
+    assert runs["local"] == runs["ray"] and all(runs["local"]), "a score at every iteration, the same on both"
 
 
 @pytest.mark.slow

@@ -31,13 +31,17 @@ RESULTS = "results.csv"
 
 
 def _training_curve(run_dir: Path) -> dict[str, list]:
-    """The running-average training return against transitions, from ``metrics.csv``."""
+    """The running-average training return against transitions, from ``metrics.csv``, and
+    the deterministic checkpoint score where the run was scored (None between scorings)."""
     with open(run_dir / "metrics.csv", newline="") as f:
         rows = list(csv.DictReader(f))
-    return {
+    curve = {
         "transitions": [int(r["transitions"]) for r in rows],
         "running_return": [float(r["train/running_return"]) for r in rows],
     }
+    if any(r.get("train/checkpoint_score") for r in rows):
+        curve["checkpoint_score"] = [float(v) if (v := r.get("train/checkpoint_score")) else None for r in rows]
+    return curve
 
 
 def _parsed(entry: dict | None) -> tuple[TrainConfig, AdaptationProtocol] | None:
@@ -118,17 +122,19 @@ class Ledger:
 
     def best_checkpoints(self) -> dict[tuple[str, int], int]:
         """(method, seed) -> the training transitions at which each plain run's ``best.pt`` was
-        written. The trainer keeps the checkpoint of the highest running training return (the
-        first, on a tie), so a longer budget's point can be an early checkpoint: a budget study
-        says which one it adapted."""
+        written. The trainer keeps the checkpoint of the highest running training return, or
+        of the highest deterministic score where the run was scored (the first, on a tie), so a
+        longer budget's point can be an early checkpoint: a budget study says which one it adapted."""
         out = {}
         for entry in self.entries.values():
             if (parsed := _parsed(entry)) is None or not isinstance(entry.get("training"), dict):
                 continue
             (config, protocol), training = parsed, entry["training"]
-            running, transitions = training.get("running_return"), training.get("transitions")
-            if running and transitions and not curve_ablations(config, protocol):
-                out[config.method, config.seed] = transitions[running.index(max(running))]
+            score = training.get("checkpoint_score" if config.score_episodes else "running_return")
+            transitions = training.get("transitions")
+            if score and transitions and not curve_ablations(config, protocol):
+                best = max(range(len(score)), key=lambda i: (score[i] is not None, score[i] or 0.0))  # the first
+                out[config.method, config.seed] = transitions[best]
         return out
 
     def write(self, names: list[str]) -> Path:

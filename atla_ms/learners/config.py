@@ -89,6 +89,14 @@ class TrainConfig:
     running_average: int = 10
     """Episodes per training tool in the running average that picks the best checkpoint (the
     mean over tools of each tool's latest returns, so every tool weighs the same)."""
+    score_episodes: int = 0
+    """Deterministic episodes (the policy's mean action, from common starts) per training tool
+    that score the policy for checkpoints/best.pt every ``score_every`` iterations; 0: best.pt
+    by the running return of the training episodes. At push `large` the running return picked
+    ATLA's checkpoints badly both ways, where this score ranked them as the new tools did
+    (docs/results/findings.md, section 11). It costs 27 x K episodes a scoring on the train split."""
+    score_every: int = 10
+    """Iterations between two scorings of the policy for best.pt (and one at the last iteration)."""
     checkpoint_every: int = 1
     """Write checkpoints/last.pt every this many iterations."""
     save_buffers: bool = True
@@ -119,6 +127,8 @@ class TrainConfig:
             ("running_average", 1),
             ("checkpoint_every", 1),
             ("torch_threads", 1),
+            ("score_episodes", 0),
+            ("score_every", 1),
         ):
             _at_least(name, getattr(self, name), low)
         if self.sim_freq is not None:

@@ -17,6 +17,7 @@ METRICS = (
     "updates",
     "train/episode_return",
     "train/running_return",
+    "train/checkpoint_score",
     "train/success",
     "losses/critic",
     "losses/actor",

@@ -3,7 +3,8 @@
 A :class:`Trainer` sequences a learner and a collector for one :class:`~.run.Run` and keeps
 the run directory up to date: ``metrics.csv`` and TensorBoard (:mod:`.logger`),
 ``checkpoints/last.pt`` (+ buffers) and ``checkpoints/best.pt`` (the highest running-average
-training return). The learner and collector are local objects (:func:`start_trainer`) or
+training return, or, with ``score_episodes``, the highest mean return of deterministic episodes
+on the training tools). The learner and collector are local objects (:func:`start_trainer`) or
 Ray actors behind the same methods (``atla_ms.runtime``); the loop is the same.
 """
 
@@ -16,6 +17,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
+from atla_ms.learners.adaptation import EvaluationPlan
 from atla_ms.learners.buffer_store import BufferStore
 from atla_ms.learners.checkpoint import load_checkpoint, save_checkpoint
 from atla_ms.learners.learner import Learner
@@ -103,9 +105,12 @@ class Trainer:
                     updates=self.learner.updates,
                     **{"train/running_return": running},
                 )
+                score = self.checkpoint_score(running, total)
+                if score is not None and self.run.config.score_episodes:
+                    row["train/checkpoint_score"] = score
                 self.logger.log(row)
-                if running > self.best:
-                    self.best = running
+                if score is not None and score > self.best:
+                    self.best = score
                     self.save(self.run.best_checkpoint)
                 if self.iteration % self.run.config.checkpoint_every == 0 or self.iteration == total:
                     self.save(self.run.last_checkpoint)
@@ -132,6 +137,20 @@ class Trainer:
             self.episodes += 1
             self.transitions += len(e)
         return episodes
+
+    def checkpoint_score(self, running: float, total: int) -> float | None:
+        """What best.pt is kept by, at this iteration (None: no scoring now): the running
+        return, or every ``score_every`` iterations and at the last the mean return of the
+        policy's deterministic episodes on each training tool, from the evaluation protocol's
+        common starts (every tool weighed the same, as in the running return)."""
+        config = self.run.config
+        if not config.score_episodes:
+            return running
+        if self.iteration % config.score_every and self.iteration != total:
+            return None
+        plan = EvaluationPlan(episodes=config.score_episodes)
+        per_tool = [[r for r, _ in self.collector.evaluate(t, plan.starts(t))] for t in self.run.tools]
+        return float(np.mean([np.mean(returns) for returns in per_tool]))
 
     def running_return(self) -> float:
         """The mean over training tools of each tool's running-average return: a meta method
