@@ -133,7 +133,7 @@ class Ledger:
             score = training.get("checkpoint_score" if config.score_episodes else "running_return")
             transitions = training.get("transitions")
             if score and transitions and not curve_ablations(config, protocol):
-                best = max(range(len(score)), key=lambda i: (score[i] is not None, score[i] or 0.0))  # the first
+                best = max((i for i, s in enumerate(score) if s is not None), key=score.__getitem__)  # the first
                 out[config.method, config.seed] = transitions[best]
         return out
 
