@@ -802,6 +802,30 @@ def test_the_budget_report_says_where_in_training_each_runs_checkpoint_was_taken
     assert "transitions at best.pt" in (report / "budgets.md").read_text(), "the file's folder holds its ledger"
 
 
+def test_a_scored_runs_best_checkpoint_is_placed_at_its_best_score_not_its_running_return(tmp_path):
+    """A run trained with score_episodes keeps best.pt by its deterministic score, logged only on
+    scored rows: the ledger places the checkpoint at the highest score (the first on a tie), and a
+    plain run's at its highest running return, as before."""
+    from atla_ms.eval.ledger import Ledger, _training_curve
+    from atla_ms.learners.config import TrainConfig
+
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "metrics.csv").write_text(
+        "iteration,transitions,train/running_return,train/checkpoint_score\n"
+        "1,100,9.0,\n2,200,5.0,4.0\n3,300,6.0,\n4,400,7.0,4.0\n5,500,8.0,3.0\n"
+    )
+    training = _training_curve(run)
+    assert training["checkpoint_score"] == [None, 4.0, None, 4.0, 3.0]
+    protocol = AdaptationProtocol().to_record()
+    entries = {
+        name: {"config": TrainConfig(method="atla", seed=seed, score_episodes=episodes).to_dict(),
+               "protocol": protocol, "training": training}
+        for name, seed, episodes in (("scored", 0, 4), ("plain", 1, 0))
+    }  # fmt: skip
+    assert Ledger(tmp_path, entries).best_checkpoints() == {("atla", 0): 200, ("atla", 1): 100}
+
+
 def test_a_single_seed_table_says_n_1(tmp_path):
     from atla_ms.eval.curves import Curve
     from atla_ms.eval.tables import markdown_table
