@@ -854,6 +854,29 @@ def test_adaptation_variants_warm_up_and_fresh_optimisers(tmp_path):
         assert all(not torch.equal(before[k], flat(parts[k])) for k in moves), f"learn={learn}: {moves} move"
 
 
+def test_keeping_the_best_round_ends_with_the_weights_whose_episodes_scored_highest(tmp_path):
+    from atla_ms.learners.adaptation_options import AdaptationOptions
+
+    run = Run.build(TrainConfig(method="sac", tools=("hammer",)), tmp_path, progress=False)
+    trained = Learner(run.learner_spec(), Mode.MULTITASK).sac.state_dict()
+    dims = {"state_dim": run.spec.state_dim, "action_dim": run.action_dim}
+    # every reward is 1, so an episode's return is its length: the second round scores highest
+    keeping = Learner(run.learner_spec(), Mode.ADAPTING, trained, AdaptationOptions(keep_best_round=True))
+    plain = Learner(run.learner_spec(), Mode.ADAPTING, trained)
+    collected_with = []
+    for length in (20, 40, 30):
+        collected_with.append(keeping.weights()[1])
+        for learner in (keeping, plain):
+            learner.add_and_update([episode(length, **dims)])
+    last = keeping.weights()
+    assert np.array_equal(last[1], plain.weights()[1]), "the option changes no update, only what is kept"
+    assert not np.array_equal(last[1], collected_with[1])
+    assert keeping.end_adaptation() == 1, "after one round of updates"
+    version, kept = keeping.weights()
+    assert np.array_equal(kept, collected_with[1]) and version > last[0], "the workers are told to fetch them"
+    assert plain.end_adaptation() is None and np.array_equal(plain.weights()[1], last[1])
+
+
 def test_a_calibrated_conservative_critic_stops_pushing_down_where_q_is_below_the_episodes_value(tmp_path):
     """Cal-QL: each new-tool transition carries its state's discounted return (the critic's
     value of the last state as its tail); the penalty's policy-action Q is floored there, so

@@ -35,6 +35,9 @@ class Curve(RewardCurve):
     eval_successes: list[float] = field(default_factory=list)
     ablations: tuple[str, ...] = ()
     """What the run was trained with, then what the adaptation applied (registry names)."""
+    kept_round: int | None = None
+    """With ``keep_best_round``: after how many rounds the weights it ended with were taken
+    (0: the trained ones); None: the last round's."""
 
     @property
     def label(self) -> str:
@@ -71,6 +74,7 @@ def curve_of(run: Run, result: AdaptationResult, adapted_with: tuple[str, ...] =
         [x * scale for x in result.eval_returns],
         result.eval_successes,
         tuple(dict.fromkeys([*trained_ablations(run.config), *adapted_with])),
+        result.kept_round,
     )
 
 

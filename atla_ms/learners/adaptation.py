@@ -117,6 +117,9 @@ class AdaptationResult(RewardCurve):
     eval_successes: list[float] = field(default_factory=list)
     eval_episode_returns: list[list[float]] = field(default_factory=list, repr=False)
     """Each evaluation point's K returns, in the plan's order of starts (paired across points)."""
+    kept_round: int | None = None
+    """With ``keep_best_round``: after how many rounds of updates the weights it ended with were
+    taken (0: the trained weights); None: the last round's."""
 
 
 def run_adaptation(
@@ -155,6 +158,7 @@ def run_adaptation(
         result.successes.append(float(np.mean([e.info["success"] for e in collected])))
         result.transitions += sum(len(e) for e in collected)
         learner.add_and_update(collected)
+    result.kept_round = learner.end_adaptation()
     if iterations in points:
         evaluate(iterations)
     if keep_state:

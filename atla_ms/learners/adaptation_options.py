@@ -103,6 +103,13 @@ class AdaptationOptions:
     """Hold the encoder (state layer and language head) as trained: the critic loss trains it
     and the actor reads its features, so a critic refit to the new tool's transitions would
     move the actor's input under it even where the actor head does not learn."""
+    keep_best_round: bool = False
+    """End with the weights whose own round of exploration episodes scored the highest mean
+    return (the trained weights, which collect round 1, among them), instead of the last
+    round's: a round's episodes are a free check of the weights that collected them. The
+    last round's updates have no episodes of their own, so with this option they are never
+    what a tool ends with. Selection, not better updates: a round that went wrong is no
+    longer the one a tool keeps."""
     prior_fraction: float = field(default=0.0, metadata={"prior": True})
     """Share of each batch drawn from the run's own training replay (its meta buffer, or a
     baseline's replay), as meta-training's inner loop draws 30% of each batch from the meta

@@ -16,6 +16,7 @@ episodes in, metrics and a versioned flat weight vector out.
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass, replace
 from enum import StrEnum
 from pathlib import Path
@@ -114,6 +115,9 @@ class Learner:
         """Rounds in which the actor has learnt so far (adapting)."""
         self.actor_lr = self.sac.actor_lr
         """The actor's full learning rate, which a warm-up rises to (adapting)."""
+        self.best_round: tuple[int, float, dict] | None = None
+        """(round, its exploration return, the SAC state that collected it): the weights
+        ``keep_best_round`` ends with (adapting)."""
         if mode is Mode.ADAPTING and adaptation.prefill_transitions:
             for episode in prior.sample_episodes(adaptation.prefill_transitions, self.rng):
                 self.buffer.add(episode)  # Alg. 1's base buffer starts so, line 3
@@ -160,6 +164,8 @@ class Learner:
         as the adaptation options say, :meth:`_adaptation_updates`)."""
         if self.mode is Mode.META:
             raise RuntimeError("add_and_update() is a multi-task or adapting step; this learner is in meta mode")
+        if self.mode is Mode.ADAPTING and self.adaptation.keep_best_round:
+            self._remember_if_best(float(np.mean([e.episode_return for e in episodes])))
         if self.mode is Mode.ADAPTING and self.adaptation.calibrated_critic:  # values as the episodes arrive
             episodes = [replace(e, values=self.sac.discounted_returns(e)) for e in episodes]
         for e in episodes:
@@ -211,6 +217,22 @@ class Learner:
         self.owed_updates = 0
         self.version += 1
         return metrics
+
+    def _remember_if_best(self, score: float) -> None:
+        """Keep a copy of the weights that collected this round if it scored highest so far."""
+        if self.best_round is None or score > self.best_round[1]:
+            self.best_round = (self.rounds, score, copy.deepcopy(self.sac.state_dict()))
+
+    def end_adaptation(self) -> int | None:
+        """After the last round: with ``keep_best_round``, load the weights whose round scored
+        highest and return how many rounds of updates they had had (None: the last weights stay)."""
+        self._require(Mode.ADAPTING, "end_adaptation")
+        if not self.adaptation.keep_best_round or self.best_round is None:
+            return None
+        rounds, _, state = self.best_round
+        self.sac.load_state_dict(state)
+        self.version += 1  # the workers fetch the kept weights
+        return rounds
 
     # --- weights and state -------------------------------------------------------------------
 
