@@ -40,13 +40,7 @@ def remove_a_training_node(cluster: Cluster, nodes: list, runs: Path, removed: l
 def main(out: Path) -> None:
     cluster = Cluster(
         initialize_head=True,
-        head_node_args=dict(
-            num_cpus=0,
-            object_store_memory=100 * 2**20,
-            include_dashboard=False,
-            # the removed node is declared dead after 3 missed checks a second apart, not 5 three apart
-            _system_config={"health_check_period_ms": 1000, "health_check_failure_threshold": 3},
-        ),
+        head_node_args=dict(num_cpus=0, object_store_memory=100 * 2**20, include_dashboard=False),
     )
     nodes = [cluster.add_node(num_cpus=2, object_store_memory=100 * 2**20) for _ in range(2)]
     ray.init(address=cluster.address, log_to_driver=False)
