@@ -861,8 +861,9 @@ def test_keeping_the_best_round_ends_with_the_weights_whose_episodes_scored_high
     trained = Learner(run.learner_spec(), Mode.MULTITASK).sac.state_dict()
     dims = {"state_dim": run.spec.state_dim, "action_dim": run.action_dim}
     # every reward is 1, so an episode's return is its length: the second round scores highest
-    keeping = Learner(run.learner_spec(), Mode.ADAPTING, trained, AdaptationOptions(keep_best_round=True))
-    plain = Learner(run.learner_spec(), Mode.ADAPTING, trained)
+    options = AdaptationOptions(keep_best_round=True, critic_first_rounds=0)  # the actor moves every round
+    keeping = Learner(run.learner_spec(), Mode.ADAPTING, trained, options)
+    plain = Learner(run.learner_spec(), Mode.ADAPTING, trained, replace(options, keep_best_round=False))
     collected_with = []
     for length in (20, 40, 30):
         collected_with.append(keeping.weights()[1])
@@ -870,7 +871,7 @@ def test_keeping_the_best_round_ends_with_the_weights_whose_episodes_scored_high
             learner.add_and_update([episode(length, **dims)])
     last = keeping.weights()
     assert np.array_equal(last[1], plain.weights()[1]), "the option changes no update, only what is kept"
-    assert not np.array_equal(last[1], collected_with[1])
+    assert not any(np.array_equal(w, collected_with[1]) for w in (collected_with[0], collected_with[2], last[1]))
     assert keeping.end_adaptation() == 1, "after one round of updates"
     version, kept = keeping.weights()
     assert np.array_equal(kept, collected_with[1]) and version > last[0], "the workers are told to fetch them"

@@ -321,8 +321,10 @@ def _trained(tmp_path, method: str = "atla") -> tuple[Run, dict]:
 def test_adaptation_on_one_worker_matches_the_in_process_adaptation(ray_local, tmp_path):
     """Two jobs in a row on one worker, each with its own learner actor: the same episodes and
     the same adapted networks as in-process. The second job's learner starts again at
-    version 0, so a worker that went by version numbers alone would act with the first job's weights."""
+    version 0, so a worker that went by version numbers alone would act with the first job's weights.
+    A third job keeps its best round: the worker evaluates the final point with the kept weights."""
     from atla_ms.learners.adaptation import EvaluationPlan
+    from atla_ms.learners.adaptation_options import AdaptationOptions
     from atla_ms.learners.local_adaptation import adapt
     from atla_ms.learners.rollout import make_collection_env
     from atla_ms.runtime import RayAdaptation
@@ -335,11 +337,24 @@ def test_adaptation_on_one_worker_matches_the_in_process_adaptation(ray_local, t
         local = [adapt(run, trained, t, env, iterations=2, seed=s, keep_state=True, plan=plan) for t, s in jobs]
     finally:
         env.close()
+    keep = AdaptationOptions(keep_best_round=True)
+    env = make_collection_env("push", "state", ["crowbar"])
+    try:
+        local_kept = adapt(run, trained, "crowbar", env, iterations=3, seed=2, keep_state=True, plan=plan, options=keep)
+    finally:
+        env.close()
     adaptation = RayAdaptation(run, RuntimeConfig(rollout_workers=1))
     try:
         remote = adaptation.run(trained, jobs, iterations=2, keep_state=True, plan=plan)
+        [remote_kept] = adaptation.run(
+            trained, [("crowbar", 2)], iterations=3, keep_state=True, plan=plan, options=keep
+        )
     finally:
         adaptation.close()
+    # the round kept, its weights, and the final point evaluated with them, alike on a worker
+    assert local_kept.kept_round == remote_kept.kept_round == int(np.argmax(local_kept.returns))
+    assert local_kept.eval_returns == remote_kept.eval_returns and all(r.kept_round is None for r in remote)
+    assert local_kept.sac_state["updates"] == remote_kept.sac_state["updates"]
     for a, b in zip(local, remote):
         assert (a.tool, a.seed, a.transitions) == (b.tool, b.seed, b.transitions) == (a.tool, a.seed, 2 * 2 * 25)
         assert a.returns == b.returns and a.successes == b.successes

@@ -36,8 +36,8 @@ class Curve(RewardCurve):
     ablations: tuple[str, ...] = ()
     """What the run was trained with, then what the adaptation applied (registry names)."""
     kept_round: int | None = None
-    """With ``keep_best_round``: after how many rounds the weights it ended with were taken
-    (0: the trained ones); None: the last round's."""
+    """With ``keep_best_round``: how many rounds were collected before the round whose weights it
+    ended with (0: the trained ones); None: the last round's."""
 
     @property
     def label(self) -> str:

@@ -29,7 +29,8 @@ def write_results_csv(path: Path, curves: list[Curve]) -> Path:
     """One row per adaptation round and curve. ``return``/``success``: the round's exploration
     episodes; ``eval_return``/``eval_success``: the deterministic evaluation with the same
     weights (after ``iteration - 1`` rounds), where one was made. A last row, iteration
-    B_nu + 1, holds the evaluation after the last round."""
+    B_nu + 1, holds the evaluation after the last round (with ``keep_best_round``, of the weights
+    kept; eval.json's ``kept_round`` says which)."""
     with atomic_file(path) as tmp, open(tmp, "w", newline="") as f:
         writer = csv.writer(f)
         writer.writerow(COLUMNS)

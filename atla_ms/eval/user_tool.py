@@ -116,6 +116,7 @@ def adapt_user_tool(
             "tool": tool.name,
             "sac": state,
             "kept": kept,
+            "kept_round": result.kept_round,
             "returns": result.returns,
             "eval": {
                 "updates": result.eval_updates,

@@ -118,8 +118,8 @@ class AdaptationResult(RewardCurve):
     eval_episode_returns: list[list[float]] = field(default_factory=list, repr=False)
     """Each evaluation point's K returns, in the plan's order of starts (paired across points)."""
     kept_round: int | None = None
-    """With ``keep_best_round``: after how many rounds of updates the weights it ended with were
-    taken (0: the trained weights); None: the last round's."""
+    """With ``keep_best_round``: how many rounds were collected before the round whose weights it
+    ended with (0: the trained weights); None: the last round's."""
 
 
 def run_adaptation(

@@ -225,7 +225,8 @@ class Learner:
 
     def end_adaptation(self) -> int | None:
         """After the last round: with ``keep_best_round``, load the weights whose round scored
-        highest and return how many rounds of updates they had had (None: the last weights stay)."""
+        highest and return how many rounds were collected before that one (0: the trained
+        weights; None: the last weights stay)."""
         self._require(Mode.ADAPTING, "end_adaptation")
         if not self.adaptation.keep_best_round or self.best_round is None:
             return None
