@@ -54,6 +54,18 @@ def tiny_experiment(tmp_path_factory):
     return exp, out, paths
 
 
+@pytest.fixture(scope="module")
+def one_tool_experiment(tmp_path_factory):
+    """The tiny experiment adapted to one test tool: for the tests that copy it and run it again
+    (a record names its run's path, so a copy's runs are adapted again)."""
+    out = tmp_path_factory.mktemp("one-tool")
+    exp = ExperimentConfig(
+        methods=("at", "sac"), seeds=2, budget="tiny", tools=TOOLS, test_tools=("crowbar",), rollout_workers=0
+    )
+    paths = run_experiment(exp, out, progress=False)
+    return exp, out, paths
+
+
 @pytest.mark.slow
 def test_protocol_gives_numbers_for_all_nine_test_tools(tiny_experiment):
     _, out, paths = tiny_experiment
@@ -237,14 +249,16 @@ def test_restarted_experiment_skips_finished_runs_and_gives_the_same_report(tiny
 
 
 @pytest.mark.slow
-def test_an_experiment_stopped_between_runs_leaves_the_finished_runs_results(tiny_experiment, tmp_path, monkeypatch):
+def test_an_experiment_stopped_between_runs_leaves_the_finished_runs_results(
+    one_tool_experiment, tmp_path, monkeypatch
+):
     """One run after another, results.csv is rewritten after each, as the Tune path streams it:
     a session that ends mid-experiment keeps the rows of the runs it finished."""
     import shutil
 
     from atla_ms.eval.trial import Trial
 
-    exp, out, _ = tiny_experiment
+    exp, out, _ = one_tool_experiment
     copy = tmp_path / "exp"
     shutil.copytree(out, copy)
     (copy / "results.csv").unlink()
@@ -264,7 +278,7 @@ def test_an_experiment_stopped_between_runs_leaves_the_finished_runs_results(tin
 
 
 @pytest.mark.slow
-def test_a_run_whose_folder_is_gone_is_carried_from_the_ledger_not_trained_again(tiny_experiment, tmp_path, capsys):
+def test_a_run_whose_folder_is_gone_is_carried_from_the_ledger_not_trained_again(one_tool_experiment, tmp_path, capsys):
     """A later session that has only results.csv and experiment.json (a published page's)
     keeps their runs' results and report; a run whose entry does not match exactly (another
     protocol, another config, rows missing from the CSV) is not carried."""
@@ -273,7 +287,7 @@ def test_a_run_whose_folder_is_gone_is_carried_from_the_ledger_not_trained_again
     from atla_ms.eval.experiment import experiment_trials
     from atla_ms.eval.ledger import Ledger
 
-    exp, out, paths = tiny_experiment
+    exp, out, paths = one_tool_experiment
     copy = tmp_path / "exp"
     shutil.copytree(out, copy)
     shutil.rmtree(copy / "runs" / "at-seed0")
@@ -299,10 +313,10 @@ def test_a_run_whose_folder_is_gone_is_carried_from_the_ledger_not_trained_again
 
 
 @pytest.mark.slow
-def test_a_sitting_trains_at_most_max_new_runs_and_reports_what_is_done(tiny_experiment, tmp_path, capsys):
+def test_a_sitting_trains_at_most_max_new_runs_and_reports_what_is_done(one_tool_experiment, tmp_path, capsys):
     import shutil
 
-    exp, out, _ = tiny_experiment
+    exp, out, _ = one_tool_experiment
     copy = tmp_path / "exp"
     shutil.copytree(out, copy)
     for name in ("sac-seed0", "sac-seed1"):
@@ -645,7 +659,7 @@ def test_evaluation_reads_only_the_config_and_the_best_checkpoint(tmp_path, tiny
     shutil.copytree(out / "runs" / "at-seed0", run_dir)
     (run_dir / "checkpoints" / "last.pt").write_bytes(b"junk")
     (run_dir / "checkpoints" / "buffer.npz").write_bytes(b"junk")
-    protocol = AdaptationProtocol(iterations=1, episodes_per_iteration=1, tools=("crowbar",))
+    protocol = AdaptationProtocol(iterations=1, episodes_per_iteration=1, tools=("crowbar",), eval_episodes=2)
     (curve,) = evaluate_run(run_dir, protocol, progress=False)
     assert curve.tool == "crowbar" and len(curve.returns) == 1
 
@@ -662,7 +676,9 @@ def test_the_last_checkpoint_adapts_when_the_protocol_picks_it(tmp_path, tiny_ex
     best = run_dir / "checkpoints" / "best.pt"
     best_bytes = best.read_bytes()
     best.write_bytes(b"junk")
-    last = AdaptationProtocol(iterations=1, episodes_per_iteration=1, tools=("crowbar",), checkpoint="last")
+    last = AdaptationProtocol(
+        iterations=1, episodes_per_iteration=1, tools=("crowbar",), eval_episodes=2, checkpoint="last"
+    )
     (curve,) = evaluate_runs([run_dir], last, tmp_path / "v", rollout_workers=0, progress=False)
     record = json.loads((tmp_path / "v" / "runs" / "run" / "eval.json").read_text())
     assert record["protocol"]["checkpoint"] == "last"

@@ -311,14 +311,24 @@ def test_killing_a_rollout_worker_mid_run_loses_and_duplicates_nothing(ray_local
     assert all(np.array_equal(a[k], b[k]) for k in a if k.endswith("/language"))
 
 
-def _trained(tmp_path, method: str = "atla") -> tuple[Run, dict]:
-    trainer = new_trainer(config(method, iterations=1), tmp_path / method)
-    trainer.train()
-    trainer.close()
-    return trainer.run, trainer.run.trained_sac_state()
+@pytest.fixture(scope="module")
+def trained_run(tmp_path_factory):
+    """A one-iteration run of a method and its trained SAC state, trained once for the module's
+    adaptation tests (they read the run and the state, never write them)."""
+    made: dict[str, tuple[Run, dict]] = {}
+
+    def get(method: str = "atla") -> tuple[Run, dict]:
+        if method not in made:
+            trainer = new_trainer(config(method, iterations=1), tmp_path_factory.mktemp(method) / method)
+            trainer.train()
+            trainer.close()
+            made[method] = trainer.run, trainer.run.trained_sac_state()
+        return made[method]
+
+    return get
 
 
-def test_adaptation_on_one_worker_matches_the_in_process_adaptation(ray_local, tmp_path):
+def test_adaptation_on_one_worker_matches_the_in_process_adaptation(ray_local, trained_run):
     """Two jobs in a row on one worker, each with its own learner actor: the same episodes and
     the same adapted networks as in-process. The second job's learner starts again at
     version 0, so a worker that went by version numbers alone would act with the first job's weights.
@@ -329,7 +339,7 @@ def test_adaptation_on_one_worker_matches_the_in_process_adaptation(ray_local, t
     from atla_ms.learners.rollout import make_collection_env
     from atla_ms.runtime import RayAdaptation
 
-    run, trained = _trained(tmp_path)
+    run, trained = trained_run()
     jobs = [("crowbar", 0), ("trowel", 1)]
     plan = EvaluationPlan(episodes=2, every=1)
     env = make_collection_env("push", "state", ["crowbar"])
@@ -366,13 +376,13 @@ def test_adaptation_on_one_worker_matches_the_in_process_adaptation(ray_local, t
 
 
 @pytest.mark.slow
-def test_adaptation_jobs_run_concurrently_on_two_workers(ray_local, tmp_path):
+def test_adaptation_jobs_run_concurrently_on_two_workers(ray_local, trained_run):
     import ray
 
     from atla_ms.eval.protocol import AdaptationProtocol
     from atla_ms.runtime import RayAdaptation
 
-    run, trained = _trained(tmp_path, "at")
+    run, trained = trained_run("at")
     done = []
     adaptation = RayAdaptation(run, RuntimeConfig(rollout_workers=2))
     pids = {ray.get(w.pid.remote()) for w in adaptation.workers}
@@ -391,7 +401,7 @@ def test_adaptation_jobs_run_concurrently_on_two_workers(ray_local, tmp_path):
 
 
 @pytest.mark.slow
-def test_adaptation_survives_a_killed_rollout_worker(ray_local, tmp_path, monkeypatch):
+def test_adaptation_survives_a_killed_rollout_worker(ray_local, trained_run, monkeypatch):
     """With language: the restarted worker gets the embedding table again from the re-issued
     request. The kill lands on the third request while it is in flight."""
     import ray
@@ -399,7 +409,7 @@ def test_adaptation_survives_a_killed_rollout_worker(ray_local, tmp_path, monkey
     from atla_ms.runtime import RayAdaptation
     from atla_ms.runtime.collector import RayCollector
 
-    run, trained = _trained(tmp_path, "atla")
+    run, trained = trained_run("atla")
     adaptation = RayAdaptation(run, RuntimeConfig(rollout_workers=1))
     pid = ray.get(adaptation.workers[0].pid.remote())
     submit, submitted, killers = RayCollector.submit, [], []
@@ -531,12 +541,12 @@ def test_multi_node_placement_by_custom_resources(tmp_path):
 
 
 @pytest.mark.slow
-def test_ctrl_c_during_adaptation_stops_it_without_running_the_queued_jobs(ray_local, tmp_path):
+def test_ctrl_c_during_adaptation_stops_it_without_running_the_queued_jobs(ray_local, trained_run):
     """The interrupt lands when the first job reports: the job in flight is not waited for and
     the queued ones never start (a thread pool's exit would run them all first)."""
     from atla_ms.runtime import RayAdaptation
 
-    run, trained = _trained(tmp_path)
+    run, trained = trained_run()
     done = []
 
     def interrupt_after_first(result):
@@ -565,10 +575,10 @@ def test_ctrl_c_during_adaptation_stops_it_without_running_the_queued_jobs(ray_l
 
 
 @pytest.mark.slow
-def test_a_failed_adaptation_job_stops_the_queued_ones(ray_local, tmp_path):
+def test_a_failed_adaptation_job_stops_the_queued_ones(ray_local, trained_run):
     from atla_ms.runtime import RayAdaptation
 
-    run, trained = _trained(tmp_path)
+    run, trained = trained_run()
     done = []
     adaptation = RayAdaptation(run, RuntimeConfig(rollout_workers=1))
     jobs = [("crowbar", 0), ("no-such-tool", 0), ("trowel", 0), ("spatula", 0)]
