@@ -116,8 +116,8 @@ class Learner:
         self.actor_lr = self.sac.actor_lr
         """The actor's full learning rate, which a warm-up rises to (adapting)."""
         self.best_round: tuple[int, float, dict] | None = None
-        """(round, its exploration return, the SAC state that collected it): the weights
-        ``keep_best_round`` ends with (adapting)."""
+        """(rounds collected before it, its exploration return, the SAC state that collected
+        it) of the best round so far: the weights ``keep_best_round`` ends with (adapting)."""
         if mode is Mode.ADAPTING and adaptation.prefill_transitions:
             for episode in prior.sample_episodes(adaptation.prefill_transitions, self.rng):
                 self.buffer.add(episode)  # Alg. 1's base buffer starts so, line 3
