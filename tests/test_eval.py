@@ -46,24 +46,24 @@ def small_run(tmp_path_factory) -> Path:
     return out / "runs" / "sac-seed0"
 
 
+def _two_by_two(out: Path, test_tools: tuple[str, ...] | None = None):
+    """AT and SAC x 2 seeds at the tiny budget: the experiment, its folder and its paths."""
+    exp = ExperimentConfig(
+        methods=("at", "sac"), seeds=2, budget="tiny", tools=TOOLS, test_tools=test_tools, rollout_workers=0
+    )
+    return exp, out, run_experiment(exp, out, progress=False)
+
+
 @pytest.fixture(scope="module")
 def tiny_experiment(tmp_path_factory):
-    out = tmp_path_factory.mktemp("experiment")
-    exp = ExperimentConfig(methods=("at", "sac"), seeds=2, budget="tiny", tools=TOOLS, rollout_workers=0)
-    paths = run_experiment(exp, out, progress=False)
-    return exp, out, paths
+    return _two_by_two(tmp_path_factory.mktemp("experiment"))
 
 
 @pytest.fixture(scope="module")
 def one_tool_experiment(tmp_path_factory):
     """The tiny experiment adapted to one test tool: for the tests that copy it and run it again
     (a record names its run's path, so a copy's runs are adapted again)."""
-    out = tmp_path_factory.mktemp("one-tool")
-    exp = ExperimentConfig(
-        methods=("at", "sac"), seeds=2, budget="tiny", tools=TOOLS, test_tools=("crowbar",), rollout_workers=0
-    )
-    paths = run_experiment(exp, out, progress=False)
-    return exp, out, paths
+    return _two_by_two(tmp_path_factory.mktemp("one-tool"), test_tools=("crowbar",))
 
 
 @pytest.mark.slow
