@@ -22,7 +22,7 @@ from atla_ms.errors import ConfigError, EvaluationError, UserError
 from atla_ms.eval.evaluation import evaluate_run, with_description_edits
 from atla_ms.eval.experiment import ExperimentConfig, experiment_protocol, run_experiment
 from atla_ms.eval.protocol import AdaptationProtocol
-from atla_ms.eval.records import evaluate_runs, read_record
+from atla_ms.eval.records import evaluate_runs, read_record, why_not_read
 from atla_ms.eval.report import read_results, write_tables
 from atla_ms.eval.results_file import read_results_csv
 from atla_ms.learners.adaptation import EvaluationPlan
@@ -360,7 +360,11 @@ def test_evaluating_with_another_protocol_leaves_the_experiments_record_as_it_wa
     assert sorted(p.name for p in records.iterdir()) == ["0-sac-seed0", "2-sac-seed0", "sac-seed1"]
     (curve,) = read_record(records / "sac-seed1", runs[1], variant)
     assert curve.tool == "crowbar" and (records / "sac-seed1" / "tb" / "eval").is_dir()
-    assert read_record(records / "sac-seed1", runs[1], replace(variant, iterations=1)) is None, "another protocol"
+    shorter = replace(variant, iterations=1)
+    assert read_record(records / "sac-seed1", runs[1], shorter) is None, "another protocol"
+    assert why_not_read(records / "sac-seed1", runs[1], shorter) == "eval.json holds another protocol"
+    assert why_not_read(records / "sac-seed1", runs[1], variant) == ""
+    assert why_not_read(records / "sac-seed1", records / "sac-seed1", variant) == "the run has no best.pt"
     with pytest.raises(EvaluationError, match="would record over the evaluation of .*sac-seed0 itself"):
         evaluate_runs([runs[0]], variant, out, rollout_workers=0, progress=False)  # out/runs/sac-seed0 is the run
     assert [p.read_bytes() for p in kept] == before
@@ -386,6 +390,8 @@ def test_evaluate_reads_back_what_it_adapted_until_the_checkpoint_changes(tiny_e
     best = runs[1] / "checkpoints" / "best.pt"
     stat = best.stat()
     os.utime(best, ns=(stat.st_atime_ns, stat.st_mtime_ns + 10**9))  # as if retrained
+    stale = why_not_read(tmp_path / "v" / "runs" / "sac-seed1", runs[1], variant)
+    assert stale == "eval.json was adapted from another checkpoint or descriptions (mtime_ns differ)"
     longer = AdaptationProtocol(iterations=2, episodes_per_iteration=1, tools=("crowbar",), eval_episodes=1)
     evaluate_runs(runs, variant, tmp_path / "v", rollout_workers=0, progress=False)
     evaluate_runs(runs[:1], longer, tmp_path / "v", rollout_workers=0, progress=False)

@@ -113,10 +113,10 @@ def run_on_tune(
             f"(logs under {storage}); run the same command again to resume them from their checkpoints"
         )
     curves = [t.recorded_curves() for t in trials]
-    missing = [t.name for t, c in zip(trials, curves) if c is None]
+    missing = [f"{t.name}: {t.why_not_recorded()}" for t, c in zip(trials, curves) if c is None]
     if missing:  # Tune returns normally after Ctrl-C, leaving the rest unfinished
         raise EvaluationError(
-            f"interrupted before {len(missing)} run(s) finished ({', '.join(missing)}): "
+            f"interrupted before {len(missing)} run(s) finished ({'; '.join(missing)}): "
             "run the same command again to resume them from their checkpoints"
         )
     return [c for trial_curves in curves for c in trial_curves]

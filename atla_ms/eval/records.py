@@ -70,28 +70,45 @@ def read_record(
     present checkpoint and descriptions (``source``: :func:`adapted_from`, taken now when not
     given); None otherwise (absent, stale, another protocol, the first cut's units, or a run
     that cannot be read: adapting it again says what is wrong)."""
+    return _read_record(record_dir, run_dir, protocol, source)[0]
+
+
+def why_not_read(record_dir: Path, run_dir: Path, protocol: AdaptationProtocol) -> str:
+    """Why :func:`read_record` finds no curves in ``record_dir``, in a few words ("" if it does)."""
+    return _read_record(record_dir, run_dir, protocol, None)[1]
+
+
+def _read_record(
+    record_dir: Path, run_dir: Path, protocol: AdaptationProtocol, source: dict | None
+) -> tuple[list[Curve] | None, str]:
     path = Path(record_dir) / RECORD
     source = source or adapted_from(run_dir, protocol)
-    if source is None or not path.is_file():
-        return None
+    if source is None:
+        return None, f"the run has no {protocol.checkpoint}.pt"
+    if not path.is_file():
+        return None, f"no {RECORD}"
     try:
         data = json.loads(path.read_text())
         recorded = AdaptationProtocol.from_record(data["protocol"])
         config = Run.read_config(Path(run_dir))
-    except (json.JSONDecodeError, KeyError, TypeError, UserFacingError):
-        return None
-    if data.get("units") != "paper" or data.get("adapted_from") != source:
-        return None
+    except (json.JSONDecodeError, KeyError, TypeError, UserFacingError) as e:
+        return None, f"{RECORD} or the run's config cannot be read ({type(e).__name__})"
+    if data.get("units") != "paper":
+        return None, f"{RECORD} is in the first cut's units"
+    if data.get("adapted_from") != source:
+        recorded_source = data.get("adapted_from") or {}
+        changed = [k for k in source if recorded_source.get(k) != source[k]]
+        return None, f"{RECORD} was adapted from another checkpoint or descriptions ({', '.join(changed)} differ)"
     if recorded.comparable() != protocol.comparable():
-        return None
+        return None, f"{RECORD} holds another protocol"
     try:
         curves = [Curve.from_dict(c) for c in data["curves"]]
     except (KeyError, TypeError, ValueError):  # a damaged record: adapt again
-        return None
+        return None, f"{RECORD}'s curves are damaged"
     ablations = curve_ablations(config, protocol)
     for c in curves:  # as curve_of names them now: an older record may lack the run's ablations
         c.ablations = ablations
-    return curves
+    return curves, ""
 
 
 def curve_ablations(config: TrainConfig, protocol: AdaptationProtocol) -> tuple[str, ...]:

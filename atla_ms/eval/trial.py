@@ -18,7 +18,15 @@ from pathlib import Path
 from atla_ms.atomic import write_text_atomic
 from atla_ms.eval.curves import Curve
 from atla_ms.eval.protocol import AdaptationProtocol
-from atla_ms.eval.records import adapted_from, add_time, evaluate_and_record, read_record, timing, update_timing
+from atla_ms.eval.records import (
+    adapted_from,
+    add_time,
+    evaluate_and_record,
+    read_record,
+    timing,
+    update_timing,
+    why_not_read,
+)
 from atla_ms.learners.config import TrainConfig
 from atla_ms.learners.run import Run, checkpoint_path
 from atla_ms.learners.trainer import start_trainer
@@ -100,6 +108,12 @@ class Trial:
         if not finished_training(self.run_dir, self.config.iterations):
             return None
         return read_record(self.run_dir, self.run_dir, self.protocol)
+
+    def why_not_recorded(self) -> str:
+        """Why :meth:`recorded_curves` is None, in a few words."""
+        if not finished_training(self.run_dir, self.config.iterations):
+            return "training not finished"
+        return why_not_read(self.run_dir, self.run_dir, self.protocol)
 
     def run(self, progress: bool = True, say=print) -> list[Curve]:
         if finished_training(self.run_dir, self.config.iterations):
