@@ -538,6 +538,8 @@ def test_main_job_runs_end_to_end_with_a_test_budget(tmp_path):
             ",".join(TOOLS),
             "--test-tools",
             "crowbar,trowel",
+            "--episodes",
+            "1",
             "--rollout-workers",
             "1",
         ],

@@ -77,6 +77,9 @@ class Quickstart:
     """Training tools (default: the train split)."""
     test_tools: CommaSeparated[str] | None = None
     """Adaptation tools (default: the test split)."""
+    episodes: int = 20
+    """Exploration episodes per adaptation round: the paper's 20, as from the medium budget up.
+    The quick budget's own 2-episode rounds lower the reward while adapting (findings, section 15)."""
     rollout_workers: int = 2
     """Ray rollout workers; 0 trains and adapts in-process."""
 
@@ -87,7 +90,7 @@ def quickstart(o: Quickstart) -> int:
 
     exp = ExperimentConfig(
         task="push", methods=("atla",), seeds=1, budget=o.budget, tools=o.tools, test_tools=o.test_tools,
-        rollout_workers=o.rollout_workers,
+        adapt_episodes=o.episodes, rollout_workers=o.rollout_workers,
     )  # fmt: skip
     print(
         f"quickstart: ATLA meta-training on the pushing task (budget '{exp.budget}'), "

@@ -69,7 +69,8 @@ _MEDIUM = dict(
 #: to 14% of a batch is the tool's own. Adaptation rounds are the paper's, 20 episodes, from
 #: ``medium`` up: in 2-episode rounds no adaptation variant learned, and the default did not
 #: gain even with the paper's data in 100 of them (docs/results/findings.md); ``quick`` and
-#: ``small`` keep 2 (their published results used them).
+#: ``small`` keep 2 (their published results used them), while the quickstart, which trains at
+#: ``quick``, adapts in the paper's rounds (findings, section 15).
 BUDGETS = {
     "tiny": dict(
         iterations=2, episodes_per_collect=1, base_iterations=2, adapt_iterations=2, adapt_episodes=1,
