@@ -14,13 +14,13 @@ from benchmarks.common import Figure
 
 
 def run(quick: bool = False) -> list[Figure]:
-    from atla_ms.eval.experiment import ExperimentConfig, run_experiment
+    from atla_ms.eval.experiment import quickstart_config, run_experiment
 
     budget = "tiny" if quick else "quick"
     with tempfile.TemporaryDirectory() as tmp:
         start = time.perf_counter()
         run_experiment(
-            ExperimentConfig(task="push", methods=("atla",), seeds=1, budget=budget, rollout_workers=2),
+            quickstart_config(budget),
             Path(tmp),
             progress=False,
         )

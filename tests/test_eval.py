@@ -392,6 +392,12 @@ def test_evaluate_reads_back_what_it_adapted_until_the_checkpoint_changes(tiny_e
     os.utime(best, ns=(stat.st_atime_ns, stat.st_mtime_ns + 10**9))  # as if retrained
     stale = why_not_read(tmp_path / "v" / "runs" / "sac-seed1", runs[1], variant)
     assert stale == "eval.json was adapted from another checkpoint or descriptions (mtime_ns differ)"
+    damaged = tmp_path / "damaged"
+    damaged.mkdir()
+    record = json.loads((tmp_path / "v" / "runs" / "sac-seed1" / "eval.json").read_text())
+    (damaged / "eval.json").write_text(json.dumps({**record, "adapted_from": "not a source"}))
+    assert read_record(damaged, runs[1], variant) is None
+    assert "(best_pt, size, mtime_ns, corpus, edits differ)" in why_not_read(damaged, runs[1], variant)
     longer = AdaptationProtocol(iterations=2, episodes_per_iteration=1, tools=("crowbar",), eval_episodes=1)
     evaluate_runs(runs, variant, tmp_path / "v", rollout_workers=0, progress=False)
     evaluate_runs(runs[:1], longer, tmp_path / "v", rollout_workers=0, progress=False)
@@ -521,6 +527,16 @@ def test_interrupted_experiment_resumes_the_unfinished_run(tmp_path):
     assert (run_dir / "eval.json").is_file()
 
 
+def test_the_main_job_adapts_in_the_papers_rounds_but_at_the_test_budget():
+    from atla_ms.eval.experiment import quickstart_config
+
+    assert experiment_protocol(quickstart_config()).episodes_per_iteration == 20
+    assert experiment_protocol(quickstart_config("tiny")).episodes_per_iteration == 1
+    assert experiment_protocol(quickstart_config("quick", episodes=2)).episodes_per_iteration == 2
+    with pytest.raises(ConfigError, match="--episodes must be 1 or more, not 0"):
+        quickstart_config(episodes=0)
+
+
 @pytest.mark.slow
 def test_main_job_runs_end_to_end_with_a_test_budget(tmp_path):
     env = dict(os.environ)
@@ -538,8 +554,6 @@ def test_main_job_runs_end_to_end_with_a_test_budget(tmp_path):
             ",".join(TOOLS),
             "--test-tools",
             "crowbar,trowel",
-            "--episodes",
-            "1",
             "--rollout-workers",
             "1",
         ],

@@ -77,21 +77,19 @@ class Quickstart:
     """Training tools (default: the train split)."""
     test_tools: CommaSeparated[str] | None = None
     """Adaptation tools (default: the test split)."""
-    episodes: int = 20
-    """Exploration episodes per adaptation round: the paper's 20, as from the medium budget up.
-    The quick budget's own 2-episode rounds lower the reward while adapting (findings, section 15)."""
+    episodes: int | None = None
+    """Exploration episodes per adaptation round (default: the paper's 20 at every budget but the
+    tiny test budget; the quick budget's own 2-episode rounds lower the reward while adapting:
+    docs/results/findings.md, section 15)."""
     rollout_workers: int = 2
     """Ray rollout workers; 0 trains and adapts in-process."""
 
 
 def quickstart(o: Quickstart) -> int:
     """The main job: a short ATLA meta-training on pushing, then adaptation to the test tools."""
-    from atla_ms.eval.experiment import run_experiment
+    from atla_ms.eval.experiment import quickstart_config, run_experiment
 
-    exp = ExperimentConfig(
-        task="push", methods=("atla",), seeds=1, budget=o.budget, tools=o.tools, test_tools=o.test_tools,
-        adapt_episodes=o.episodes, rollout_workers=o.rollout_workers,
-    )  # fmt: skip
+    exp = quickstart_config(o.budget, o.tools, o.test_tools, o.episodes, o.rollout_workers)
     print(
         f"quickstart: ATLA meta-training on the pushing task (budget '{exp.budget}'), "
         f"then adaptation to each test tool; everything goes to {o.run_dir}/"

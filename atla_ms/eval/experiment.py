@@ -167,6 +167,31 @@ class ExperimentConfig:
         return f"{self.task}-{self.budget}{'-' + self.ablation if self.ablation else ''}"
 
 
+#: The quickstart's adaptation round: the paper's 20 exploration episodes, whatever its training
+#: budget (in the ``quick`` budget's own 2-episode rounds its runs lose reward while adapting:
+#: docs/results/findings.md, section 15); ``tiny``, a test budget, keeps its own.
+QUICKSTART_EPISODES = 20
+
+
+def quickstart_config(
+    budget: Budget = "quick",
+    tools: tuple[str, ...] | None = None,
+    test_tools: tuple[str, ...] | None = None,
+    episodes: int | None = None,
+    rollout_workers: int = 2,
+) -> ExperimentConfig:
+    """The main job as an experiment: ATLA on push, one seed, adapted in ``episodes``-episode
+    rounds (None: :data:`QUICKSTART_EPISODES`, or the ``tiny`` budget's own)."""
+    if episodes is not None and episodes < 1:
+        raise ConfigError(f"--episodes must be 1 or more, not {episodes}")
+    if episodes is None and budget != "tiny":
+        episodes = QUICKSTART_EPISODES
+    return ExperimentConfig(
+        task="push", methods=("atla",), seeds=1, budget=budget, tools=tools, test_tools=test_tools,
+        adapt_episodes=episodes, rollout_workers=rollout_workers,
+    )  # fmt: skip
+
+
 def _train_config(exp: ExperimentConfig, method: str, seed: int) -> TrainConfig:
     b = BUDGETS[exp.budget]
     config = TrainConfig(

@@ -113,7 +113,7 @@ def run_on_tune(
             f"(logs under {storage}); run the same command again to resume them from their checkpoints"
         )
     curves = [t.recorded_curves() for t in trials]
-    missing = [f"{t.name}: {t.why_not_recorded()}" for t, c in zip(trials, curves) if c is None]
+    missing = [f"{t.name}: {t.why_not_recorded() or 'recorded only now'}" for t, c in zip(trials, curves) if c is None]
     if missing:  # Tune returns normally after Ctrl-C, leaving the rest unfinished
         raise EvaluationError(
             f"interrupted before {len(missing)} run(s) finished ({'; '.join(missing)}): "

@@ -92,12 +92,13 @@ def _read_record(
         recorded = AdaptationProtocol.from_record(data["protocol"])
         config = Run.read_config(Path(run_dir))
     except (json.JSONDecodeError, KeyError, TypeError, UserFacingError) as e:
-        return None, f"{RECORD} or the run's config cannot be read ({type(e).__name__})"
+        return None, f"{RECORD} or the run's config cannot be read ({type(e).__name__}: {e})"
     if data.get("units") != "paper":
         return None, f"{RECORD} is in the first cut's units"
     if data.get("adapted_from") != source:
-        recorded_source = data.get("adapted_from") or {}
-        changed = [k for k in source if recorded_source.get(k) != source[k]]
+        was = data.get("adapted_from")
+        was = was if isinstance(was, dict) else {}  # a damaged record: no key matches
+        changed = [k for k in {**source, **was} if was.get(k) != source.get(k)]
         return None, f"{RECORD} was adapted from another checkpoint or descriptions ({', '.join(changed)} differ)"
     if recorded.comparable() != protocol.comparable():
         return None, f"{RECORD} holds another protocol"
