@@ -16,9 +16,9 @@ import numpy as np
 
 from atla_ms.eval.curves import paper_units
 from atla_ms.eval.evaluation import open_trained_run
-from atla_ms.eval.video import scores
 from atla_ms.learners.adaptation import EvaluationPlan
-from atla_ms.learners.local_adaptation import torch_threads
+from atla_ms.learners.local_adaptation import sac_from_state, torch_threads
+from atla_ms.learners.rollout import LocalCollector, make_collection_env
 
 CHECKPOINTS = ("best", "last")
 
@@ -26,10 +26,18 @@ CHECKPOINTS = ("best", "last")
 def checkpoint_scores(run_dir: str, episodes: int) -> dict[str, np.ndarray]:
     """Per checkpoint, the (tools x K) returns of its deterministic episodes on the training tools."""
     run = open_trained_run(run_dir, "last")
+    policies = {name: sac_from_state(run, run.trained_sac_state(run.checkpoint(name))) for name in CHECKPOINTS}
     plan = EvaluationPlan(episodes=episodes)
+    returns = {name: [] for name in CHECKPOINTS}
     with torch_threads(run.config.torch_threads):  # as the protocol's own evaluation acts
-        states = {name: run.trained_sac_state(run.checkpoint(name)) for name in CHECKPOINTS}
-        returns = {name: [scores(run, state, t, plan.starts(t)) for t in run.tools] for name, state in states.items()}
+        for tool in run.tools:
+            env = make_collection_env(run.config.task, run.config.obs, [tool], run.config.sim_freq)
+            try:
+                for name, sac in policies.items():
+                    collector = LocalCollector(env, run.spec, sac.policy, sac.embeddings, run.table)
+                    returns[name].append([r for r, _ in collector.evaluate(tool, plan.starts(tool))])
+            finally:
+                env.close()
     return {name: paper_units(run.config.task) * np.asarray(r, float) for name, r in returns.items()}
 
 
