@@ -105,9 +105,11 @@ class Trainer:
                     updates=self.learner.updates,
                     **{"train/running_return": running},
                 )
-                score = self.checkpoint_score(running, total)
-                if score is not None and self.run.config.score_episodes:
-                    row["train/checkpoint_score"] = score
+                score = running
+                if self.run.config.score_episodes:
+                    score = self.deterministic_score(total)  # None between scoring iterations
+                    if score is not None:
+                        row["train/checkpoint_score"] = score
                 self.logger.log(row)
                 if score is not None and score > self.best:
                     self.best = score
@@ -138,14 +140,13 @@ class Trainer:
             self.transitions += len(e)
         return episodes
 
-    def checkpoint_score(self, running: float, total: int) -> float | None:
-        """What best.pt is kept by, at this iteration (None: no scoring now): the running
-        return, or every ``score_every`` iterations and at the last the mean return of the
-        policy's deterministic episodes on each training tool, from the evaluation protocol's
-        common starts (every tool weighed the same, as in the running return)."""
+    def deterministic_score(self, total: int) -> float | None:
+        """What best.pt is kept by when the config sets ``score_episodes`` (otherwise the
+        running return): every ``score_every`` iterations and at the last (None between), the
+        mean return of the policy's deterministic episodes on each training tool, from the
+        evaluation protocol's common starts (every tool weighed the same, as in the running
+        return)."""
         config = self.run.config
-        if not config.score_episodes:
-            return running
         if self.iteration % config.score_every and self.iteration != total:
             return None
         plan = EvaluationPlan(episodes=config.score_episodes)
