@@ -6,7 +6,7 @@ with identical weights under two adaptation seeds.
 Figures, in the paper's units:
 - SD of one evaluation point (K deterministic episodes) with the same weights, RMS over tools
   and points; baseline: SD of one exploration point at the zero-shot iteration (target: <= 1.0
-  in absolute terms, DESIGN section 8 measured 2.8 for the exploration point);
+  in absolute terms; docs/results/history.md, "The protocol's noise", has the figures measured);
 - SD of each metric between the two evaluation samples (the evaluation's own noise), and
   between two adaptation seeds with the same evaluation starts (like for like with the
   baseline, which includes the adaptation's noise), RMS over tools; baseline: the SD of the
@@ -26,7 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
-from atla_ms.eval.protocol import AdaptationProtocol, evaluate_run
+from atla_ms.eval.evaluation import evaluate_run
+from atla_ms.eval.protocol import AdaptationProtocol
 from atla_ms.learners import Run, TrainConfig, start_trainer
 from benchmarks.common import Figure
 
@@ -56,7 +57,10 @@ def run(quick: bool = False) -> list[Figure]:
     every = int(os.environ.get("ATLA_MS_BENCH_EVAL_EVERY", 2))
     with tempfile.TemporaryDirectory() as tmp:
         run_dir = _trained_run(Path(tmp))
-        common = dict(iterations=iterations, tools=tools, eval_episodes=episodes, eval_every=every)
+        # the run's own 2-episode rounds, as the first cut's exploration point had them
+        common = dict(
+            iterations=iterations, episodes_per_iteration=None, tools=tools, eval_episodes=episodes, eval_every=every
+        )
         first = evaluate_run(run_dir, AdaptationProtocol(**common, eval_seeds=(0, 1), eval_set=0), progress=False)
         second = evaluate_run(run_dir, AdaptationProtocol(**common, eval_seeds=(0,), eval_set=1), progress=False)
     a = {c.tool: c for c in first if c.eval_seed == 0}

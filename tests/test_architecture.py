@@ -124,6 +124,18 @@ def test_the_top_level_help_says_what_each_command_says_of_itself():
             assert _commands(module)[command].help == text, name
 
 
+def test_every_benchmark_group_imports_and_the_readme_names_it():
+    """The groups run by hand, not in the suite: an import one lost would otherwise go unseen."""
+    import importlib
+
+    from benchmarks.run import GROUPS
+
+    readme = (PACKAGE.parent / "README.md").read_text()
+    assert re.search(r"benchmarks\.run \[([a-z|]+)\]", readme).group(1).split("|") == list(GROUPS)
+    for module in GROUPS.values():
+        importlib.import_module(module)
+
+
 @pytest.mark.skipif(shutil.which("ruff", path=str(Path(sys.executable).parent)) is None, reason="ruff not installed")
 def test_ruff_finds_nothing():
     ruff = shutil.which("ruff", path=str(Path(sys.executable).parent))

@@ -571,7 +571,7 @@ def test_video_before_and_after_adaptation(small_run, tmp_path):
     from atla_ms.eval.video import video
 
     before, _ = video(small_run, "crowbar", tmp_path / "before.mp4")
-    after, _ = video(small_run, "crowbar", tmp_path / "after.mp4", adapted=True, iterations=1)
+    after, _ = video(small_run, "crowbar", tmp_path / "after.mp4", adapted=True, iterations=1, episodes=2)
     assert before.stat().st_size > 10_000 and after.stat().st_size > 10_000
 
 
@@ -590,6 +590,7 @@ def test_adapt_to_a_users_own_mesh(small_run, tmp_path, monkeypatch):
         mesh,
         ["A paddle has a flat blade on a short handle.", "It is used to push things."],
         iterations=2,
+        episodes=2,
         plan=EvaluationPlan(episodes=3, every=1),
     )
     assert result.tool == "paddle" and len(result.curve.returns) == 2
@@ -663,6 +664,11 @@ def test_bad_input_gives_one_clear_error(tmp_path, capsys):
     )
     few = error("adapt", str(out / "runs" / "at-seed0"), "--mesh", str(tmp_path / "m.stl"), "--eval-episodes", "1")
     assert "give --eval-episodes 2 or more" in few
+    none = error("adapt", str(out / "runs" / "at-seed0"), "--mesh", str(tmp_path / "m.stl"), "--episodes", "0")
+    assert "episodes per adaptation round must be 1 or more, not 0" in none
+    assert "adaptation iterations must be 1 or more" in error(
+        "video", str(out / "runs" / "at-seed0"), "--tool", "crowbar", "--adapted", "--iterations", "0"
+    )
     with pytest.raises(SystemExit) as parsed:  # checked while the options are parsed: tyro's message, exit 2
         cli(["evaluate", str(tmp_path), "default", "--prior-fraction", "2"])
     assert parsed.value.code == 2 and "prior_fraction is a share of each batch" in capsys.readouterr().err
@@ -680,7 +686,11 @@ def test_evaluation_reads_only_the_config_and_the_best_checkpoint(tmp_path, tiny
     run_dir = tmp_path / "run"
     shutil.copytree(out / "runs" / "at-seed0", run_dir)
     (run_dir / "checkpoints" / "last.pt").write_bytes(b"junk")
-    (run_dir / "checkpoints" / "buffer.npz").write_bytes(b"junk")
+    (run_dir / "checkpoints" / "buffer.npz").write_bytes(b"junk")  # the first cut's replay
+    segments = [p for p in (run_dir / "checkpoints" / "buffer").rglob("*") if p.is_file()]
+    assert segments, "the run saved its replay (buffer/), so junking it tests something"
+    for segment in segments:
+        segment.write_bytes(b"junk")
     protocol = AdaptationProtocol(iterations=1, episodes_per_iteration=1, tools=("crowbar",), eval_episodes=2)
     (curve,) = evaluate_run(run_dir, protocol, progress=False)
     assert curve.tool == "crowbar" and len(curve.returns) == 1
@@ -904,6 +914,14 @@ def test_adaptation_options_are_one_type_and_old_records_read_as_alg2(tmp_path):
         return parse(command, rest, prog).protocol.options
 
     assert options() == AdaptationOptions() and options("alg2") == AdaptationOptions.alg2()
+
+    # every command that adapts does so in the paper's 20-episode rounds unless told otherwise
+    def parsed(*argv):
+        prog, command, rest = resolve(list(argv))
+        return parse(command, rest, prog)
+
+    assert parsed("evaluate", "run").protocol.episodes_per_iteration == 20
+    assert parsed("adapt", "run", "--mesh", "m.stl").episodes == parsed("video", "run", "--tool", "axe").episodes == 20
     flags = ["--learn", "critic", "--prior-fraction", "0.3", "--lr", "1e-4"]
     assert options("default", *flags) == replace(AdaptationOptions(), learn="critic", prior_fraction=0.3, lr=1e-4)
     assert options("alg2", *flags) == replace(AdaptationOptions.alg2(), learn="critic", prior_fraction=0.3, lr=1e-4)
@@ -917,10 +935,11 @@ def test_experiment_estimates_its_wall_time_and_shows_progress_over_runs(tmp_pat
     from atla_ms.eval.estimate import RunClock, episode_counts
 
     # 10 rounds of 2 exploration episodes, K = 40 at rounds 0, 5 and 10; none without K;
-    # a protocol that names no episodes per round adapts with the run's own
+    # by default the paper's 20-episode rounds; None (older records) adapts with the run's own
     assert episode_counts(AdaptationProtocol(iterations=10, episodes_per_iteration=2), 5) == (20, 3 * 40)
     assert episode_counts(AdaptationProtocol(iterations=10, episodes_per_iteration=2, eval_episodes=0), 5) == (20, 0)
-    assert episode_counts(AdaptationProtocol(iterations=10), 5) == (50, 3 * 40)
+    assert episode_counts(AdaptationProtocol(iterations=10), 5) == (200, 3 * 40)
+    assert episode_counts(AdaptationProtocol(iterations=10, episodes_per_iteration=None), 5) == (50, 3 * 40)
 
     exp = ExperimentConfig(
         methods=("sac",), seeds=2, budget="tiny", tools=TOOLS, test_tools=("crowbar",), rollout_workers=0

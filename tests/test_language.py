@@ -407,6 +407,15 @@ def test_generator_failures_leave_the_corpus_unchanged(tmp_path, llm_server, mod
     assert not (tmp_path / "spork.json").exists()
 
 
+def test_describe_without_features_is_one_clear_error(tmp_path, capsys):
+    from atla_ms.cli import main
+
+    assert main(["language", "describe", "--tool", "spork", "--features", "", "--corpus-dir", str(tmp_path)]) == 2
+    (error,) = capsys.readouterr().err.strip().splitlines()
+    assert error == "error: --features is empty: name at least one (e.g. --features shape,purpose)"
+    assert not any(tmp_path.iterdir()), "nothing written"
+
+
 def test_generator_retries_a_transient_error(tmp_path, llm_server):
     url, handler = llm_server
     handler.mode = "flaky"

@@ -581,12 +581,6 @@ def test_resume_continues_exactly(tmp_path):
 # --- bad input -------------------------------------------------------------------------------
 
 
-def test_embedding_table_of_the_wrong_size_is_refused():
-    sac = SAC(ObsSpec("state", state_dim=3), 2, np.zeros((4, 16), np.float32))
-    with pytest.raises(ValueError, match="embedding table is 32-d but the network's language head takes 16-d"):
-        sac.set_embeddings(np.zeros((4, 32), np.float32))
-
-
 def test_checkpoint_of_another_method_or_task_is_refused(tmp_path):
     cfg = TrainConfig(method="sac", iterations=1, tools=TOOLS, base_iterations=1)
     trainer = start_trainer(Run.create(cfg, tmp_path / "sac", progress=False), progress=False)

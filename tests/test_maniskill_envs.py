@@ -7,7 +7,8 @@ video.
 
 Every test function runs on every task; every observation mode ManiSkill documents runs on
 at least one task (the camera-heavy ones mostly on push, which has one camera). Cases that
-do not apply run as checks of the refusal, and say why.
+do not apply run as checks of the refusal, and say why; ManiSkill's multi-agent test is left
+out (it runs on its two-robot tasks only, and the tool tasks are single-arm).
 """
 
 from __future__ import annotations
@@ -249,10 +250,6 @@ def test_robots(env_id, robot_uids):
     Panda (the tool tasks' own agent), so another robot is refused, naming the one they take."""
     with pytest.raises(ValueError, match=f"robot_uids must be 'atla_tool_panda', not '{robot_uids}'"):
         make(env_id, robot_uids=robot_uids)
-
-
-def test_multi_agent():
-    pytest.skip("does not apply: the tool tasks are single-arm (ManiSkill runs this on its two-robot tasks only)")
 
 
 @pytest.mark.parametrize("env_id", ENV_IDS)

@@ -232,11 +232,16 @@ def test_import_rejects_existing_name_and_coacd_failure(tmp_path, tools_dir, mon
     assert not tools_dir.exists() or not any(tools_dir.iterdir()), "nothing half-written"
 
 
-def test_unknown_tool_is_one_clear_error(tmp_path):
+def test_unknown_tool_is_one_clear_error(tmp_path, capsys):
     result = atla_ms_cli("tools", "show", "lightsaber", "--out", str(tmp_path / "x.png"))
     assert result.returncode == 2
     assert result.stderr.strip().splitlines() == [result.stderr.strip()]
     assert "unknown tool 'lightsaber'" in result.stderr
+    from atla_ms.cli import main
+
+    assert main(["tools", "generate", "lightsaber"]) == 2  # refused before any tool is written
+    (error,) = capsys.readouterr().err.strip().splitlines()
+    assert error.startswith("error: no procedural model for lightsaber: choose from axe, ")
 
 
 def test_tools_show_writes_a_preview(tmp_path):

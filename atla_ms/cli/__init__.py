@@ -32,9 +32,13 @@ class Command:
 
 #: command -> (module of this package, command in its COMMANDS, or None for a group, help).
 ENTRIES: dict[str, tuple[str, str | None, str]] = {
-    "tools": ("tools", None, "the tool library: list, preview, import meshes"),
-    "tasks": ("tasks", None, "the four ManiSkill tool tasks: list, demo and scripted episodes"),
-    "language": ("language", None, "descriptions, encoder, embedding cache, t-SNE"),
+    "tools": ("tools", None, "the tool library: list, preview, import meshes, generate the built-in ones"),
+    "tasks": ("tasks", None, "the four ManiSkill tool tasks: list, demo and scripted episodes, point clouds"),
+    "language": (
+        "language",
+        None,
+        "descriptions (generated, or asked of an endpoint), encoder, embedding cache, t-SNE",
+    ),
     "train": ("train", "train", "meta-train (or train a baseline) on Ray or in-process"),
     "evaluate": ("evaluate", "evaluate", "adapt trained runs to the test tools: results.csv, tables, curves"),
     "experiment": ("evaluate", "experiment", "train and evaluate methods x seeds into one report (resumable)"),

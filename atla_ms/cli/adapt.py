@@ -9,6 +9,7 @@ from typing import Annotated
 import tyro
 
 from atla_ms.cli import Command
+from atla_ms.learners.adaptation import PAPER_ROUND_EPISODES, PAPER_ROUNDS, EvaluationPlan
 from atla_ms.learners.adaptation_options import AdaptationOptions, AdaptationRecipe
 
 
@@ -18,7 +19,9 @@ class Video:
     tool: str
     adapted: bool = False
     """Adapt to the tool first (B_nu rounds)."""
-    iterations: int = 10
+    iterations: int = PAPER_ROUNDS
+    episodes: int = PAPER_ROUND_EPISODES
+    """Exploration episodes per adaptation round (the paper's 20)."""
     out: Path | None = None
     """MP4 path (default: RUN_DIR/TOOL[-adapted].mp4)."""
 
@@ -27,7 +30,7 @@ def video(o: Video) -> int:
     from atla_ms.eval.video import video
 
     out = o.out or o.run_dir / f"{o.tool}{'-adapted' if o.adapted else ''}.mp4"
-    path, total = video(o.run_dir, o.tool, out, adapted=o.adapted, iterations=o.iterations)
+    path, total = video(o.run_dir, o.tool, out, adapted=o.adapted, iterations=o.iterations, episodes=o.episodes)
     print(f"{o.tool} ({'after' if o.adapted else 'before'} adaptation): return {total:.3f}; video: {path}")
     return 0
 
@@ -45,9 +48,11 @@ class Adapt:
     scale: float = 1.0
     """Metres per file unit."""
     mass: float = 0.3
-    iterations: int = 10
+    iterations: int = PAPER_ROUNDS
     """Adaptation rounds."""
-    eval_episodes: int = 40
+    episodes: int = PAPER_ROUND_EPISODES
+    """Exploration episodes per round (the paper's 20)."""
+    eval_episodes: int = EvaluationPlan.episodes
     """Deterministic episodes that measure the return before and after adapting."""
     options: Annotated[AdaptationRecipe, tyro.conf.arg(name="")] = field(default_factory=AdaptationOptions)
     """How to adapt: a recipe word (default, alg2), then its options."""
@@ -65,6 +70,7 @@ def adapt(o: Adapt) -> int:
         scale=o.scale,
         mass=o.mass,
         iterations=o.iterations,
+        episodes=o.episodes,
         plan=EvaluationPlan(episodes=o.eval_episodes),
         options=o.options,
     )

@@ -11,6 +11,7 @@ import tyro
 
 from atla_ms.arguments import CommaSeparated
 from atla_ms.cli import Command
+from atla_ms.errors import LanguageError
 
 CorpusDir = Annotated[
     Path | None, tyro.conf.arg(help="user corpus directory (default: $ATLA_MS_CORPUS_DIR or the user data dir)")
@@ -128,6 +129,8 @@ def describe(o: Describe) -> int:
     from atla_ms.language.corpus import Corpus, add_paragraphs, user_corpus_dir
     from atla_ms.language.describe import EndpointConfig, generate_paragraphs
 
+    if not o.features:
+        raise LanguageError("--features is empty: name at least one (e.g. --features shape,purpose)")
     config = EndpointConfig.from_env(o.base_url, o.model, o.api_key, timeout=o.timeout, retries=o.retries)
     corpus = Corpus.load(user_dir=o.corpus_dir)
     name = corpus.text(o.tool).name if o.tool in corpus.tools() else (o.name or f"a {o.tool}")
@@ -141,7 +144,7 @@ def describe(o: Describe) -> int:
 
 COMMANDS = {
     "embed": Command(EncoderOptions, embed, "embed the whole corpus once and cache the table"),
-    "stats": Command(EncoderOptions, stats, "tools, descriptions per tool, encoder, dimension, cache path"),
+    "stats": Command(EncoderOptions, stats, "tools, descriptions per tool, encoder, corpus digest, cache path"),
     "tsne": Command(Tsne, tsne, "PCA-50 + t-SNE picture of the embeddings, one colour per tool"),
     "generate": Command(Generate, generate, "rewrite assets/descriptions from the authored facts (developers)"),
     "describe": Command(Describe, describe, "ask an OpenAI-compatible endpoint for descriptions (the paper's prompt)"),

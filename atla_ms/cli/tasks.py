@@ -1,4 +1,4 @@
-"""``atla-ms tasks``: the four ManiSkill tool tasks (list, demo, scripted)."""
+"""``atla-ms tasks``: the four ManiSkill tool tasks (list, demo, scripted, pointcloud)."""
 
 from __future__ import annotations
 

@@ -105,7 +105,7 @@ def estimate(trials: list[Trial], concurrent: int = 1) -> Estimate:
 def episode_counts(protocol, run_episodes: int) -> tuple[int, int]:
     """Episodes one tool's adaptation runs: (the exploration rounds', K at each point of the
     evaluation plan). ``run_episodes``: the run's episodes per collection, which adaptation
-    uses when the protocol names none."""
+    uses when the protocol's round is None (records of earlier versions)."""
     points = len(protocol.plan.points(protocol.iterations)) if protocol.eval_episodes else 0
     per_round = protocol.episodes_per_iteration or run_episodes
     return protocol.iterations * per_round, points * protocol.eval_episodes

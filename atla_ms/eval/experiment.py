@@ -36,6 +36,7 @@ from atla_ms.eval.report import write_tables
 from atla_ms.eval.results_file import write_results_csv
 from atla_ms.eval.trial import Trial
 from atla_ms.learners.ablations import get_ablation
+from atla_ms.learners.adaptation import PAPER_ROUND_EPISODES
 from atla_ms.learners.adaptation_options import AdaptationOptions, AdaptationRecipe
 from atla_ms.learners.config import TrainConfig
 from atla_ms.learners.methods import get_method
@@ -167,12 +168,6 @@ class ExperimentConfig:
         return f"{self.task}-{self.budget}{'-' + self.ablation if self.ablation else ''}"
 
 
-#: The quickstart's adaptation round: the paper's 20 exploration episodes, whatever its training
-#: budget (in the ``quick`` budget's own 2-episode rounds its runs lose reward while adapting:
-#: docs/results/findings.md, section 15); ``tiny``, a test budget, keeps its own.
-QUICKSTART_EPISODES = 20
-
-
 def quickstart_config(
     budget: Budget = "quick",
     tools: tuple[str, ...] | None = None,
@@ -181,11 +176,13 @@ def quickstart_config(
     rollout_workers: int = 2,
 ) -> ExperimentConfig:
     """The main job as an experiment: ATLA on push, one seed, adapted in ``episodes``-episode
-    rounds (None: :data:`QUICKSTART_EPISODES`, or the ``tiny`` budget's own)."""
+    rounds (None: the paper's 20 whatever the training budget, since in the ``quick`` budget's
+    own 2-episode rounds its runs lose reward while adapting, docs/results/findings.md section
+    15; ``tiny``, a test budget, keeps its own)."""
     if episodes is not None and episodes < 1:
         raise ConfigError(f"--episodes must be 1 or more, not {episodes}")
     if episodes is None and budget != "tiny":
-        episodes = QUICKSTART_EPISODES
+        episodes = PAPER_ROUND_EPISODES
     return ExperimentConfig(
         task="push", methods=("atla",), seeds=1, budget=budget, tools=tools, test_tools=test_tools,
         adapt_episodes=episodes, rollout_workers=rollout_workers,

@@ -76,7 +76,6 @@ def run_on_tune(
     max_failures: int,
     on_result: Callable[[dict[str, list[Curve]]], None] | None = None,
     report: list[Trial] | None = None,
-    verbose: int = 1,
 ) -> list[Curve]:
     """Run ``trials`` as Tune trials (Ray must be initialised); returns their curves, in the
     order of ``trials``. ``storage``: Tune's own folder (trial logs, experiment state).
@@ -97,7 +96,7 @@ def run_on_tune(
             storage_path=str(Path(storage).resolve()),
             failure_config=tune.FailureConfig(max_failures=max_failures),
             callbacks=callbacks,
-            verbose=verbose,
+            verbose=1,
             log_to_file=True,  # each trial's output beside Tune's error files
         ),
     )

@@ -16,7 +16,7 @@ from atla_ms.arguments import CommaSeparated
 from atla_ms.choices import CheckpointName, DescriptionAblation
 from atla_ms.errors import ConfigError
 from atla_ms.learners.ablations import description_edits, get_ablation
-from atla_ms.learners.adaptation import EvaluationPlan
+from atla_ms.learners.adaptation import PAPER_ROUND_EPISODES, PAPER_ROUNDS, EvaluationPlan, check_rounds
 from atla_ms.learners.adaptation_options import AdaptationOptions, AdaptationRecipe
 from atla_ms.tools.library import tool_names
 
@@ -28,20 +28,22 @@ def before(value) -> dict:
 
 @dataclass(frozen=True)
 class AdaptationProtocol:
-    iterations: int = 10
+    iterations: int = PAPER_ROUNDS
     """B_nu: adaptation rounds (collect + update) per tool."""
-    episodes_per_iteration: Annotated[int | None, tyro.conf.arg(name="episodes")] = None
-    """Exploration episodes per round (default: the run's episodes per collection; the paper's
-    rounds, which experiments from the medium budget up use, are 20)."""
+    episodes_per_iteration: Annotated[int | None, tyro.conf.arg(name="episodes")] = field(
+        default=PAPER_ROUND_EPISODES, metadata=before(None)
+    )
+    """Exploration episodes per round (default: the paper's 20; None: the run's episodes per
+    collection, what earlier versions defaulted to and their records say)."""
     tools: CommaSeparated[str] | None = None
     """Comma-separated tools to adapt to (default: the test split)."""
     eval_seeds: tuple[int, ...] = (0,)
     """Seeds of the adaptations (each gives one curve per tool)."""
-    eval_episodes: int = field(default=40, metadata=before(0))
+    eval_episodes: int = field(default=EvaluationPlan.episodes, metadata=before(0))
     """K: deterministic evaluation episodes per evaluation point (0: none, the first cut's protocol)."""
-    eval_every: int = field(default=5, metadata=before(2))
+    eval_every: int = field(default=EvaluationPlan.every, metadata=before(2))
     """Evaluate before the first update, after every this many rounds and after the last."""
-    eval_set: int = 0
+    eval_set: int = EvaluationPlan.eval_set
     """Which fixed sample of K start states and description draws per tool."""
     description_ablation: DescriptionAblation | None = None
     """A description edit (paper Fig. 5) applied to the trained run's descriptions while it
@@ -59,10 +61,7 @@ class AdaptationProtocol:
     """How the learner adapts."""
 
     def __post_init__(self):
-        if self.iterations < 1:
-            raise ConfigError(f"adaptation iterations must be 1 or more, not {self.iterations}")
-        if self.episodes_per_iteration is not None and self.episodes_per_iteration < 1:
-            raise ConfigError(f"episodes per iteration must be 1 or more, not {self.episodes_per_iteration}")
+        check_rounds(self.iterations, self.episodes_per_iteration)
         if not self.eval_seeds:
             raise ConfigError("eval seeds must be 1 or more")
         if self.tools is not None and not self.tools:
@@ -107,7 +106,7 @@ class AdaptationProtocol:
         means nothing, so it is set to the defaults."""
         if self.eval_episodes:
             return self
-        return replace(self, eval_every=5, eval_set=0)
+        return replace(self, eval_every=EvaluationPlan.every, eval_set=EvaluationPlan.eval_set)
 
     def to_record(self) -> dict:
         return asdict(self)

@@ -14,7 +14,7 @@ from atla_ms.eval.evaluation import open_trained_run, prior_replay
 from atla_ms.eval.plots import plot_curves
 from atla_ms.eval.video import adapt_here, record_policy, scores
 from atla_ms.language.corpus import add_free_descriptions, user_corpus_dir
-from atla_ms.learners.adaptation import EvaluationPlan
+from atla_ms.learners.adaptation import PAPER_ROUND_EPISODES, PAPER_ROUNDS, EvaluationPlan, check_rounds
 from atla_ms.learners.adaptation_options import AdaptationOptions
 from atla_ms.learners.checkpoint import save_checkpoint
 from atla_ms.learners.local_adaptation import sac_from_state
@@ -70,9 +70,10 @@ def adapt_user_tool(
     name: str | None = None,
     scale: float = 1.0,
     mass: float = 0.3,
-    iterations: int = 10,
+    iterations: int = PAPER_ROUNDS,
     seed: int = 0,
     out: Path | None = None,
+    episodes: int = PAPER_ROUND_EPISODES,
     plan: EvaluationPlan = EvaluationPlan(),
     options: AdaptationOptions = AdaptationOptions(),
 ) -> UserToolResult:
@@ -81,6 +82,7 @@ def adapt_user_tool(
     before/after videos. Before and after are reported on ``plan``'s K deterministic episodes
     on common starts; which weights are kept is decided on K other starts (``eval_set + 1``),
     so that the choice does not flatter the figures it is reported with."""
+    check_rounds(iterations, episodes)
     if plan.episodes < 2:
         raise EvaluationError(
             f"the evaluation needs 2 or more episodes to compare before and after, not {plan.episodes}: "
@@ -99,7 +101,7 @@ def adapt_user_tool(
     out.mkdir(parents=True, exist_ok=True)
     trained = run.trained_sac_state()
     before, _ = record_policy(run, sac_from_state(run, trained), tool.name, out / "before.mp4", seed=seed)
-    result = adapt_here(run, trained, tool.name, iterations, seed, plan, options, prior)
+    result = adapt_here(run, trained, tool.name, iterations, episodes, seed, plan, options, prior)
     curve = curve_of(run, result)
     scale = paper_units(run.config.task)
     selection = EvaluationPlan(plan.episodes, plan.every, plan.eval_set + 1).starts(tool.name)

@@ -6,7 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from atla_ms.eval.evaluation import open_trained_run
-from atla_ms.learners.adaptation import EvaluationPlan
+from atla_ms.learners.adaptation import PAPER_ROUND_EPISODES, PAPER_ROUNDS, EvaluationPlan, check_rounds
 from atla_ms.learners.adaptation_options import AdaptationOptions
 from atla_ms.learners.local_adaptation import adapt, sac_from_state
 from atla_ms.learners.rollout import LocalCollector, make_collection_env, obs_arrays
@@ -45,29 +45,39 @@ def adapt_here(
     state: dict,
     tool: str,
     iterations: int,
+    episodes: int,
     seed: int,
     plan: EvaluationPlan | None = None,
     options: AdaptationOptions = AdaptationOptions(),
     prior=None,
 ):
-    """One adaptation in this process, its adapted state kept (what a video or a user's tool needs).
-    ``prior``: the run's training replay where ``options`` read it, ``prior_replay(run,
-    options)``, which the caller loads (and so checks) before doing any other work."""
+    """One adaptation in this process, ``iterations`` rounds of ``episodes`` episodes, its
+    adapted state kept (what a video or a user's tool needs). ``prior``: the run's training
+    replay where ``options`` read it, ``prior_replay(run, options)``, which the caller loads
+    (and so checks) before doing any other work."""
     env = make_collection_env(run.config.task, run.config.obs, [tool], run.config.sim_freq)
     try:
-        return adapt(run, state, tool, env, iterations, None, seed, True, plan, options, prior)
+        return adapt(run, state, tool, env, iterations, episodes, seed, True, plan, options, prior)
     finally:
         env.close()
 
 
 def video(
-    run_dir: Path, tool: str, out: Path, adapted: bool = False, iterations: int = 10, seed: int = 0
+    run_dir: Path,
+    tool: str,
+    out: Path,
+    adapted: bool = False,
+    iterations: int = PAPER_ROUNDS,
+    seed: int = 0,
+    episodes: int = PAPER_ROUND_EPISODES,
 ) -> tuple[Path, float]:
     get_tool(tool)
+    if adapted:
+        check_rounds(iterations, episodes)
     run = open_trained_run(run_dir)
     state = run.trained_sac_state()
     if adapted:
-        state = adapt_here(run, state, tool, iterations, seed).sac_state
+        state = adapt_here(run, state, tool, iterations, episodes, seed).sac_state
     return record_policy(run, sac_from_state(run, state), tool, out, seed=seed)
 
 

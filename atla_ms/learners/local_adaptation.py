@@ -8,7 +8,7 @@ from contextlib import contextmanager
 
 import torch
 
-from atla_ms.learners.adaptation import AdaptationResult, EvaluationPlan, run_adaptation
+from atla_ms.learners.adaptation import PAPER_ROUNDS, AdaptationResult, EvaluationPlan, run_adaptation
 from atla_ms.learners.adaptation_options import AdaptationOptions
 from atla_ms.learners.buffers import ReplayBuffer
 from atla_ms.learners.learner import Learner, Mode
@@ -41,7 +41,7 @@ def adapt(
     sac_state: dict,
     tool: str,
     env,
-    iterations: int = 10,
+    iterations: int = PAPER_ROUNDS,
     episodes: int | None = None,
     seed: int = 0,
     keep_state: bool = False,

@@ -253,19 +253,6 @@ class SAC:
         """The target encoder and critics one ``tau`` step towards the online ones."""
         soft_update(self._target_params, self._online_params, self.config.tau)
 
-    def set_embeddings(self, embeddings: np.ndarray | None) -> None:
-        """Swap the embedding table (adaptation to a new tool brings its descriptions)."""
-        expected = self.policy.encoder.embed_dim
-        got = None if embeddings is None else int(np.asarray(embeddings).shape[1])
-        if expected != got:
-            raise ValueError(
-                f"embedding table is {got}-d but the network's language head takes {expected}-d; "
-                "use the encoder the run was trained with"
-            )
-        self.embeddings = (
-            None if embeddings is None else torch.as_tensor(np.asarray(embeddings, np.float32), device=self.device)
-        )
-
     def language(self, rows: np.ndarray | torch.Tensor) -> torch.Tensor | None:
         if self.embeddings is None:
             return None

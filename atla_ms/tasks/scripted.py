@@ -65,10 +65,6 @@ def _wrap_half_turn(angle: float) -> float:
     return (angle + math.pi / 2) % math.pi - math.pi / 2
 
 
-def _wrap(angle: float) -> float:
-    return (angle + math.pi) % (2 * math.pi) - math.pi
-
-
 class ScriptedPolicy:
     """Base: turns desired hand motions into the task's normalised action."""
 

@@ -11,6 +11,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
+from atla_ms.errors import ToolError
 from atla_ms.tools.library import Tool, builtin_tools_dir
 from atla_ms.tools.procedural import SPECS, build_mesh
 from atla_ms.tools.tooldir import write_tool
@@ -34,5 +35,5 @@ def generate_library(names: Iterable[str] | None = None, root: Path | None = Non
     selected = list(names or SPECS)
     unknown = [n for n in selected if n not in SPECS]
     if unknown:
-        raise KeyError(f"no procedural model for {', '.join(unknown)}")
+        raise ToolError(f"no procedural model for {', '.join(unknown)}: choose from {', '.join(SPECS)}")
     return [generate_tool(name, root) for name in tqdm(selected, desc="tools", unit="tool")]
