@@ -57,7 +57,7 @@ def run(quick: bool = False) -> list[Figure]:
     every = int(os.environ.get("ATLA_MS_BENCH_EVAL_EVERY", 2))
     with tempfile.TemporaryDirectory() as tmp:
         run_dir = _trained_run(Path(tmp))
-        # the run's own 2-episode rounds, as the first cut's exploration point had them
+        # the run's own rounds (2 episodes for the run trained here), as the first cut had them
         common = dict(
             iterations=iterations, episodes_per_iteration=None, tools=tools, eval_episodes=episodes, eval_every=every
         )

@@ -61,7 +61,9 @@ def main(run_dir: str, tools: str) -> None:
         frames = visited_frames(run, before, tool, language)
         start = np.array([before.act(f, language, deterministic=True) for f in frames])
         for name, options in OPTIONS.items():
-            adapted = sac_from_state(run, adapt_here(run, trained, tool, ROUNDS, 0, None, options).sac_state)
+            # the run's own rounds (10 episodes at medium), as findings section 9 measured them
+            result = adapt_here(run, trained, tool, iterations=ROUNDS, episodes=None, seed=0, options=options)
+            adapted = sac_from_state(run, result.sac_state)
             moved = np.array([adapted.act(f, language, deterministic=True) for f in frames]) - start
             print(f"{tool:<12} {name:<52} {np.abs(moved).mean():.3f}", flush=True)
 

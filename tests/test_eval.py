@@ -386,6 +386,12 @@ def test_evaluate_reads_back_what_it_adapted_until_the_checkpoint_changes(tiny_e
     again = evaluate_runs(runs, variant, tmp_path / "v", rollout_workers=0, progress=False)
     assert capsys.readouterr().out.count("adapted with this protocol already") == 2
     assert again == first
+    # rounds of None episodes (older records' default) are the run's own: 1 at the tiny budget
+    record = tmp_path / "v" / "runs" / "sac-seed0"
+    assert read_record(record, runs[0], replace(variant, episodes_per_iteration=None)) is not None
+    assert (
+        why_not_read(record, runs[0], replace(variant, episodes_per_iteration=2)) == "eval.json holds another protocol"
+    )
 
     best = runs[1] / "checkpoints" / "best.pt"
     stat = best.stat()
@@ -533,7 +539,7 @@ def test_the_main_job_adapts_in_the_papers_rounds_but_at_the_test_budget():
     assert experiment_protocol(quickstart_config()).episodes_per_iteration == 20
     assert experiment_protocol(quickstart_config("tiny")).episodes_per_iteration == 1
     assert experiment_protocol(quickstart_config("quick", episodes=2)).episodes_per_iteration == 2
-    with pytest.raises(ConfigError, match="--episodes must be 1 or more, not 0"):
+    with pytest.raises(ConfigError, match="--episodes must be 1 or more per adaptation round, not 0"):
         quickstart_config(episodes=0)
 
 
@@ -665,8 +671,8 @@ def test_bad_input_gives_one_clear_error(tmp_path, capsys):
     few = error("adapt", str(out / "runs" / "at-seed0"), "--mesh", str(tmp_path / "m.stl"), "--eval-episodes", "1")
     assert "give --eval-episodes 2 or more" in few
     none = error("adapt", str(out / "runs" / "at-seed0"), "--mesh", str(tmp_path / "m.stl"), "--episodes", "0")
-    assert "episodes per adaptation round must be 1 or more, not 0" in none
-    assert "adaptation iterations must be 1 or more" in error(
+    assert "--episodes must be 1 or more per adaptation round, not 0" in none
+    assert "--iterations must be 1 or more adaptation rounds, not 0" in error(
         "video", str(out / "runs" / "at-seed0"), "--tool", "crowbar", "--adapted", "--iterations", "0"
     )
     with pytest.raises(SystemExit) as parsed:  # checked while the options are parsed: tyro's message, exit 2
@@ -902,7 +908,10 @@ def test_adaptation_options_are_one_type_and_old_records_read_as_alg2(tmp_path):
     assert old.options == replace(AdaptationOptions.alg2(), lr=1e-4, warmup_transitions=200)
     first_cut = AdaptationProtocol.from_record({"iterations": 10, "tools": ["crowbar"], "eval_seeds": [0]})
     assert first_cut.eval_episodes == 0 and first_cut.options == AdaptationOptions.alg2()
-    assert first_cut.comparable() == replace(first_cut, eval_every=3).comparable(), "no episodes: no schedule"
+    assert first_cut.comparable(2) == replace(first_cut, eval_every=3).comparable(2), "no episodes: no schedule"
+    assert first_cut.episodes_per_iteration is None, "a record without rounds adapted in the run's own"
+    assert first_cut.comparable(2) == replace(first_cut, episodes_per_iteration=2).comparable(2)
+    assert first_cut.comparable(2) != replace(first_cut, episodes_per_iteration=20).comparable(2)
     with pytest.raises(ConfigError, match="fields this version does not know: colour"):
         AdaptationProtocol.from_record({**flat, "colour": "red"})
     # every option reaches the command line under its own name, after a recipe word (the

@@ -18,8 +18,9 @@ class Video:
     run_dir: tyro.conf.Positional[Path]
     tool: str
     adapted: bool = False
-    """Adapt to the tool first (B_nu rounds)."""
+    """Adapt to the tool first (the two options below; without --adapted they are not read)."""
     iterations: int = PAPER_ROUNDS
+    """Adaptation rounds (B_nu)."""
     episodes: int = PAPER_ROUND_EPISODES
     """Exploration episodes per adaptation round (the paper's 20)."""
     out: Path | None = None
@@ -60,7 +61,6 @@ class Adapt:
 
 def adapt(o: Adapt) -> int:
     from atla_ms.eval.user_tool import adapt_user_tool
-    from atla_ms.learners.adaptation import EvaluationPlan
 
     r = adapt_user_tool(
         o.run_dir,

@@ -50,7 +50,9 @@ def evaluate(o: Evaluate) -> int:
     curves = evaluate_runs(list(o.run_dirs), o.protocol, out, o.rollout_workers, again=o.again)
     tasks = {Run.read_config(Path(d)).task for d in o.run_dirs}
     task = tasks.pop() if len(tasks) == 1 else None  # the paper's rows and directions, for one task
-    paths = write_tables(out, curves, f"{task or 'several tasks'}: adaptation to test tools", task)
+    per_round = o.protocol.episodes_per_iteration or "the run's own"
+    rounds = f"{o.protocol.iterations} rounds of {per_round} episodes"
+    paths = write_tables(out, curves, f"{task or 'several tasks'}: adaptation to test tools, {rounds}", task)
     print_report({**paths, "training": o.run_dirs[0] / "metrics.csv"})
     return 0
 

@@ -36,7 +36,7 @@ from atla_ms.eval.report import write_tables
 from atla_ms.eval.results_file import write_results_csv
 from atla_ms.eval.trial import Trial
 from atla_ms.learners.ablations import get_ablation
-from atla_ms.learners.adaptation import PAPER_ROUND_EPISODES
+from atla_ms.learners.adaptation import PAPER_ROUND_EPISODES, check_rounds
 from atla_ms.learners.adaptation_options import AdaptationOptions, AdaptationRecipe
 from atla_ms.learners.config import TrainConfig
 from atla_ms.learners.methods import get_method
@@ -179,8 +179,7 @@ def quickstart_config(
     rounds (None: the paper's 20 whatever the training budget, since in the ``quick`` budget's
     own 2-episode rounds its runs lose reward while adapting, docs/results/findings.md section
     15; ``tiny``, a test budget, keeps its own)."""
-    if episodes is not None and episodes < 1:
-        raise ConfigError(f"--episodes must be 1 or more, not {episodes}")
+    check_rounds(None, episodes)
     if episodes is None and budget != "tiny":
         episodes = PAPER_ROUND_EPISODES
     return ExperimentConfig(

@@ -101,7 +101,8 @@ class Ledger:
         config, protocol = parsed
         same = (
             config == trial.config.resolved()
-            and protocol.comparable() == trial.protocol.comparable()
+            and protocol.comparable(config.episodes_per_collect)
+            == trial.protocol.comparable(config.episodes_per_collect)
             and entry.get("corpus") == self.corpus
         )
         curves = _curves_of(trial, self.curves)

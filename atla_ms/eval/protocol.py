@@ -33,8 +33,8 @@ class AdaptationProtocol:
     episodes_per_iteration: Annotated[int | None, tyro.conf.arg(name="episodes")] = field(
         default=PAPER_ROUND_EPISODES, metadata=before(None)
     )
-    """Exploration episodes per round (default: the paper's 20; None: the run's episodes per
-    collection, what earlier versions defaulted to and their records say)."""
+    """Exploration episodes per round (default: the paper's 20; ``--episodes None``: the run's
+    episodes per collection, what earlier versions defaulted to and their records say)."""
     tools: CommaSeparated[str] | None = None
     """Comma-separated tools to adapt to (default: the test split)."""
     eval_seeds: tuple[int, ...] = (0,)
@@ -101,12 +101,14 @@ class AdaptationProtocol:
         """The ablations the protocol applies while adapting (its curves carry them)."""
         return () if self.description_ablation is None else (self.description_ablation,)
 
-    def comparable(self) -> AdaptationProtocol:
-        """This protocol as records compare it: without evaluation episodes the schedule
-        means nothing, so it is set to the defaults."""
+    def comparable(self, run_episodes: int) -> AdaptationProtocol:
+        """This protocol as records of a run that collects ``run_episodes`` episodes at a time
+        compare it: rounds of None episodes are the run's own, and without evaluation episodes
+        the schedule means nothing, so it is set to the defaults."""
+        same = replace(self, episodes_per_iteration=self.episodes_per_iteration or run_episodes)
         if self.eval_episodes:
-            return self
-        return replace(self, eval_every=EvaluationPlan.every, eval_set=EvaluationPlan.eval_set)
+            return same
+        return replace(same, eval_every=EvaluationPlan.every, eval_set=EvaluationPlan.eval_set)
 
     def to_record(self) -> dict:
         return asdict(self)

@@ -100,7 +100,7 @@ def _read_record(
         was = was if isinstance(was, dict) else {}  # a damaged record: no key matches
         changed = [k for k in {**source, **was} if was.get(k) != source.get(k)]
         return None, f"{RECORD} was adapted from another checkpoint or descriptions ({', '.join(changed)} differ)"
-    if recorded.comparable() != protocol.comparable():
+    if recorded.comparable(config.episodes_per_collect) != protocol.comparable(config.episodes_per_collect):
         return None, f"{RECORD} holds another protocol"
     try:
         curves = [Curve.from_dict(c) for c in data["curves"]]
@@ -165,13 +165,13 @@ def evaluate_runs(
     curves = []
     for number, (run_dir, record) in enumerate(zip(run_dirs, records), 1):
         source = adapted_from(run_dir, protocol)
-        recorded = None if again else read_record(record, run_dir, protocol, source)
+        recorded, why = (None, "--again") if again else _read_record(record, run_dir, protocol, source)
         where = f"[evaluate] run {number}/{len(run_dirs)} {run_dir}"
         if recorded is not None:
             print(f"{where}: adapted with this protocol already, read back from {record} (--again redoes it)")
             curves.extend(recorded)
         else:
-            print(f"{where}: adapting", flush=True)
+            print(f"{where}: adapting ({why})", flush=True)
             curves.extend(evaluate_and_record(run_dir, protocol, rollout_workers, progress, record, source))
     return curves
 

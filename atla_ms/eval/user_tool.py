@@ -67,6 +67,7 @@ def adapt_user_tool(
     run_dir: Path,
     mesh: Path,
     descriptions: list[str],
+    *,
     name: str | None = None,
     scale: float = 1.0,
     mass: float = 0.3,
@@ -101,7 +102,17 @@ def adapt_user_tool(
     out.mkdir(parents=True, exist_ok=True)
     trained = run.trained_sac_state()
     before, _ = record_policy(run, sac_from_state(run, trained), tool.name, out / "before.mp4", seed=seed)
-    result = adapt_here(run, trained, tool.name, iterations, episodes, seed, plan, options, prior)
+    result = adapt_here(
+        run,
+        trained,
+        tool.name,
+        iterations=iterations,
+        episodes=episodes,
+        seed=seed,
+        plan=plan,
+        options=options,
+        prior=prior,
+    )
     curve = curve_of(run, result)
     scale = paper_units(run.config.task)
     selection = EvaluationPlan(plan.episodes, plan.every, plan.eval_set + 1).starts(tool.name)

@@ -44,17 +44,19 @@ def adapt_here(
     run: Run,
     state: dict,
     tool: str,
+    *,
     iterations: int,
-    episodes: int,
+    episodes: int | None,
     seed: int,
     plan: EvaluationPlan | None = None,
     options: AdaptationOptions = AdaptationOptions(),
     prior=None,
 ):
-    """One adaptation in this process, ``iterations`` rounds of ``episodes`` episodes, its
-    adapted state kept (what a video or a user's tool needs). ``prior``: the run's training
-    replay where ``options`` read it, ``prior_replay(run, options)``, which the caller loads
-    (and so checks) before doing any other work."""
+    """One adaptation in this process, ``iterations`` rounds of ``episodes`` episodes (None: the
+    run's episodes per collection), its adapted state kept (what a video or a user's tool
+    needs). ``prior``: the run's training replay where ``options`` read it,
+    ``prior_replay(run, options)``, which the caller loads (and so checks) before doing any
+    other work."""
     env = make_collection_env(run.config.task, run.config.obs, [tool], run.config.sim_freq)
     try:
         return adapt(run, state, tool, env, iterations, episodes, seed, True, plan, options, prior)
@@ -66,6 +68,7 @@ def video(
     run_dir: Path,
     tool: str,
     out: Path,
+    *,
     adapted: bool = False,
     iterations: int = PAPER_ROUNDS,
     seed: int = 0,
@@ -77,7 +80,7 @@ def video(
     run = open_trained_run(run_dir)
     state = run.trained_sac_state()
     if adapted:
-        state = adapt_here(run, state, tool, iterations, episodes, seed).sac_state
+        state = adapt_here(run, state, tool, iterations=iterations, episodes=episodes, seed=seed).sac_state
     return record_policy(run, sac_from_state(run, state), tool, out, seed=seed)
 
 

@@ -19,18 +19,20 @@ from atla_ms.errors import ConfigError
 from atla_ms.learners.rollout import draw_seed
 
 #: The paper's adaptation budget: B_nu = 10 rounds of 20 exploration episodes (about 500 push
-#: transitions) each. The default of every command that adapts: in 2-episode rounds no
-#: variant gained, in these the default does (docs/results/findings.md, sections 5 and 15).
+#: transitions) each; the default of ``atla-ms evaluate``, ``adapt``, ``video --adapted`` and
+#: the quickstart, and of experiments from the ``medium`` budget up. In 2-episode rounds every
+#: variant lost reward; in these the runs measured end at their start or above it on average
+#: (docs/results/findings.md, sections 5, 7 and 15).
 PAPER_ROUNDS = 10
 PAPER_ROUND_EPISODES = 20
 
 
-def check_rounds(iterations: int, episodes: int | None) -> None:
-    """Refuse adaptation rounds that cannot run (``episodes`` None: the run's own)."""
-    if iterations < 1:
-        raise ConfigError(f"adaptation iterations must be 1 or more, not {iterations}")
+def check_rounds(iterations: int | None, episodes: int | None) -> None:
+    """Refuse adaptation rounds that cannot run (None: not given here, or the run's own)."""
+    if iterations is not None and iterations < 1:
+        raise ConfigError(f"--iterations must be 1 or more adaptation rounds, not {iterations}")
     if episodes is not None and episodes < 1:
-        raise ConfigError(f"episodes per adaptation round must be 1 or more, not {episodes}")
+        raise ConfigError(f"--episodes must be 1 or more per adaptation round, not {episodes}")
 
 
 class RewardCurve:
