@@ -173,7 +173,8 @@ class Calibration:
     run_dirs: tyro.conf.Positional[tuple[Path, ...]]
     """Trained runs."""
     episodes: int = 2
-    """Exploration episodes per tool: the first adaptation round."""
+    """Exploration episodes per tool, one adaptation round on them (2: the first round of the
+    2-episode protocol that findings section 3 measured; the paper's round is 20)."""
     training_tools: int = 9
     """How many of the run's training tools (every k-th) to hold against the test split."""
     out: Path | None = None

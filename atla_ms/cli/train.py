@@ -53,7 +53,8 @@ def train(args: TrainArgs) -> int:
                 f"done: {trainer.iteration} iterations, {trainer.episodes} episodes, {trainer.transitions} "
                 f"transitions, {trainer.learner.updates} updates; {total} parameters"
             )
-            print(f"best checkpoint (running-average return {trainer.best:.3f}): {run.best_checkpoint}")
+            kept_by = "deterministic score" if run.config.score_episodes else "running-average return"
+            print(f"best checkpoint ({kept_by} {trainer.best:.3f}): {run.best_checkpoint}")
             print(f"logs: {run.run_dir / 'metrics.csv'}, TensorBoard: {run.run_dir / 'tb'}")
         finally:
             trainer.close()

@@ -87,7 +87,7 @@ METRICS = {
     "first": "zero-shot reward, before any update",
     "final": "reward after the last update",
     "mean": "mean over the adaptation curve (area under it)",
-    "explore_best": "highest mean return of an iteration's 2 exploration episodes (the first cut's protocol)",
+    "explore_best": "highest mean return of an iteration's exploration episodes (the first cut's protocol, 2 a round)",
 }
 METRICS_SHORT = {"best": "best (paper's metric)", "first": "zero-shot", "final": "final", "mean": "mean over the curve"}
 """Column and panel titles of reports."""
