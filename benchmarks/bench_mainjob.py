@@ -4,7 +4,6 @@ embedding, checkpoints). Each share is printed against the job's total wall time
 
 from __future__ import annotations
 
-import csv
 import json
 import tempfile
 import time
@@ -15,6 +14,7 @@ from benchmarks.common import Figure
 
 def run(quick: bool = False) -> list[Figure]:
     from atla_ms.eval.experiment import quickstart_config, run_experiment
+    from atla_ms.learners.logger import read_metrics
 
     budget = "tiny" if quick else "quick"
     with tempfile.TemporaryDirectory() as tmp:
@@ -26,8 +26,7 @@ def run(quick: bool = False) -> list[Figure]:
         )
         total = time.perf_counter() - start
         run_dir = Path(tmp) / "runs" / "atla-seed0"
-        with open(run_dir / "metrics.csv", newline="") as f:
-            rows = list(csv.DictReader(f))
+        rows = read_metrics(run_dir)
         collect = sum(float(r["time/collect_s"]) for r in rows)
         update = sum(float(r["time/update_s"]) for r in rows)
         evaluation = json.loads((run_dir / "timing.json").read_text())["eval_s"]

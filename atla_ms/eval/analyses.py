@@ -29,6 +29,7 @@ from atla_ms.eval.plots import save_png
 from atla_ms.eval.statistics import Scores, signed_mean
 from atla_ms.learners.ablations import label, trained_ablations
 from atla_ms.learners.adaptation import METRICS_SHORT
+from atla_ms.learners.logger import METRICS_FILE, read_metrics
 from atla_ms.learners.run import Run
 
 
@@ -127,19 +128,18 @@ def training_rows(run_dirs: list[Path]) -> list[dict]:
     """One row per run and iteration, from each run's ``metrics.csv``."""
     rows = []
     for run_dir in run_dirs:
-        metrics = Path(run_dir) / "metrics.csv"
-        if not metrics.is_file():
-            raise EvaluationError(f"{run_dir} has no metrics.csv: give run folders that were trained")
-        with metrics.open(newline="") as f:
-            for r in csv.DictReader(f):
-                rows.append(
-                    {
-                        "run": Path(run_dir).name,
-                        "iteration": int(r["iteration"]),
-                        "transitions": int(r["transitions"]),
-                        "running_return": float(r["train/running_return"]),
-                    }
-                )
+        logged = read_metrics(run_dir)
+        if logged is None:
+            raise EvaluationError(f"{run_dir} has no {METRICS_FILE}: give run folders that were trained")
+        for r in logged:
+            rows.append(
+                {
+                    "run": Path(run_dir).name,
+                    "iteration": int(r["iteration"]),
+                    "transitions": int(r["transitions"]),
+                    "running_return": float(r["train/running_return"]),
+                }
+            )
     return rows
 
 

@@ -11,7 +11,6 @@ protocol as records compare it, and the same descriptions. Anything else trains 
 
 from __future__ import annotations
 
-import csv
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -25,6 +24,7 @@ from atla_ms.eval.results_file import read_results_csv
 from atla_ms.eval.trial import Trial
 from atla_ms.language.corpus import Corpus
 from atla_ms.learners.config import TrainConfig
+from atla_ms.learners.logger import read_metrics
 
 LEDGER = "experiment.json"
 RESULTS = "results.csv"
@@ -33,8 +33,7 @@ RESULTS = "results.csv"
 def _training_curve(run_dir: Path) -> dict[str, list]:
     """The running-average training return against transitions, from ``metrics.csv``, and
     the deterministic checkpoint score where the run was scored (None between scorings)."""
-    with open(run_dir / "metrics.csv", newline="") as f:
-        rows = list(csv.DictReader(f))
+    rows = read_metrics(run_dir) or []
     curve = {
         "transitions": [int(r["transitions"]) for r in rows],
         "running_return": [float(r["train/running_return"]) for r in rows],

@@ -28,6 +28,7 @@ from atla_ms.eval.records import (
     why_not_read,
 )
 from atla_ms.learners.config import TrainConfig
+from atla_ms.learners.logger import read_metrics
 from atla_ms.learners.run import Run, checkpoint_path
 from atla_ms.learners.trainer import start_trainer
 from atla_ms.runtime.ray_runtime import RayRuntime, RuntimeConfig, ray_session
@@ -35,11 +36,8 @@ from atla_ms.runtime.ray_runtime import RayRuntime, RuntimeConfig, ray_session
 
 def trained_iterations(run_dir: Path) -> int:
     """The last iteration in ``metrics.csv`` (0 when there is none)."""
-    metrics = run_dir / "metrics.csv"
-    if not metrics.is_file():
-        return 0
-    lines = metrics.read_text().strip().splitlines()
-    return int(lines[-1].split(",")[0]) if len(lines) > 1 else 0
+    rows = read_metrics(run_dir)
+    return int(rows[-1]["iteration"]) if rows else 0
 
 
 def finished_training(run_dir: Path, iterations: int) -> bool:

@@ -27,6 +27,17 @@ METRICS = (
     "time/collect_s",
     "time/update_s",
 )
+METRICS_FILE = "metrics.csv"
+
+
+def read_metrics(run_dir: Path) -> list[dict[str, str]] | None:
+    """The rows of a run's ``metrics.csv`` by column name (values as written); None when the
+    run has logged nothing yet. The one reader, so that no caller depends on column order."""
+    path = Path(run_dir) / METRICS_FILE
+    if not path.is_file():
+        return None
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
 
 
 class RunLogger:
@@ -34,10 +45,9 @@ class RunLogger:
         """``keep_until``: a resumed run repeats the iterations after its last checkpoint, so
         the rows after that iteration are dropped first."""
         run_dir.mkdir(parents=True, exist_ok=True)
-        self.csv_path = run_dir / "metrics.csv"
-        if keep_until is not None and self.csv_path.exists():
-            with open(self.csv_path, newline="") as f:
-                rows = [r for r in csv.DictReader(f) if int(r["iteration"]) <= keep_until]
+        self.csv_path = run_dir / METRICS_FILE
+        if keep_until is not None and (logged := read_metrics(run_dir)) is not None:
+            rows = [r for r in logged if int(r["iteration"]) <= keep_until]
             with open(self.csv_path, "w", newline="") as f:
                 writer = csv.DictWriter(f, fieldnames=METRICS)
                 writer.writeheader()
