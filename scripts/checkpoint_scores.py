@@ -16,6 +16,7 @@ import numpy as np
 
 from atla_ms.eval.curves import paper_units
 from atla_ms.eval.evaluation import open_trained_run
+from atla_ms.eval.statistics import normal_interval
 from atla_ms.learners.adaptation import EvaluationPlan
 from atla_ms.learners.local_adaptation import sac_from_state, torch_threads
 from atla_ms.learners.rollout import LocalCollector, make_collection_env
@@ -51,10 +52,9 @@ def main() -> None:
     for run_dir in args.runs:
         scores = checkpoint_scores(run_dir, args.episodes)
         per_tool = scores["last"].mean(1) - scores["best"].mean(1)  # paired by tool: the starts are shared
-        half = 1.96 * per_tool.std(ddof=1) / np.sqrt(len(per_tool))
+        change = normal_interval(per_tool).text(signed=True)
         print(
-            f"| {run_dir} | {len(per_tool)} | {scores['best'].mean():.2f} | {scores['last'].mean():.2f} | "
-            f"{per_tool.mean():+.2f} [{per_tool.mean() - half:+.2f}, {per_tool.mean() + half:+.2f}] |",
+            f"| {run_dir} | {len(per_tool)} | {scores['best'].mean():.2f} | {scores['last'].mean():.2f} | {change} |",
             flush=True,
         )
 

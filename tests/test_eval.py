@@ -602,10 +602,9 @@ def test_adapt_to_a_users_own_mesh(small_run, tmp_path, monkeypatch):
     assert result.tool == "paddle" and len(result.curve.returns) == 2
     # Before and after are means of K deterministic episodes on common starts, not one episode.
     assert len(result.before_returns) == len(result.after_returns) == 3 and result.curve.eval_updates == [0, 1, 2]
-    assert result.before_return[0] == pytest.approx(result.curve.eval_returns[0])
-    assert result.after_return[0] == pytest.approx(result.curve.eval_returns[-1])
-    low, high = result.change[1:]
-    assert low <= result.change[0] <= high
+    assert result.before_return.estimate == pytest.approx(result.curve.eval_returns[0])
+    assert result.after_return.estimate == pytest.approx(result.curve.eval_returns[-1])
+    assert result.change.low <= result.change.estimate <= result.change.high
     for path in (result.checkpoint, result.plot, result.before, result.after):
         assert path.stat().st_size > 0
     # Never worse for a user: the weights kept are the better on starts apart from the reported ones.

@@ -5,7 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from atla_ms.eval.statistics import iqm, iqm_interval, mean_interval, probability_of_improvement, signed_mean
+from atla_ms.eval.statistics import (
+    iqm,
+    iqm_interval,
+    mean_interval,
+    normal_interval,
+    probability_of_improvement,
+    signed_mean,
+)
 
 
 def test_iqm_is_the_mean_of_the_middle_half():
@@ -51,6 +58,17 @@ def test_one_seed_gives_no_interval():
     assert interval.low == interval.high == interval.estimate and "n = 9" in str(interval)
     assert signed_mean({k: v - 4 for k, v in single.items()}) == "+0.00 (n = 9)", "no interval of one point"
     assert signed_mean({(t, s): 1.0 + s for t in ("a", "b") for s in range(2)}).startswith("+1.50 [+")
+
+
+def test_a_normal_interval_is_the_mean_plus_minus_two_standard_errors():
+    values = [1.0, 2.0, 3.0, 4.0]
+    interval = normal_interval(values)
+    half = 1.96 * np.std(values, ddof=1) / 2
+    assert (interval.estimate, interval.low, interval.high, interval.n) == pytest.approx(
+        (2.5, 2.5 - half, 2.5 + half, 4)
+    )
+    assert str(interval) == f"2.50 [{2.5 - half:.2f}, {2.5 + half:.2f}]"
+    assert str(normal_interval([3.0])) == "3.00 (n = 1)", "one value: no interval"
 
 
 def _curves(row: str, level: float, rng: np.random.Generator, noise: float = 0.3) -> list:

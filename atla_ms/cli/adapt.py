@@ -77,12 +77,8 @@ def adapt(o: Adapt) -> int:
     print(f"adapted to {r.tool}: exploration returns per round " + ", ".join(f"{x:.2f}" for x in r.curve.returns))
     points = ", ".join(f"{u}: {x:.2f}" for u, x in zip(r.curve.eval_updates, r.curve.eval_returns))
     print(f"deterministic return (mean of {len(r.before_returns)} episodes, same starts) after N rounds: {points}")
-
-    def shown(interval) -> str:
-        return f"{interval[0]:.2f} [{interval[1]:.2f}, {interval[2]:.2f}]"
-
     print(
-        f"before {shown(r.before_return)}, after {shown(r.after_return)}; change {shown(r.change)} "
+        f"before {r.before_return}, after {r.after_return}; change {r.change} "
         "(95% intervals over the paired starts; the paper's reward units)"
     )
     trained, adapted = (sum(x) / len(x) for x in r.selection_returns)

@@ -81,6 +81,16 @@ def stratified_bootstrap(
     return Interval(estimate, float(np.quantile(values, alpha)), float(np.quantile(values, 1 - alpha)), n)
 
 
+def normal_interval(values) -> Interval:
+    """The mean of independent values (episodes from distinct starts, or paired differences)
+    with its 95% normal interval, mean +- 1.96 standard errors: for samples with no strata to
+    bootstrap, such as one tool's evaluation episodes."""
+    values = np.asarray(values, float).ravel()
+    mean = float(values.mean())
+    half = 1.96 * values.std(ddof=1) / np.sqrt(len(values)) if len(values) > 1 else 0.0
+    return Interval(mean, mean - half, mean + half, len(values))
+
+
 def mean_interval(scores: Scores, seed: int = 0) -> Interval:
     return stratified_bootstrap(scores, lambda v: float(np.mean(v)), seed)
 

@@ -12,6 +12,7 @@ from atla_ms.errors import EvaluationError, LanguageError
 from atla_ms.eval.curves import Curve, curve_of, paper_units
 from atla_ms.eval.evaluation import open_trained_run, prior_replay
 from atla_ms.eval.plots import plot_curves
+from atla_ms.eval.statistics import Interval, normal_interval
 from atla_ms.eval.video import adapt_here, record_policy, scores
 from atla_ms.language.corpus import add_free_descriptions, user_corpus_dir
 from atla_ms.learners.adaptation import PAPER_ROUND_EPISODES, PAPER_ROUNDS, EvaluationPlan, check_rounds
@@ -19,13 +20,6 @@ from atla_ms.learners.adaptation_options import AdaptationOptions
 from atla_ms.learners.checkpoint import save_checkpoint
 from atla_ms.learners.local_adaptation import sac_from_state
 from atla_ms.tools.importer import import_mesh
-
-
-def _interval(values) -> tuple[float, float, float]:
-    """Mean of ``values`` with a 95% normal interval (over the paired starts)."""
-    values = np.asarray(values, float)
-    half = 1.96 * values.std(ddof=1) / np.sqrt(len(values)) if len(values) > 1 else 0.0
-    return float(values.mean()), float(values.mean() - half), float(values.mean() + half)
 
 
 @dataclass
@@ -49,18 +43,18 @@ class UserToolResult:
     """Where the imported tool lives (the user's library, test split)."""
 
     @property
-    def before_return(self) -> tuple[float, float, float]:
+    def before_return(self) -> Interval:
         """Mean and 95% interval over the reported starts."""
-        return _interval(self.before_returns)
+        return normal_interval(self.before_returns)
 
     @property
-    def after_return(self) -> tuple[float, float, float]:
-        return _interval(self.after_returns)
+    def after_return(self) -> Interval:
+        return normal_interval(self.after_returns)
 
     @property
-    def change(self) -> tuple[float, float, float]:
+    def change(self) -> Interval:
         """After minus before, paired by start, with its 95% interval."""
-        return _interval(np.subtract(self.after_returns, self.before_returns))
+        return normal_interval(np.subtract(self.after_returns, self.before_returns))
 
 
 def adapt_user_tool(
