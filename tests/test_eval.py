@@ -581,7 +581,7 @@ def test_video_before_and_after_adaptation(small_run, tmp_path):
     assert before.stat().st_size > 10_000 and after.stat().st_size > 10_000
 
 
-def test_adapt_to_a_users_own_mesh(small_run, tmp_path, monkeypatch):
+def test_adapt_to_a_users_own_mesh(small_run, tmp_path, monkeypatch, capsys):
     from atla_ms.eval.user_tool import adapt_user_tool
 
     monkeypatch.setenv("ATLA_MS_TOOLS_DIR", str(tmp_path / "tools"))
@@ -600,6 +600,8 @@ def test_adapt_to_a_users_own_mesh(small_run, tmp_path, monkeypatch):
         plan=EvaluationPlan(episodes=3, every=1),
     )
     assert result.tool == "paddle" and len(result.curve.returns) == 2
+    shown = capsys.readouterr().err
+    assert "adapting to paddle: 100%" in shown and "2/2 [" in shown, "a bar over the rounds"
     # Before and after are means of K deterministic episodes on common starts, not one episode.
     assert len(result.before_returns) == len(result.after_returns) == 3 and result.curve.eval_updates == [0, 1, 2]
     assert result.before_return.estimate == pytest.approx(result.curve.eval_returns[0])

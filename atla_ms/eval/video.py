@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from tqdm import tqdm
+
 from atla_ms.eval.evaluation import open_trained_run
 from atla_ms.learners.adaptation import PAPER_ROUND_EPISODES, PAPER_ROUNDS, EvaluationPlan, check_rounds
 from atla_ms.learners.adaptation_options import AdaptationOptions
@@ -51,15 +53,23 @@ def adapt_here(
     plan: EvaluationPlan | None = None,
     options: AdaptationOptions = AdaptationOptions(),
     prior=None,
+    progress: bool = True,
 ):
     """One adaptation in this process, ``iterations`` rounds of ``episodes`` episodes (None: the
     run's episodes per collection), its adapted state kept (what a video or a user's tool
     needs). ``prior``: the run's training replay where ``options`` read it,
     ``prior_replay(run, options)``, which the caller loads (and so checks) before doing any
-    other work."""
+    other work. ``progress``: a bar over the rounds, with each round's exploration return."""
     env = make_collection_env(run.config.task, run.config.obs, [tool], run.config.sim_freq)
+    bar = tqdm(total=iterations, desc=f"adapting to {tool}", unit="round", disable=not progress)
+
+    def on_round(exploration_return: float) -> None:
+        bar.update(1)
+        bar.set_postfix(ret=f"{exploration_return:.2f}")
+
     try:
-        return adapt(run, state, tool, env, iterations, episodes, seed, True, plan, options, prior)
+        with bar:
+            return adapt(run, state, tool, env, iterations, episodes, seed, True, plan, options, prior, on_round)
     finally:
         env.close()
 

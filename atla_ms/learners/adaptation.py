@@ -11,6 +11,7 @@ one worker they collect the same episodes.
 from __future__ import annotations
 
 import zlib
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -148,12 +149,14 @@ def run_adaptation(
     seed: int,
     keep_state: bool = False,
     plan: EvaluationPlan | None = None,
+    on_round: Callable[[float], None] | None = None,
 ) -> AdaptationResult:
     """Alg. 2's loop over an adapting learner and a collector. The reward of an iteration is
     that of the exploration episodes collected before its update; with a ``plan``, the
     deterministic evaluation episodes are run at its points (they never enter the buffer and
     draw nothing from the exploration's random streams; the physics, though, keeps a trace of
-    earlier episodes, see docs/results.md, so exploration after them is not bit-identical)."""
+    earlier episodes, see docs/results.md, so exploration after them is not bit-identical).
+    ``on_round`` gets each round's exploration return once its update is done (progress)."""
     rng = np.random.default_rng(seed)
     result = AdaptationResult(tool, seed, [], [], 0)
     points = set(plan.points(iterations)) if plan is not None and plan.episodes > 0 else set()
@@ -175,6 +178,8 @@ def run_adaptation(
         result.successes.append(float(np.mean([e.info["success"] for e in collected])))
         result.transitions += sum(len(e) for e in collected)
         learner.add_and_update(collected)
+        if on_round is not None:
+            on_round(result.returns[-1])
     result.kept_round = learner.end_adaptation()
     if iterations in points:
         evaluate(iterations)

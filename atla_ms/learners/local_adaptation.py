@@ -48,15 +48,16 @@ def adapt(
     plan: EvaluationPlan | None = None,
     options: AdaptationOptions = AdaptationOptions(),
     prior: ReplayBuffer | None = None,
+    on_round=None,
 ) -> AdaptationResult:
     """Alg. 2 in this process on ``env`` (a collection env of the run's task): a fresh
     adapting learner from ``sac_state``, which stays untouched; ``prior``: the run's training
-    replay, for the options that read it."""
+    replay, for the options that read it; ``on_round``: as :func:`run_adaptation`'s."""
     with torch_threads(run.config.torch_threads):
         learner = Learner(run.learner_spec(seed), Mode.ADAPTING, sac_state, options, prior)
         collector = LocalCollector(env, run.spec, learner.sac.policy, learner.sac.embeddings, run.table)
         episodes = episodes or run.config.episodes_per_collect
-        return run_adaptation(learner, collector, tool, iterations, episodes, seed, keep_state, plan)
+        return run_adaptation(learner, collector, tool, iterations, episodes, seed, keep_state, plan, on_round)
 
 
 def adapt_each(
