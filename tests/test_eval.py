@@ -411,6 +411,7 @@ def test_evaluate_reads_back_what_it_adapted_until_the_checkpoint_changes(tiny_e
     printed = capsys.readouterr().out
     assert printed.count("adapted with this protocol already") == 1, "only sac-seed0 with the first protocol"
     assert printed.count(": adapting") == 3
+    assert ": adapting (eval.json holds another protocol)" in printed and ": adapting (--again)" in printed
 
 
 @pytest.mark.slow

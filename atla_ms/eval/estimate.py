@@ -107,8 +107,7 @@ def episode_counts(protocol, run_episodes: int) -> tuple[int, int]:
     evaluation plan). ``run_episodes``: the run's episodes per collection, which adaptation
     uses when the protocol's round is None (records of earlier versions)."""
     points = len(protocol.plan.points(protocol.iterations)) if protocol.eval_episodes else 0
-    per_round = protocol.episodes_per_iteration or run_episodes
-    return protocol.iterations * per_round, points * protocol.eval_episodes
+    return protocol.iterations * protocol.round_episodes(run_episodes), points * protocol.eval_episodes
 
 
 class RunClock:

@@ -33,7 +33,9 @@ RESULTS = "results.csv"
 def _training_curve(run_dir: Path) -> dict[str, list]:
     """The running-average training return against transitions, from ``metrics.csv``, and
     the deterministic checkpoint score where the run was scored (None between scorings)."""
-    rows = read_metrics(run_dir) or []
+    rows = read_metrics(run_dir)
+    if rows is None:
+        raise EvaluationError(f"{run_dir} has no metrics.csv: only a trained run has a training curve")
     curve = {
         "transitions": [int(r["transitions"]) for r in rows],
         "running_return": [float(r["train/running_return"]) for r in rows],

@@ -101,11 +101,16 @@ class AdaptationProtocol:
         """The ablations the protocol applies while adapting (its curves carry them)."""
         return () if self.description_ablation is None else (self.description_ablation,)
 
+    def round_episodes(self, run_episodes: int) -> int:
+        """Exploration episodes per round for a run that collects ``run_episodes`` at a time
+        (a round of None episodes is the run's own)."""
+        return self.episodes_per_iteration or run_episodes
+
     def comparable(self, run_episodes: int) -> AdaptationProtocol:
         """This protocol as records of a run that collects ``run_episodes`` episodes at a time
         compare it: rounds of None episodes are the run's own, and without evaluation episodes
         the schedule means nothing, so it is set to the defaults."""
-        same = replace(self, episodes_per_iteration=self.episodes_per_iteration or run_episodes)
+        same = replace(self, episodes_per_iteration=self.round_episodes(run_episodes))
         if self.eval_episodes:
             return same
         return replace(same, eval_every=EvaluationPlan.every, eval_set=EvaluationPlan.eval_set)

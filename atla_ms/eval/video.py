@@ -53,15 +53,14 @@ def adapt_here(
     plan: EvaluationPlan | None = None,
     options: AdaptationOptions = AdaptationOptions(),
     prior=None,
-    progress: bool = True,
 ):
     """One adaptation in this process, ``iterations`` rounds of ``episodes`` episodes (None: the
     run's episodes per collection), its adapted state kept (what a video or a user's tool
     needs). ``prior``: the run's training replay where ``options`` read it,
     ``prior_replay(run, options)``, which the caller loads (and so checks) before doing any
-    other work. ``progress``: a bar over the rounds, with each round's exploration return."""
+    other work. A bar over the rounds shows each round's exploration return."""
     env = make_collection_env(run.config.task, run.config.obs, [tool], run.config.sim_freq)
-    bar = tqdm(total=iterations, desc=f"adapting to {tool}", unit="round", disable=not progress)
+    bar = tqdm(total=iterations, desc=f"adapting to {tool}", unit="round")
 
     def on_round(exploration_return: float) -> None:
         bar.update(1)
