@@ -19,7 +19,6 @@ from atla_ms.eval.evaluation import open_trained_run
 from atla_ms.eval.statistics import normal_interval
 from atla_ms.learners.adaptation import EvaluationPlan
 from atla_ms.learners.local_adaptation import sac_from_state, torch_threads
-from atla_ms.learners.rollout import LocalCollector, make_collection_env
 
 CHECKPOINTS = ("best", "last")
 
@@ -32,10 +31,10 @@ def checkpoint_scores(run_dir: str, episodes: int) -> dict[str, np.ndarray]:
     returns = {name: [] for name in CHECKPOINTS}
     with torch_threads(run.config.torch_threads):  # as the protocol's own evaluation acts
         for tool in run.tools:
-            env = make_collection_env(run.config.task, run.config.obs, [tool], run.config.sim_freq)
+            env = run.collection_env([tool])
             try:
                 for name, sac in policies.items():
-                    collector = LocalCollector(env, run.spec, sac.policy, sac.embeddings, run.table)
+                    collector = run.collector(env, sac)
                     returns[name].append([r for r, _ in collector.evaluate(tool, plan.starts(tool))])
             finally:
                 env.close()

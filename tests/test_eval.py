@@ -28,7 +28,6 @@ from atla_ms.eval.results_file import read_results_csv
 from atla_ms.learners.adaptation import EvaluationPlan
 from atla_ms.learners.adaptation_options import AdaptationOptions
 from atla_ms.learners.local_adaptation import sac_from_state
-from atla_ms.learners.rollout import LocalCollector, make_collection_env
 from atla_ms.learners.run import Run
 from atla_ms.tools import tool_names
 
@@ -451,9 +450,9 @@ def test_a_description_ablation_adapts_the_trained_run_with_the_edited_text(tiny
             np.testing.assert_array_equal(changed.table.vectors[: len(full.table.ids)], full.table.vectors)
     assert len(ablated.table.rows("crowbar")) == 1 and ablated.table.rows("crowbar")[0] >= len(full.table.ids)
     sac = sac_from_state(cut, cut.trained_sac_state())
-    env = make_collection_env(cut.config.task, cut.config.obs, ["crowbar"])
+    env = cut.collection_env(["crowbar"])
     try:
-        episodes = LocalCollector(env, cut.spec, sac.policy, sac.embeddings, cut.table).collect("crowbar", 3, seed=0)
+        episodes = cut.collector(env, sac).collect("crowbar", 3, seed=0)
     finally:
         env.close()
     assert {int(row) for e in episodes for row in e.language} == {int(cut.table.rows("crowbar")[0])}

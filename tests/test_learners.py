@@ -514,7 +514,6 @@ def test_best_checkpoint_by_deterministic_episodes_on_the_training_tools(tmp_pat
     from atla_ms.learners.adaptation import EvaluationPlan
     from atla_ms.learners.checkpoint import load_checkpoint
     from atla_ms.learners.local_adaptation import sac_from_state
-    from atla_ms.learners.rollout import LocalCollector, make_collection_env
 
     cfg = TrainConfig(
         method="sac", iterations=3, episodes_per_collect=1, tools=TOOLS, base_iterations=1,
@@ -533,9 +532,9 @@ def test_best_checkpoint_by_deterministic_episodes_on_the_training_tools(tmp_pat
     assert best["counters"]["best"] == pytest.approx(max(scores.values()), rel=1e-5)  # the CSV keeps 6 digits
     assert best["counters"]["iteration"] == first_best
     sac = sac_from_state(run, best["learner"]["sac"])
-    env = make_collection_env(cfg.task, cfg.obs, list(TOOLS), run.config.sim_freq)
+    env = run.collection_env(TOOLS)
     try:
-        collector = LocalCollector(env, run.spec, sac.policy, sac.embeddings, run.table)
+        collector = run.collector(env, sac)
         plan = EvaluationPlan(episodes=2)
         again = np.mean([np.mean([r for r, _ in collector.evaluate(t, plan.starts(t))]) for t in TOOLS])
     finally:

@@ -24,7 +24,7 @@ from atla_ms.learners.ablations import label, trained_ablations
 from atla_ms.learners.adaptation_options import AdaptationOptions
 from atla_ms.learners.buffers import Episode
 from atla_ms.learners.learner import Learner, Mode
-from atla_ms.learners.rollout import LocalCollector, draw_seed, make_collection_env
+from atla_ms.learners.rollout import draw_seed
 from atla_ms.learners.run import Run
 from atla_ms.learners.sac import obs_to_torch
 
@@ -119,13 +119,13 @@ def critic_calibration(runs: list[Run], tools: dict[str, list[str]], episodes: i
     for run in runs:
         state = run.trained_sac_state()
         every = [t for group in tools.values() for t in group]
-        env = make_collection_env(run.config.task, run.config.obs, every[:1], run.config.sim_freq)
+        env = run.collection_env(every[:1])
         try:
             for group, names in tools.items():
                 before, after = [], []
                 for tool in names:
                     learner = Learner(run.learner_spec(seed), Mode.ADAPTING, state, AdaptationOptions.alg2())
-                    collector = LocalCollector(env, run.spec, learner.sac.policy, learner.sac.embeddings, run.table)
+                    collector = run.collector(env, learner.sac)
                     collected = collector.collect(tool, episodes, draw_seed(np.random.default_rng(seed)))
                     q, g = _q_and_returns(learner.sac, collected)
                     before.append(q - g)

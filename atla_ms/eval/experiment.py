@@ -56,7 +56,7 @@ _MEDIUM = dict(
 #: that picks best.pt.
 #:
 #: ``medium`` is 1/30 of the paper's transitions (3,350 episodes: 84k transitions on push
-#: and lift, 134k on sweep and hammer), split as the pilot in docs/results.md chose (67
+#: and lift, 134k on sweep and hammer), split as the pilot in docs/results/history.md chose (67
 #: iterations of 10-episode collections beat 333 of 2-episode ones at equal data). It
 #: scales the base buffer's start with the episodes per collection (1000 x episodes / 20),
 #: so that the inner loop's share of own-tool samples is the paper's (about 23% of a batch

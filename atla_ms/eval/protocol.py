@@ -16,7 +16,7 @@ from atla_ms.arguments import CommaSeparated
 from atla_ms.choices import CheckpointName, DescriptionAblation
 from atla_ms.errors import ConfigError
 from atla_ms.learners.ablations import description_edits, get_ablation
-from atla_ms.learners.adaptation import PAPER_ROUND_EPISODES, PAPER_ROUNDS, EvaluationPlan, check_rounds
+from atla_ms.learners.adaptation import PAPER_ROUND_EPISODES, PAPER_ROUNDS, EvaluationPlan, check_rounds, round_episodes
 from atla_ms.learners.adaptation_options import AdaptationOptions, AdaptationRecipe
 from atla_ms.tools.library import tool_names
 
@@ -104,7 +104,7 @@ class AdaptationProtocol:
     def round_episodes(self, run_episodes: int) -> int:
         """Exploration episodes per round for a run that collects ``run_episodes`` at a time
         (a round of None episodes is the run's own)."""
-        return self.episodes_per_iteration or run_episodes
+        return round_episodes(self.episodes_per_iteration, run_episodes)
 
     def comparable(self, run_episodes: int) -> AdaptationProtocol:
         """This protocol as records of a run that collects ``run_episodes`` episodes at a time

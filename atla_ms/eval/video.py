@@ -11,7 +11,7 @@ from atla_ms.eval.evaluation import open_trained_run
 from atla_ms.learners.adaptation import PAPER_ROUND_EPISODES, PAPER_ROUNDS, EvaluationPlan, check_rounds
 from atla_ms.learners.adaptation_options import AdaptationOptions
 from atla_ms.learners.local_adaptation import adapt, sac_from_state
-from atla_ms.learners.rollout import LocalCollector, make_collection_env, obs_arrays
+from atla_ms.learners.rollout import obs_arrays
 from atla_ms.learners.run import Run
 from atla_ms.learners.sac import SAC
 from atla_ms.tasks.demo import write_video
@@ -59,7 +59,7 @@ def adapt_here(
     needs). ``prior``: the run's training replay where ``options`` read it,
     ``prior_replay(run, options)``, which the caller loads (and so checks) before doing any
     other work. A bar over the rounds shows each round's exploration return."""
-    env = make_collection_env(run.config.task, run.config.obs, [tool], run.config.sim_freq)
+    env = run.collection_env([tool])
     bar = tqdm(total=iterations, desc=f"adapting to {tool}", unit="round")
 
     def on_round(exploration_return: float) -> None:
@@ -96,9 +96,9 @@ def video(
 def scores(run: Run, state: dict, tool: str, starts: list[tuple[int, int]]) -> list[float]:
     """The returns (the envs' normalised units) of ``state``'s deterministic episodes from ``starts``."""
     sac = sac_from_state(run, state)
-    env = make_collection_env(run.config.task, run.config.obs, [tool], run.config.sim_freq)
+    env = run.collection_env([tool])
     try:
-        collector = LocalCollector(env, run.spec, sac.policy, sac.embeddings, run.table)
+        collector = run.collector(env, sac)
         return [float(r) for r, _ in collector.evaluate(tool, starts)]
     finally:
         env.close()

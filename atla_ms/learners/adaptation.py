@@ -36,6 +36,13 @@ def check_rounds(iterations: int | None, episodes: int | None) -> None:
         raise ConfigError(f"--episodes must be 1 or more per adaptation round, not {episodes}")
 
 
+def round_episodes(episodes: int | None, run_episodes: int) -> int:
+    """Exploration episodes per adaptation round: ``episodes``, or for None the trained run's
+    own episodes per collection (``run_episodes``), as records written before rounds had a
+    default meant."""
+    return episodes or run_episodes
+
+
 class RewardCurve:
     """Mixin for anything with an adaptation curve: the metrics reports use.
 
@@ -107,7 +114,7 @@ class EvaluationPlan:
     episodes: int = 40
     every: int = 5
     """K = 40 at 3 points (0, 5, 10 of 10) costs twice the 60 episodes of K = 10 at 6 points
-    and brings one point's SD from 1.52 to 0.89 on push (docs/results.md), under the 1.0 target."""
+    and brings one point's SD from 1.52 to 0.89 on push (docs/results/history.md), under the 1.0 target."""
     eval_set: int = 0
 
     def points(self, iterations: int) -> list[int]:
@@ -155,7 +162,7 @@ def run_adaptation(
     that of the exploration episodes collected before its update; with a ``plan``, the
     deterministic evaluation episodes are run at its points (they never enter the buffer and
     draw nothing from the exploration's random streams; the physics, though, keeps a trace of
-    earlier episodes, see docs/results.md, so exploration after them is not bit-identical).
+    earlier episodes, see docs/results/history.md, so exploration after them is not bit-identical).
     ``on_round`` gets each round's exploration return once its update is done (progress)."""
     rng = np.random.default_rng(seed)
     result = AdaptationResult(tool, seed, [], [], 0)

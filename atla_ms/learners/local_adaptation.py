@@ -8,11 +8,10 @@ from contextlib import contextmanager
 
 import torch
 
-from atla_ms.learners.adaptation import PAPER_ROUNDS, AdaptationResult, EvaluationPlan, run_adaptation
+from atla_ms.learners.adaptation import PAPER_ROUNDS, AdaptationResult, EvaluationPlan, round_episodes, run_adaptation
 from atla_ms.learners.adaptation_options import AdaptationOptions
 from atla_ms.learners.buffers import ReplayBuffer
 from atla_ms.learners.learner import Learner, Mode
-from atla_ms.learners.rollout import LocalCollector
 from atla_ms.learners.run import Run
 from atla_ms.learners.sac import SAC, SACConfig
 
@@ -55,8 +54,8 @@ def adapt(
     replay, for the options that read it; ``on_round``: as :func:`run_adaptation`'s."""
     with torch_threads(run.config.torch_threads):
         learner = Learner(run.learner_spec(seed), Mode.ADAPTING, sac_state, options, prior)
-        collector = LocalCollector(env, run.spec, learner.sac.policy, learner.sac.embeddings, run.table)
-        episodes = episodes or run.config.episodes_per_collect
+        collector = run.collector(env, learner.sac)
+        episodes = round_episodes(episodes, run.config.episodes_per_collect)
         return run_adaptation(learner, collector, tool, iterations, episodes, seed, keep_state, plan, on_round)
 
 

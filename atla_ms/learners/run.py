@@ -31,7 +31,8 @@ from atla_ms.learners.config import CorpusEdit, TrainConfig
 from atla_ms.learners.learner import Learner, LearnerSpec
 from atla_ms.learners.methods import MethodSpec, get_method
 from atla_ms.learners.networks import ObsSpec
-from atla_ms.learners.rollout import task_shapes
+from atla_ms.learners.rollout import LocalCollector, make_collection_env, task_shapes
+from atla_ms.learners.sac import SAC
 from atla_ms.tasks import TASKS
 from atla_ms.tools import get_tool, tool_names
 from atla_ms.tools.library import builtin_tool_names
@@ -263,6 +264,16 @@ class Run:
             multitask_capacity=c.multitask_capacity,
             seed=c.seed if seed is None else seed,
         )
+
+    def collection_env(self, tools: list[str]):
+        """A collection env of this run's task, observations and simulation rate, holding
+        ``tools`` (what every in-process collector of the run acts in)."""
+        return make_collection_env(self.config.task, self.config.obs, list(tools), self.config.sim_freq)
+
+    def collector(self, env, sac: SAC) -> LocalCollector:
+        """A collector on ``env`` acting with ``sac``'s policy and language features, its
+        episodes tagged by this run's embedding table."""
+        return LocalCollector(env, self.spec, sac.policy, sac.embeddings, self.table)
 
     def saved_replay(self) -> ReplayBuffer:
         """The replay this run's trainer saved last: the meta buffer, or a baseline's replay

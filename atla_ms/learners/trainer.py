@@ -22,7 +22,7 @@ from atla_ms.learners.buffer_store import BufferStore
 from atla_ms.learners.checkpoint import load_checkpoint, save_checkpoint
 from atla_ms.learners.learner import Learner
 from atla_ms.learners.logger import RunLogger
-from atla_ms.learners.rollout import LocalCollector, draw_seed, make_collection_env
+from atla_ms.learners.rollout import draw_seed
 from atla_ms.learners.run import Run
 
 
@@ -234,8 +234,8 @@ def start_trainer(run: Run, runtime=None, resume: bool = False, progress: bool =
         torch.set_num_threads(run.config.torch_threads)  # this process is the learner
         spec = run.learner_spec()
         learner = Learner(spec, spec.training_mode)
-        env = make_collection_env(run.config.task, run.config.obs, list(run.tools), run.config.sim_freq)
-        collector = LocalCollector(env, run.spec, learner.sac.policy, learner.sac.embeddings, run.table)
+        env = run.collection_env(run.tools)
+        collector = run.collector(env, learner.sac)
     else:
         learner, collector = runtime.start(run)
     # A fresh start keeps no rows: an attempt that died before its first checkpoint left some.

@@ -21,12 +21,11 @@ from concurrent.futures import CancelledError, ThreadPoolExecutor
 
 import ray
 
-from atla_ms.learners.adaptation import AdaptationResult, EvaluationPlan, run_adaptation
+from atla_ms.learners.adaptation import AdaptationResult, EvaluationPlan, round_episodes, run_adaptation
 from atla_ms.learners.adaptation_options import AdaptationOptions
 from atla_ms.learners.buffers import ReplayBuffer
 from atla_ms.learners.learner import Mode
 from atla_ms.learners.local_adaptation import adapt_each
-from atla_ms.learners.rollout import make_collection_env
 from atla_ms.learners.run import Run
 from atla_ms.runtime.collector import RayCollector
 from atla_ms.runtime.ray_runtime import RayRuntime, RuntimeConfig, init_ray, ray_session
@@ -55,7 +54,7 @@ def adapt_jobs(
                 return adaptation.run(sac_state, jobs, iterations, episodes, False, on_done, plan, options, prior)
             finally:
                 adaptation.close()
-    env = make_collection_env(run.config.task, run.config.obs, [jobs[0][0]], run.config.sim_freq)
+    env = run.collection_env([jobs[0][0]])
     try:
         return adapt_each(run, sac_state, env, jobs, iterations, episodes, plan, options, prior, on_done)
     finally:
@@ -90,7 +89,7 @@ class RayAdaptation:
         ``prior``: the run's training replay, for the options that read it (put once, like the state).
         A failed job's error is raised once the jobs in flight beside it have ended; the jobs
         still queued do not start. Ctrl-C waits for none and ends the workers and actors."""
-        episodes = episodes or self.trained_run.config.episodes_per_collect
+        episodes = round_episodes(episodes, self.trained_run.config.episodes_per_collect)
         state_ref = ray.put(sac_state)
         prior_ref = None if prior is None else ray.put(prior)
         free: queue.Queue = queue.Queue()  # indices of the workers without a job

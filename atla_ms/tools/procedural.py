@@ -8,7 +8,7 @@ pose on a table at z = 0, long axis along x.
 
 Sizes are those of a real hand-held specimen. Tools that come in many sizes are modelled as
 the hand-sized variant that a tabletop arm with an 8 cm gripper can handle (a hatchet for the
-axe, a camping shovel for the shovel, a small wok); the longest tool is 0.40 m.
+axe, a camping shovel for the shovel, a small wok); the longest tool is 0.41 m.
 """
 
 from __future__ import annotations
