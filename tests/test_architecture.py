@@ -105,7 +105,7 @@ def test_every_module_is_short_enough_to_read():
 
 
 def test_choices_are_in_step_with_what_implements_them():
-    from atla_ms.eval.experiment import BUDGETS
+    from atla_ms.eval.budgets import BUDGETS
     from atla_ms.learners.methods import METHODS
     from atla_ms.tasks import TASKS
 

@@ -104,6 +104,31 @@ def test_table_is_methods_by_test_tools(tiny_experiment):
 
 
 @pytest.mark.slow
+def test_the_diagnostic_reports_read_a_meta_runs_visits_and_its_critics_error(tiny_experiment, tmp_path, capsys):
+    """`report inner-loop` splits a meta-learner's saved replay into its tool visits (tiny: 2
+    meta iterations, one visit each) and refuses a baseline, which has none; `report
+    calibration` gives the critic's Q - return on each tool group's exploration episodes."""
+    from atla_ms.tasks import TASKS
+
+    _, out, _ = tiny_experiment
+    at = out / "runs" / "at-seed0"
+    assert cli(["report", "inner-loop", str(at), "--out", str(tmp_path / "inner.md")]) == 0
+    rows = [r.strip("|").split("|") for r in (tmp_path / "inner.md").read_text().splitlines()[2:]]
+    assert [c.strip() for c in rows[0][:2]] == ["at-seed0", "2"], rows
+    assert rows[0][-1].strip().endswith("/2") and rows[-1][0].strip() == "**at, all runs**"
+    capsys.readouterr()
+    assert cli(["report", "inner-loop", str(out / "runs" / "sac-seed0")]) == 2
+    assert "has no tool visits" in capsys.readouterr().err
+
+    args = ["report", "calibration", str(at), "--episodes", "1", "--training-tools", "1"]
+    assert cli([*args, "--out", str(tmp_path / "calibration.md")]) == 0
+    rows = [r.strip("|").split("|") for r in (tmp_path / "calibration.md").read_text().splitlines()[2:]]
+    horizon = TASKS["push"][1].horizon
+    assert [(r[1].strip(), int(r[2])) for r in rows] == [("test (9)", 9 * horizon), ("training (1)", horizon)]
+    assert all(math.isfinite(float(v)) for r in rows for v in r[3:]), rows
+
+
+@pytest.mark.slow
 def test_report_combines_results_and_refuses_a_result_given_twice(tiny_experiment, tmp_path, capsys):
     _, out, paths = tiny_experiment
     assert cli(["report", "tables", str(out), "--out", str(tmp_path / "combined"), "--task", "push"]) == 0
@@ -781,15 +806,13 @@ def test_budgets_from_medium_up_adapt_with_the_papers_rounds():
 def test_budgets_from_medium_up_differ_in_data_alone():
     """medium, large and paper: the same adaptation and evaluation; large is 1/10 of the paper's
     transitions on medium's split, about 3x medium's data."""
-    from atla_ms.eval.experiment import BUDGETS
+    from atla_ms.eval.budgets import BUDGETS
 
     def episodes(budget):
-        b = BUDGETS[budget]
-        return b["iterations"] * b["episodes_per_collect"] * b["base_iterations"]
+        return BUDGETS[budget].training_episodes
 
     assert episodes("large") * 10 == episodes("paper") == 100_000 and episodes("medium") == 3_350
-    same = {k: v for k, v in BUDGETS["medium"].items() if k != "iterations"}
-    assert {k: v for k, v in BUDGETS["large"].items() if k != "iterations"} == same
+    assert replace(BUDGETS["large"], iterations=BUDGETS["medium"].iterations) == BUDGETS["medium"]
 
 
 def test_the_budget_report_places_each_budget_at_its_transitions_and_compares_at_each(tmp_path, capsys):

@@ -219,7 +219,7 @@ def _best_checkpoints(results: Path) -> dict[tuple[str, int], int]:
 
 def budgets(o: Budgets) -> int:
     from atla_ms.atomic import write_text_atomic
-    from atla_ms.eval.budgets import budget_results, budget_tables, paper_reference, plot_budgets
+    from atla_ms.eval.budget_sweep import budget_results, budget_tables, paper_reference, plot_budgets
     from atla_ms.eval.report import read_results
 
     pairs = [item.partition("=") for item in o.results]

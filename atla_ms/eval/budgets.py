@@ -1,229 +1,98 @@
-"""How the answers change with the training budget: each method's score (zero-shot, final and
-the paper's best) against the transitions it trained on, with stratified-bootstrap 95%
-intervals, and the paper's comparisons' P(X > Y) at each budget. Each budget's results are
-an experiment of their own (a ``results.csv``); the transitions are what the budget's
-definition trains, so a point sits where its budget says, not where a run happened to stop."""
+"""Training budgets: how much an experiment trains each run and how it adapts and evaluates
+it, by name (``atla-ms experiment --budget``). One typed record per budget, so a budget's
+meaning is read in one place: the experiment's train config and protocol, its report's
+preamble and the budget sweep's transitions all come from here."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from functools import cached_property
-from pathlib import Path
+from dataclasses import dataclass, replace
 
-import numpy as np
-
+from atla_ms.choices import Budget, options
 from atla_ms.errors import UserError
-from atla_ms.eval.curves import Curve, scores
-from atla_ms.eval.plots import save_png
-from atla_ms.eval.questions import COMPARISONS, Comparison
-from atla_ms.eval.statistics import Interval, mean_interval, probability_of_improvement
-from atla_ms.learners.adaptation import METRICS_SHORT
-from atla_ms.learners.methods import METHODS
-from atla_ms.tasks import TASKS
-
-SCORE_METRICS = ("first", "final", "best")
-"""Zero-shot, after the last round, and the paper's metric."""
-BUDGET_COMPARISONS = tuple(c for c in COMPARISONS if (c.x, c.y) in {("atla", "at"), ("atla", "sac-la"), ("at", "sac")})
-"""P(ATLA > AT), P(ATLA > SAC-LA) and P(AT > SAC): the questions every budget's runs answer."""
-
-
-def training_transitions(task: str, budget: str) -> int:
-    """Environment transitions a run of ``budget`` trains on: meta iterations x base iterations
-    x episodes per collection x the task's horizon (the baselines collect as many)."""
-    from atla_ms.eval.experiment import BUDGETS
-
-    if budget not in BUDGETS:
-        raise UserError(f"unknown budget {budget!r}: choose one of {', '.join(BUDGETS)}")
-    b = BUDGETS[budget]
-    return b["iterations"] * b["base_iterations"] * b["episodes_per_collect"] * TASKS[task][1].horizon
 
 
 @dataclass(frozen=True)
-class BudgetResults:
-    """One budget's adaptation curves (the plain methods only: an ablation is not a point)."""
+class BudgetSpec:
+    """One budget: the training run's size and its adaptation protocol's."""
 
-    budget: str
-    transitions: int
-    curves: list[Curve]
-    checkpoints: dict[tuple[str, int], int] = field(default_factory=dict)
-    """(method, seed) -> training transitions at its ``best.pt``, where the results' ledger
-    keeps the training curve (:meth:`~atla_ms.eval.ledger.Ledger.best_checkpoints`)."""
+    iterations: int
+    """Meta iterations (a baseline trains as many collections as a meta run)."""
+    episodes_per_collect: int
+    base_iterations: int
+    """B: collections (and base updates) per meta iteration."""
+    adapt_iterations: int
+    """B_nu: adaptation rounds per test tool."""
+    adapt_episodes: int
+    """Exploration episodes per adaptation round."""
+    eval_episodes: int
+    """K: deterministic evaluation episodes per evaluation point."""
+    eval_every: int
+    """Rounds between evaluation points."""
+    base_init_transitions: int
+    """Meta transitions a fresh base buffer starts with (Alg. 1, line 3)."""
+    running_average: int
+    """Episodes per training tool of the running average that picks best.pt."""
 
-    @cached_property
-    def methods(self) -> list[str]:
-        present = {c.method for c in self.curves}
-        return [m for m in METHODS if m in present] + sorted(present - set(METHODS))
+    @property
+    def training_episodes(self) -> int:
+        """Episodes a run of this budget trains on: meta iterations x B x episodes per collection."""
+        return self.iterations * self.base_iterations * self.episodes_per_collect
 
-    @cached_property
-    def intervals(self) -> dict[tuple[str, str], Interval]:
-        """(method, metric) -> its mean with a 95% interval, and (method, "gain") -> final minus
-        zero-shot, paired by (tool, seed): bootstrapped once for the table and the figure."""
-        out = {}
-        for method in self.methods:
-            per_metric = {m: scores(self.curves, method, m) for m in SCORE_METRICS}
-            out.update({(method, m): mean_interval(s) for m, s in per_metric.items()})
-            first, final = per_metric["first"], per_metric["final"]
-            out[method, "gain"] = mean_interval({k: final[k] - first[k] for k in first})
-        return out
+    def transitions(self, task: str) -> int:
+        """Environment transitions a run of this budget trains on (the baselines collect as many)."""
+        from atla_ms.tasks import TASKS
 
-    @cached_property
-    def improvements(self) -> dict[Comparison, Interval]:
-        """P(X > Y) on the paper's metric for each of :data:`BUDGET_COMPARISONS` both sides ran."""
-        return {
-            c: probability_of_improvement(scores(self.curves, c.x, "best"), scores(self.curves, c.y, "best"))
-            for c in BUDGET_COMPARISONS
-            if {c.x, c.y} <= set(self.methods)
-        }
+        return self.training_episodes * TASKS[task][1].horizon
 
 
-def budget_results(
-    task: str, budget: str, curves: list[Curve], checkpoints: dict[tuple[str, int], int] | None = None
-) -> BudgetResults:
-    plain = [c for c in curves if not c.ablations]
-    if not plain:
-        raise UserError(f"the {budget} results hold no curve of a plain method (only ablations): give another file")
-    return BudgetResults(budget, training_transitions(task, budget), plain, checkpoints or {})
+# medium's split, which large shares (the budgets below say why)
+_MEDIUM = BudgetSpec(
+    iterations=67, episodes_per_collect=10, base_iterations=5, adapt_iterations=10, adapt_episodes=20,
+    eval_episodes=40, eval_every=5, base_init_transitions=500, running_average=50,
+)  # fmt: skip
+
+#: ``medium`` is 1/30 of the paper's transitions (3,350 episodes: 84k transitions on push
+#: and lift, 134k on sweep and hammer), split as the pilot in docs/results/history.md chose (67
+#: iterations of 10-episode collections beat 333 of 2-episode ones at equal data). It
+#: scales the base buffer's start with the episodes per collection (1000 x episodes / 20),
+#: so that the inner loop's share of own-tool samples is the paper's (about 23% of a batch
+#: after the first collection, 50% after the fifth), and its running average spans one visit
+#: of a tool (B x episodes; ``paper`` follows the same rule, 100). ``large`` is 1/10 of the
+#: paper's transitions (10,000 episodes: 250k transitions on push and lift, 400k on sweep and
+#: hammer) with ``medium``'s split, only three times the meta iterations (200), so that the
+#: two differ in data alone, up to the buffers: the baselines' replay (100k transitions)
+#: holds all of a ``medium`` run's data but 40% of a ``large`` push run's. ``quick`` and
+#: ``small`` keep the first cut's 1000 and 10 (their published results used them): there 3%
+#: to 14% of a batch is the tool's own. Adaptation rounds are the paper's, 20 episodes, from
+#: ``medium`` up: in 2-episode rounds no adaptation variant learned, and the default did not
+#: gain even with the paper's data in 100 of them (docs/results/findings.md); ``quick`` and
+#: ``small`` keep 2 (their published results used them), while the quickstart, which trains at
+#: ``quick``, adapts in the paper's rounds (findings, section 15).
+BUDGETS: dict[str, BudgetSpec] = {
+    "tiny": BudgetSpec(
+        iterations=2, episodes_per_collect=1, base_iterations=2, adapt_iterations=2, adapt_episodes=1,
+        eval_episodes=2, eval_every=1, base_init_transitions=1000, running_average=10,
+    ),
+    "quick": BudgetSpec(
+        iterations=30, episodes_per_collect=2, base_iterations=5, adapt_iterations=10, adapt_episodes=2,
+        eval_episodes=40, eval_every=5, base_init_transitions=1000, running_average=10,
+    ),
+    "small": BudgetSpec(
+        iterations=100, episodes_per_collect=2, base_iterations=5, adapt_iterations=10, adapt_episodes=2,
+        eval_episodes=40, eval_every=5, base_init_transitions=1000, running_average=10,
+    ),
+    "medium": _MEDIUM,
+    "large": replace(_MEDIUM, iterations=200),
+    "paper": BudgetSpec(
+        iterations=1000, episodes_per_collect=20, base_iterations=5, adapt_iterations=10, adapt_episodes=20,
+        eval_episodes=40, eval_every=5, base_init_transitions=1000, running_average=100,
+    ),
+}  # fmt: skip
+
+assert options(Budget) == tuple(BUDGETS), "choices.py lists them"
 
 
-def _seeds_and_tools(curves: list[Curve], method: str) -> str:
-    mine = [c for c in curves if c.method == method]
-    return f"{len({c.train_seed for c in mine})} x {len({c.tool for c in mine})}"
-
-
-def _side_by_side(x: int, k: int, n: int) -> float:
-    """The k-th of n series' position at x on a log axis, spread a little around x."""
-    return x * (1 + 0.04 * (k - (n - 1) / 2))
-
-
-@dataclass(frozen=True)
-class PaperReference:
-    """Where the paper's own runs sit: each method's Table A3 mean over the tools, at its budget."""
-
-    transitions: int
-    means: dict[str, float]
-
-
-def paper_reference(task: str, tools: set[str]) -> PaperReference:
-    """Table A3's means over ``tools`` for the methods it has all of them for."""
-    from atla_ms.eval.tables import paper_table
-
-    rows = paper_table(task).items()
-    means = {m: float(np.mean([row[t][0] for t in tools])) for m, row in rows if tools <= set(row)}
-    return PaperReference(training_transitions(task, "paper"), means)
-
-
-def budget_tables(points: list[BudgetResults], paper: PaperReference | None = None) -> str:
-    """Markdown: each method's scores per budget (and the paper's Table A3 mean, ``paper``),
-    then each comparison's P(X > Y) on the paper's metric per budget."""
-    points = sorted(points, key=lambda p: p.transitions)
-    paper_means = paper.means if paper else {}
-    methods = list(dict.fromkeys(m for p in points for m in p.methods))
-    head = " | ".join(METRICS_SHORT[m] for m in SCORE_METRICS)
-    lines = [
-        f"| method | budget | training transitions | seeds x tools | {head} | final - zero-shot |",
-        "|---|---|---|---|" + "---|" * len(SCORE_METRICS) + "---|",
-    ]
-    for method in methods:
-        for p in points:
-            if method not in p.methods:
-                continue
-            cells = " | ".join(str(p.intervals[method, m]) for m in SCORE_METRICS)
-            lines.append(
-                f"| {method} | {p.budget} | {p.transitions:,} | {_seeds_and_tools(p.curves, method)} | {cells} | "
-                f"{p.intervals[method, 'gain'].text(signed=True)} |"
-            )
-        if method in paper_means:
-            dashes = " | ".join("-" for _ in SCORE_METRICS[:-1])
-            lines.append(
-                f"| {method} | the paper's Table A3 | {paper.transitions:,} | 3 seeds | {dashes} | "
-                f"{paper_means[method]:.2f} | - |"
-            )
-    lines += ["", "| X vs Y | what it asks | " + " | ".join(p.budget for p in points) + " |"]
-    lines.append("|---|---|" + "---|" * len(points))
-    for c in BUDGET_COMPARISONS:
-        cells = [str(p.improvements[c]) if c in p.improvements else "-" for p in points]
-        if any(cell != "-" for cell in cells):
-            lines.append(f"| P({c.x} > {c.y}) | {c.asks} | " + " | ".join(cells) + " |")
-    return "\n".join(lines) + "\n" + checkpoint_table(points)
-
-
-def checkpoint_table(points: list[BudgetResults]) -> str:
-    """Markdown: where in its training each point's checkpoint was taken, per seed, for the
-    budgets whose ledger keeps the training curves ('' where none does)."""
-    rows = []
-    for p in sorted(points, key=lambda p: p.transitions):
-        for method in p.methods:
-            seeds = sorted(s for m, s in p.checkpoints if m == method)
-            if seeds:
-                at = [p.checkpoints[method, s] for s in seeds]
-                rows.append(
-                    f"| {method} | {p.budget} | {', '.join(map(str, seeds))} | {' / '.join(f'{t:,}' for t in at)} | "
-                    f"{' / '.join(f'{t / p.transitions:.2f}' for t in at)} |"
-                )
-    if not rows:
-        return ""
-    head = [
-        "",
-        "Which checkpoint each point adapts: `best.pt`, the highest running training return, which a",
-        "longer budget can reach early. Its training transitions per seed, and their share of the budget",
-        "(a budget whose results have no ledger beside them, `experiment.json`, keeps no training curve):",
-        "",
-        "| method | budget | seeds | transitions at best.pt | share of the budget |",
-        "|---|---|---|---|---|",
-    ]
-    return "\n".join(head + rows) + "\n"
-
-
-def plot_budgets(path: Path, points: list[BudgetResults], title: str = "", paper: PaperReference | None = None) -> Path:
-    """One panel per score (mean and 95% interval against training transitions, log axis;
-    ``paper``'s Table A3 means as open markers on the paper's metric), and one of P(X > Y) on
-    the paper's metric."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    points = sorted(points, key=lambda p: p.transitions)
-    methods = list(dict.fromkeys(m for p in points for m in p.methods))
-    fig, axes = plt.subplots(1, len(SCORE_METRICS) + 1, figsize=(3.4 * (len(SCORE_METRICS) + 1), 3.2), dpi=100)
-    for ax, metric in zip(axes, SCORE_METRICS):
-        for k, method in enumerate(methods):
-            have = [p for p in points if method in p.methods]
-            intervals = [p.intervals[method, metric] for p in have]
-            x = [_side_by_side(p.transitions, k, len(methods)) for p in have]
-            y = [i.estimate for i in intervals]
-            err = [[i.estimate - i.low for i in intervals], [i.high - i.estimate for i in intervals]]
-            ax.errorbar(x, y, yerr=err, fmt="o-", color=f"C{k}", capsize=3, label=method)
-            if metric == "best" and paper and method in paper.means:
-                ax.plot([paper.transitions], [paper.means[method]], "o", mfc="none", color=f"C{k}")
-        ax.set_title(METRICS_SHORT[metric], fontsize=9)
-        ax.set_ylabel("return (paper units)")
-    ax = axes[-1]
-    for k, c in enumerate(BUDGET_COMPARISONS):
-        have = [p for p in points if c in p.improvements]
-        if not have:
-            continue
-        intervals = [p.improvements[c] for p in have]
-        x = [_side_by_side(p.transitions, k, len(BUDGET_COMPARISONS)) for p in have]
-        err = [[i.estimate - i.low for i in intervals], [i.high - i.estimate for i in intervals]]
-        ax.errorbar(x, [i.estimate for i in intervals], yerr=err, fmt="s-", color=f"C{k + 5}", capsize=3,
-                    label=f"P({c.x} > {c.y})")  # fmt: skip
-    ax.axhline(0.5, color="grey", lw=0.8, ls="--")
-    ax.set_ylim(0, 1)
-    ax.set_title(f"P(X > Y): {METRICS_SHORT['best']}", fontsize=9)
-    ax.legend(fontsize=7)
-    ticks = {p.transitions: f"{p.budget}\n{p.transitions:,}" for p in points}
-    for ax in axes:
-        ax.set_xscale("log")
-        ax.set_xlabel("training transitions")
-        best_panel = ax is axes[len(SCORE_METRICS) - 1]
-        shown = (
-            {**ticks, paper.transitions: "paper (open:\nTable A3)"} if paper and paper.means and best_panel else ticks
-        )
-        ax.set_xticks(list(shown), list(shown.values()), fontsize=7)
-        ax.minorticks_off()
-        ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=7)
-    if title:
-        fig.suptitle(title)
-    return save_png(fig, path)
+def get_budget(name: str) -> BudgetSpec:
+    if name not in BUDGETS:
+        raise UserError(f"unknown budget {name!r}: choose one of {', '.join(BUDGETS)}")
+    return BUDGETS[name]

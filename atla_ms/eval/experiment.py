@@ -26,6 +26,7 @@ import tyro
 from atla_ms.arguments import CommaSeparated
 from atla_ms.choices import Ablation, Budget, MethodName, ObsMode, TaskName, options
 from atla_ms.errors import ConfigError, UserError
+from atla_ms.eval.budgets import BUDGETS
 from atla_ms.eval.curves import Curve
 from atla_ms.eval.estimate import RunClock, estimate
 from atla_ms.eval.fanout import run_on_tune
@@ -42,58 +43,6 @@ from atla_ms.learners.config import TrainConfig
 from atla_ms.learners.methods import get_method
 from atla_ms.learners.reptile import ReptileConfig
 from atla_ms.runtime.ray_runtime import RuntimeConfig, ray_session
-
-# medium's split, which large shares (the budgets below say why)
-_MEDIUM = dict(
-    iterations=67, episodes_per_collect=10, base_iterations=5, adapt_iterations=10, adapt_episodes=20,
-    eval_episodes=40, eval_every=5, base_init_transitions=500, running_average=50,
-)  # fmt: skip
-
-#: Budgets: meta iterations, episodes per collection, base iterations B, adaptation iterations
-#: B_nu, exploration episodes per adaptation iteration, deterministic evaluation episodes K
-#: per evaluation point and how many updates apart the points are, the meta transitions a
-#: fresh base buffer starts with, and the episodes per training tool of the running average
-#: that picks best.pt.
-#:
-#: ``medium`` is 1/30 of the paper's transitions (3,350 episodes: 84k transitions on push
-#: and lift, 134k on sweep and hammer), split as the pilot in docs/results/history.md chose (67
-#: iterations of 10-episode collections beat 333 of 2-episode ones at equal data). It
-#: scales the base buffer's start with the episodes per collection (1000 x episodes / 20),
-#: so that the inner loop's share of own-tool samples is the paper's (about 23% of a batch
-#: after the first collection, 50% after the fifth), and its running average spans one visit
-#: of a tool (B x episodes; ``paper`` follows the same rule, 100). ``large`` is 1/10 of the
-#: paper's transitions (10,000 episodes: 250k transitions on push and lift, 400k on sweep and
-#: hammer) with ``medium``'s split, only three times the meta iterations (200), so that the
-#: two differ in data alone, up to the buffers: the baselines' replay (100k transitions)
-#: holds all of a ``medium`` run's data but 40% of a ``large`` push run's. ``quick`` and
-#: ``small`` keep the first cut's 1000 and 10 (their published results used them): there 3%
-#: to 14% of a batch is the tool's own. Adaptation rounds are the paper's, 20 episodes, from
-#: ``medium`` up: in 2-episode rounds no adaptation variant learned, and the default did not
-#: gain even with the paper's data in 100 of them (docs/results/findings.md); ``quick`` and
-#: ``small`` keep 2 (their published results used them), while the quickstart, which trains at
-#: ``quick``, adapts in the paper's rounds (findings, section 15).
-BUDGETS = {
-    "tiny": dict(
-        iterations=2, episodes_per_collect=1, base_iterations=2, adapt_iterations=2, adapt_episodes=1,
-        eval_episodes=2, eval_every=1, base_init_transitions=1000, running_average=10,
-    ),
-    "quick": dict(
-        iterations=30, episodes_per_collect=2, base_iterations=5, adapt_iterations=10, adapt_episodes=2,
-        eval_episodes=40, eval_every=5, base_init_transitions=1000, running_average=10,
-    ),
-    "small": dict(
-        iterations=100, episodes_per_collect=2, base_iterations=5, adapt_iterations=10, adapt_episodes=2,
-        eval_episodes=40, eval_every=5, base_init_transitions=1000, running_average=10,
-    ),
-    "medium": _MEDIUM,
-    "large": {**_MEDIUM, "iterations": 200},
-    "paper": dict(
-        iterations=1000, episodes_per_collect=20, base_iterations=5, adapt_iterations=10, adapt_episodes=20,
-        eval_episodes=40, eval_every=5, base_init_transitions=1000, running_average=100,
-    ),
-}  # fmt: skip
-
-assert options(Budget) == tuple(BUDGETS), "choices.py lists them"
 
 
 @dataclass(frozen=True)
@@ -194,13 +143,13 @@ def _train_config(exp: ExperimentConfig, method: str, seed: int) -> TrainConfig:
         task=exp.task,
         method=method,
         obs=exp.obs,
-        iterations=b["iterations"],
-        base_iterations=b["base_iterations"],
-        episodes_per_collect=b["episodes_per_collect"],
+        iterations=b.iterations,
+        base_iterations=b.base_iterations,
+        episodes_per_collect=b.episodes_per_collect,
         seed=seed,
         tools=exp.tools,
-        reptile=ReptileConfig(base_init_transitions=b["base_init_transitions"]),
-        running_average=b["running_average"],
+        reptile=ReptileConfig(base_init_transitions=b.base_init_transitions),
+        running_average=b.running_average,
     )
     if exp.ablation is not None:
         config = get_ablation(exp.ablation).train(config)
@@ -230,12 +179,12 @@ def experiment_trials(exp: ExperimentConfig, report_dir: Path) -> list[Trial]:
 def experiment_protocol(exp: ExperimentConfig) -> AdaptationProtocol:
     b = BUDGETS[exp.budget]
     return AdaptationProtocol(
-        iterations=b["adapt_iterations"],
-        episodes_per_iteration=b["adapt_episodes"] if exp.adapt_episodes is None else exp.adapt_episodes,
+        iterations=b.adapt_iterations,
+        episodes_per_iteration=b.adapt_episodes if exp.adapt_episodes is None else exp.adapt_episodes,
         tools=exp.test_tools,
         eval_seeds=tuple(range(exp.eval_seeds)),
-        eval_episodes=b["eval_episodes"] if exp.eval_episodes is None else exp.eval_episodes,
-        eval_every=b["eval_every"],
+        eval_episodes=b.eval_episodes if exp.eval_episodes is None else exp.eval_episodes,
+        eval_every=b.eval_every,
         options=exp.adaptation,
     )
 
@@ -330,13 +279,12 @@ def write_report(
     times = {name: e["timing"] for name, e in runs.items()}
     params = {name: e["parameters"] for name, e in runs.items() if e["parameters"]}
     b = BUDGETS[exp.budget]
-    episodes = b["iterations"] * b["base_iterations"] * b["episodes_per_collect"]
     total = sum(t.get("train_s", 0) + t.get("eval_s", 0) for t in times.values())
     changed = ", ".join(f"{k}={v}" for k, v in protocol.options.changed.items())
     variant = f"the paper's Alg. 2 with {changed}" if changed else "the paper's Alg. 2"
     preamble = [
-        f"- budget `{exp.budget}`: {b['iterations']} meta iterations x B={b['base_iterations']} collections "
-        f"x {b['episodes_per_collect']} episodes = {episodes} training episodes per run (multi-task methods: "
+        f"- budget `{exp.budget}`: {b.iterations} meta iterations x B={b.base_iterations} collections "
+        f"x {b.episodes_per_collect} episodes = {b.training_episodes} training episodes per run (multi-task methods: "
         f"the same number); adaptation B_nu={protocol.iterations} rounds "
         f"x {protocol.episodes_per_iteration} episodes per test tool, adapting with {variant}",
         f"- seeds: {exp.seeds} training x {len(protocol.eval_seeds)} adaptation; observation: {exp.obs}; "
