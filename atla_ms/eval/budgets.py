@@ -93,6 +93,7 @@ assert options(Budget) == tuple(BUDGETS), "choices.py lists them"
 
 
 def get_budget(name: str) -> BudgetSpec:
+    """The budget called ``name``, or a one-line error naming the budgets there are."""
     if name not in BUDGETS:
         raise UserError(f"unknown budget {name!r}: choose one of {', '.join(BUDGETS)}")
     return BUDGETS[name]
