@@ -390,7 +390,7 @@ def test_adaptation_jobs_run_concurrently_on_two_workers(ray_local, trained_run)
     jobs = [(t, 0) for t in protocol.tools]
     try:
         results = adaptation.run(
-            trained, jobs, protocol.iterations, protocol.episodes_per_iteration, on_done=done.append
+            trained, jobs, iterations=protocol.iterations, episodes=protocol.episodes_per_iteration, on_done=done.append
         )
     finally:
         adaptation.close()

@@ -96,7 +96,7 @@ def evaluate_run(
         p = protocol
         trained = run.trained_sac_state(run.checkpoint(p.checkpoint))
         results = adapt_jobs(
-            run, trained, jobs, p.iterations, p.episodes_per_iteration, p.plan, p.options, prior,
-            rollout_workers, done,
+            run, trained, jobs, iterations=p.iterations, episodes=p.episodes_per_iteration, plan=p.plan,
+            options=p.options, prior=prior, workers=rollout_workers, on_done=done,
         )  # fmt: skip
     return [curve_of(run, r, protocol.ablations) for r in results]

@@ -68,7 +68,10 @@ def adapt_here(
 
     try:
         with bar:
-            return adapt(run, state, tool, env, iterations, episodes, seed, True, plan, options, prior, on_round)
+            return adapt(
+                run, state, tool, env, iterations=iterations, episodes=episodes, seed=seed, keep_state=True,
+                plan=plan, options=options, prior=prior, on_round=on_round,
+            )  # fmt: skip
     finally:
         env.close()
 

@@ -151,6 +151,7 @@ def run_adaptation(
     learner,
     collector,
     tool: str,
+    *,
     iterations: int,
     episodes: int,
     seed: int,

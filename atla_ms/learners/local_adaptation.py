@@ -40,6 +40,7 @@ def adapt(
     sac_state: dict,
     tool: str,
     env,
+    *,
     iterations: int = PAPER_ROUNDS,
     episodes: int | None = None,
     seed: int = 0,
@@ -56,7 +57,10 @@ def adapt(
         learner = Learner(run.learner_spec(seed), Mode.ADAPTING, sac_state, options, prior)
         collector = run.collector(env, learner.sac)
         episodes = round_episodes(episodes, run.config.episodes_per_collect)
-        return run_adaptation(learner, collector, tool, iterations, episodes, seed, keep_state, plan, on_round)
+        return run_adaptation(
+            learner, collector, tool, iterations=iterations, episodes=episodes, seed=seed, keep_state=keep_state,
+            plan=plan, on_round=on_round,
+        )  # fmt: skip
 
 
 def adapt_each(
@@ -64,6 +68,7 @@ def adapt_each(
     sac_state: dict,
     env,
     jobs: list[tuple[str, int]],
+    *,
     iterations: int,
     episodes: int | None,
     plan: EvaluationPlan | None,
@@ -74,7 +79,12 @@ def adapt_each(
     """Alg. 2 for each (tool, seed) job, one after another in this process, on ``env``."""
     results = []
     for tool, seed in jobs:
-        results.append(adapt(run, sac_state, tool, env, iterations, episodes, seed, False, plan, options, prior))
+        results.append(
+            adapt(
+                run, sac_state, tool, env, iterations=iterations, episodes=episodes, seed=seed, plan=plan,
+                options=options, prior=prior,
+            )
+        )  # fmt: skip
         if on_done is not None:
             on_done(results[-1])
     return results

@@ -35,6 +35,7 @@ def adapt_jobs(
     run: Run,
     sac_state: dict,
     jobs: list[tuple[str, int]],
+    *,
     iterations: int,
     episodes: int | None,
     plan: EvaluationPlan | None,
@@ -51,12 +52,18 @@ def adapt_jobs(
         with ray_session(config):
             adaptation = RayAdaptation(run, config)
             try:
-                return adaptation.run(sac_state, jobs, iterations, episodes, False, on_done, plan, options, prior)
+                return adaptation.run(
+                    sac_state, jobs, iterations=iterations, episodes=episodes, on_done=on_done, plan=plan,
+                    options=options, prior=prior,
+                )  # fmt: skip
             finally:
                 adaptation.close()
     env = run.collection_env([jobs[0][0]])
     try:
-        return adapt_each(run, sac_state, env, jobs, iterations, episodes, plan, options, prior, on_done)
+        return adapt_each(
+            run, sac_state, env, jobs, iterations=iterations, episodes=episodes, plan=plan, options=options,
+            prior=prior, on_done=on_done,
+        )  # fmt: skip
     finally:
         env.close()
 
@@ -77,6 +84,7 @@ class RayAdaptation:
         self,
         sac_state: dict,
         jobs: list[tuple[str, int]],
+        *,
         iterations: int,
         episodes: int | None = None,
         keep_state: bool = False,
@@ -109,7 +117,10 @@ class RayAdaptation:
                 )
                 self.actors[i] = learner.actor
                 collector = RayCollector([self.workers[i]], learner, self.runtime.table_ref)
-                result = run_adaptation(learner, collector, tool, iterations, episodes, seed, keep_state, plan)
+                result = run_adaptation(
+                    learner, collector, tool, iterations=iterations, episodes=episodes, seed=seed,
+                    keep_state=keep_state, plan=plan,
+                )  # fmt: skip
                 with lock:
                     self.reissued += collector.reissued
                     if on_done is not None:
