@@ -567,7 +567,7 @@ def test_ctrl_c_during_adaptation_stops_it_without_running_the_queued_jobs(ray_l
             adaptation.run(trained, jobs, iterations=2, episodes=1, on_done=interrupt_after_first)
     finally:
         signal.signal(signal.SIGINT, previous)
-    deadline = time.monotonic() + 30
+    deadline = time.monotonic() + 60  # a bound on the release, not a timing: it took over 30 s beside a training run
     while ray.available_resources().get("CPU", 0) < cpus and time.monotonic() < deadline:
         time.sleep(0.2)
     assert ray.available_resources().get("CPU", 0) == cpus, "the worker and the learner actor made in the run went"
