@@ -102,11 +102,17 @@ class Training:
 
 
 def training(o: Training) -> int:
-    from atla_ms.eval.analyses import plot_training_rows, read_training_csv, training_rows, write_training_csv
+    from atla_ms.eval.analyses import (
+        TRAINING_FIELDS,
+        plot_training_rows,
+        read_training_csv,
+        training_rows,
+        write_rows_csv,
+    )
 
     if o.run_dirs:
         rows = training_rows(list(o.run_dirs))
-        write_training_csv(o.csv, rows)
+        write_rows_csv(o.csv, rows, TRAINING_FIELDS)
     elif o.csv.is_file():
         rows = read_training_csv(o.csv)
     else:

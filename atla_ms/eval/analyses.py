@@ -3,8 +3,8 @@
 
 - :func:`compare_protocols`: the same runs adapted with two protocols, paired by (tool, seed);
 - :func:`ablation_per_tool`: a method against itself with an ablation, per test tool;
-- :func:`training_rows`, :func:`write_training_csv`, :func:`plot_training_rows`: several runs'
-  training curves in one CSV and plot;
+- :func:`training_rows`, :func:`plot_training_rows`: several runs' training curves in one CSV
+  and plot;
 - :func:`training_returns_per_tool`: each method's return on each training tool, from the
   replay its runs saved, against the tool's size.
 
@@ -143,14 +143,6 @@ def training_rows(run_dirs: list[Path]) -> list[dict]:
     return rows
 
 
-def write_training_csv(path: Path, rows: list[dict]) -> Path:
-    out = io.StringIO()
-    writer = csv.DictWriter(out, fieldnames=TRAINING_FIELDS, lineterminator="\n")
-    writer.writeheader()
-    writer.writerows(rows)
-    return write_text_atomic(path, out.getvalue())
-
-
 def read_training_csv(path: Path) -> list[dict]:
     try:
         with Path(path).open(newline="") as f:
@@ -252,9 +244,11 @@ def training_returns_per_tool(rows: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_rows_csv(path: Path, rows: list[dict]) -> Path:
+def write_rows_csv(path: Path, rows: list[dict], fields: tuple[str, ...] | None = None) -> Path:
+    """``rows`` as a CSV, written whole or not at all (``fields``: the columns, by default the
+    first row's keys)."""
     text = io.StringIO()
-    writer = csv.DictWriter(text, fieldnames=list(rows[0]), lineterminator="\n")
+    writer = csv.DictWriter(text, fieldnames=list(fields or rows[0]), lineterminator="\n")
     writer.writeheader()
     writer.writerows(rows)
     return write_text_atomic(path, text.getvalue())
